@@ -1,13 +1,78 @@
-//! TODO
-#[cfg(test)]
-mod t {
-    use rand::{RngExt, SeedableRng};
-    #[test]
-    fn r() {
-        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let x: f64 = r.random();
-        let y = r.random_range(0.0..1.0);
-        let n: f64 = rand_distr::Distribution::sample(&rand_distr::StandardNormal, &mut r);
-        assert!(x + y + n < 100.0);
-    }
+//! The self-supervised visuomotor controller of Martinetz, Ritter & Schulten.
+//!
+//! A Kohonen map of neurons `s` (the paper's 7 x 12 x 4 lattice) each holding a point `w_s` of
+//! the 4-D retinal input space, a posture `theta_s` and a Jacobian estimate `A_s` (n x 4). A
+//! trial (the paper, section 2; the spec, §1):
+//!
+//! 1. the cameras see the target at `u`; the winner is `s = argmin_r |u - w_r|`;
+//! 2. **gross move** to `theta_s`, seen at `v_i`;
+//! 3. **fine move** `dtheta = A_s (u - v_i)` (**eq. 1**, [`equations::fine_move`]), seen at `v_f`;
+//! 4. **eq. (3)** `A* = A_s + |dv|^-2 A_s (u - v_f) dv^T` ([`equations::jacobian_update`]);
+//! 5. **eq. (4)** `A_r += eps' h'_rs (A* - A_r)` and **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`
+//!    ([`equations::share_output`]), with **eq. (5)** `theta* = theta_s + A_s_new (w_s - v_i)` in
+//!    between ([`Eq5Reading`]: the spec's reading of the misprinted equation, the printed one, and a third);
+//! 6. the Kohonen step `w_r += eps h_rs (u - w_r)`.
+//!
+//! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
+//! whose optimal-step descent eq. (3) is.
+//!
+//! The world is behind two small traits, [`Arm`] and [`Eyes`], and the map's neighbourhood behind
+//! [`Topology`]; implementations for the [`kinematics`] arm, the [`stereo_vision`] camera pair and
+//! the [`som_lattice`] lattice are provided. The controller never touches geometry: a tool pickup
+//! or a camera drift is a change to the world between trials.
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+//!
+//! let arm = kinematics::Arm::paper_five_joint();
+//! let eyes = stereo_vision::StereoPair::paper_default();
+//! let work_space = WorkSpace::paper_default();
+//! let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+//! let init = Init { eyes: &eyes, work_space: &work_space, postures: &Default::default() };
+//! let mut net = Network::random(
+//!     LatticeTopology::new(lattice), 5, LearningParams::paper_default(), init, &mut rng,
+//! ).unwrap();
+//! let mut rec = TrialRecord::default();
+//! for _ in 0..100 {
+//!     let target = work_space.sample(&mut rng);
+//!     net.learn(&arm, &eyes, target, &mut rec).unwrap();
+//! }
+//! assert_eq!(net.stats().trials, 100);
+//! assert!(net.is_finite());
+//! ```
+//!
+//! This crate does no I/O, prints nothing and reads no clock; randomness comes only from the
+//! caller's RNG, so the same seed gives the same network to the bit.
+
+pub mod equations;
+mod map_file;
+mod network;
+mod params;
+mod topology;
+mod world;
+
+pub use map_file::{FORMAT_VERSION, MapFile};
+pub use network::{Init, Network, Skip, Stats, TrialRecord};
+pub use params::{Eq5Reading, LearningParams, Rule};
+pub use topology::{LatticeTopology, Topology};
+pub use world::{Arm, Eyes, WorkSpace};
+
+/// What can go wrong building, configuring or loading a network.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VisuomotorError {
+    /// A value is out of its accepted range.
+    #[error("{field}: expected {expected}, got {got}")]
+    Invalid {
+        /// The offending field.
+        field: String,
+        /// What is accepted.
+        expected: String,
+        /// What was given.
+        got: String,
+    },
+    /// A saved map cannot be read back.
+    #[error("map file: {0}")]
+    MapFormat(String),
 }

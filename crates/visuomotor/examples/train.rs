@@ -1,0 +1,74 @@
+//! Trains the paper's 5-joint arm and prints the 100-trial mean error at trials 200, 1000, 6000
+//! and 10 000 (spec §4: the mean over trials t-50 .. t+49, clipped to the run).
+//!
+//! ```sh
+//! cargo run --release -p visuomotor --example train -- [--seed N] [--trials N] [--old]
+//! ```
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use rand::SeedableRng;
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+
+fn main() {
+    let mut seed = 0u64;
+    let mut trials = 10_000usize;
+    let mut params = LearningParams::paper_default();
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let mut value = |name: &str| -> u64 {
+            let v = args.next().unwrap_or_else(|| usage(&format!("{name} needs a value")));
+            v.parse().unwrap_or_else(|_| usage(&format!("{name}: not a whole number: {v}")))
+        };
+        match arg.as_str() {
+            "--seed" => seed = value("--seed"),
+            "--trials" => trials = value("--trials") as usize,
+            "--old" => params = LearningParams::old_rule(),
+            "--help" | "-h" => usage(""),
+            other => usage(&format!("unknown argument {other}")),
+        }
+    }
+
+    let arm = kinematics::Arm::paper_five_joint();
+    let eyes = stereo_vision::StereoPair::paper_default();
+    let work_space = WorkSpace::paper_default();
+    let d = work_space.linear_dimension();
+    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let postures = kinematics::PostureSampler::default();
+    let init = Init { eyes: &eyes, work_space: &work_space, postures: &postures };
+    let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
+        .expect("the default setup is valid");
+
+    let mut errors = Vec::with_capacity(trials);
+    let mut rec = TrialRecord::default();
+    for _ in 0..trials {
+        let target = work_space.sample(&mut rng);
+        match net.learn(&arm, &eyes, target, &mut rec) {
+            Ok(()) => errors.push(rec.error() / d),
+            Err(skip) => {
+                eprintln!("trial {}: skipped ({skip})", rec.trial);
+                errors.push(f64::NAN);
+            }
+        }
+    }
+    println!("seed {seed}, rule {:?}, {trials} trials, D = {d} m", net.params().rule);
+    for t in [200usize, 1000, 6000, 10_000] {
+        let lo = t.saturating_sub(50).min(trials);
+        let hi = (t + 50).min(trials);
+        let window: Vec<f64> = errors[lo..hi].iter().copied().filter(|e| e.is_finite()).collect();
+        if window.is_empty() {
+            continue;
+        }
+        let mean = window.iter().sum::<f64>() / window.len() as f64;
+        println!("trial {t:>6}: mean error {:.3}% of D", 100.0 * mean);
+    }
+    println!("stats: {:?}", net.stats());
+}
+
+fn usage(msg: &str) -> ! {
+    if !msg.is_empty() {
+        eprintln!("error: {msg}");
+    }
+    eprintln!("usage: train [--seed N] [--trials N] [--old]");
+    std::process::exit(if msg.is_empty() { 0 } else { 2 })
+}

@@ -1,0 +1,122 @@
+//! The paper's equations as plain functions on slices, each named by its number.
+//!
+//! Layout: a Jacobian estimate `A` (n joints x 4 retina coordinates) is stored row-major,
+//! `a[j * 4 + k]`; postures are `n` contiguous angles.
+
+/// `x - y` for retina vectors.
+#[inline]
+pub fn sub4(x: &[f64; 4], y: &[f64; 4]) -> [f64; 4] {
+    [x[0] - y[0], x[1] - y[1], x[2] - y[2], x[3] - y[3]]
+}
+
+/// `A e` for a row-major `n x 4` matrix, written into `out` (`out.len() == n`).
+#[inline]
+pub fn mat_vec(a: &[f64], e: &[f64; 4], out: &mut [f64]) {
+    debug_assert_eq!(a.len(), out.len() * 4);
+    for (row, o) in a.chunks_exact(4).zip(out.iter_mut()) {
+        *o = row[0] * e[0] + row[1] * e[1] + row[2] * e[2] + row[3] * e[3];
+    }
+}
+
+/// Eq. (1), the fine move: `dtheta = A_s (u - v_i)`.
+#[inline]
+pub fn fine_move(a_s: &[f64], u: &[f64; 4], v_i: &[f64; 4], dtheta: &mut [f64]) {
+    mat_vec(a_s, &sub4(u, v_i), dtheta);
+}
+
+/// Eq. (3), the optimal-step Widrow-Hoff estimate of the winner's Jacobian:
+/// `A* = A_s + |dv|^-2 A_s r dv^T`, where `r` is the retinal residual of the executed fine move
+/// (`u - v_f` for the new rule, so that `A* dv = A_s (u - v_i) = dtheta`).
+///
+/// Writes `A*` into `a_star` and returns `false`, leaving `a_star` untouched, when
+/// `|dv| < dv_min` (the update would divide by (near) zero) or the result is not finite.
+#[inline]
+pub fn jacobian_update(
+    a_s: &[f64],
+    residual: &[f64; 4],
+    dv: &[f64; 4],
+    dv_min: f64,
+    a_star: &mut [f64],
+) -> bool {
+    let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
+    if !(dv2.sqrt() >= dv_min) {
+        return false;
+    }
+    let inv = 1.0 / dv2;
+    let mut ok = true;
+    for (row, out) in a_s.chunks_exact(4).zip(a_star.chunks_exact_mut(4)) {
+        let ar = (row[0] * residual[0] + row[1] * residual[1] + row[2] * residual[2]
+            + row[3] * residual[3])
+            * inv;
+        for k in 0..4 {
+            let x = row[k] + ar * dv[k];
+            ok &= x.is_finite();
+            out[k] = x;
+        }
+    }
+    ok
+}
+
+/// Eqs. (4) and (6), the shared output step: `y_r += eps' h'_rs (y* - y_r)` for every neuron `r`,
+/// where neuron `r`'s output is `outputs[r * m .. (r + 1) * m]` and `m = target.len()`.
+#[inline]
+pub fn share_output(outputs: &mut [f64], target: &[f64], eps: f64, h: &[f64]) {
+    let m = target.len();
+    debug_assert_eq!(outputs.len(), h.len() * m);
+    for (y, &hr) in outputs.chunks_exact_mut(m).zip(h) {
+        let g = eps * hr;
+        for (yk, &tk) in y.iter_mut().zip(target) {
+            *yk += g * (tk - *yk);
+        }
+    }
+}
+
+/// Eq. (4) or (6) for the winner alone (`h_ss = 1`): `y_s += eps' (y* - y_s)`.
+#[inline]
+pub fn step_toward(y: &mut [f64], target: &[f64], eps: f64) {
+    for (yk, &tk) in y.iter_mut().zip(target) {
+        *yk += eps * (tk - *yk);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq3_makes_a_star_map_dv_onto_the_executed_move() {
+        // A (5 x 4), a gross and a fine observation: after eq. (3), A* dv == A (u - v_i) = dtheta.
+        let a: Vec<f64> = (0..20).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let u = [0.1, -0.2, 0.3, 0.05];
+        let v_i = [0.4, 0.1, -0.1, 0.2];
+        let v_f = [0.12, -0.15, 0.25, 0.07];
+        let mut dtheta = [0.0; 5];
+        fine_move(&a, &u, &v_i, &mut dtheta);
+        let dv = sub4(&v_f, &v_i);
+        let mut a_star = vec![0.0; 20];
+        assert!(jacobian_update(&a, &sub4(&u, &v_f), &dv, 1e-12, &mut a_star));
+        let mut back = [0.0; 5];
+        mat_vec(&a_star, &dv, &mut back);
+        for j in 0..5 {
+            assert!((back[j] - dtheta[j]).abs() < 1e-12, "{j}: {} vs {}", back[j], dtheta[j]);
+        }
+    }
+
+    #[test]
+    fn eq3_skips_a_vanishing_dv() {
+        let a = vec![1.0; 8];
+        let mut a_star = vec![7.0; 8];
+        assert!(!jacobian_update(&a, &[1.0; 4], &[0.0; 4], 1e-9, &mut a_star));
+        assert!(!jacobian_update(&a, &[1.0; 4], &[f64::NAN; 4], 1e-9, &mut a_star));
+        assert_eq!(a_star, vec![7.0; 8]);
+    }
+
+    #[test]
+    fn share_output_moves_each_neuron_by_its_h() {
+        let mut y = vec![0.0, 0.0, 10.0, 10.0];
+        share_output(&mut y, &[2.0, 4.0], 0.5, &[1.0, 0.0]);
+        assert_eq!(y, vec![1.0, 2.0, 10.0, 10.0]);
+        step_toward(&mut y[2..], &[0.0, 0.0], 1.0);
+        assert_eq!(y, vec![1.0, 2.0, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,141 @@
+//! Learning parameters: the rule, the reading of eq. (5), the schedules and the initial scale of `A`.
+
+use serde::{Deserialize, Serialize};
+use som_lattice::Schedule;
+
+use crate::VisuomotorError;
+
+/// Which learning rule drives the trial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Rule {
+    /// The paper's improved rule: fine move `A_s (u - v_i)` (eq. 1), eqs. (3)-(6).
+    New,
+    /// The predecessors' rule ([9,10,13]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
+    Old,
+}
+
+/// The three readings of eq. (5) (spec §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Eq5Reading {
+    /// `theta* = theta_s + A_s_new (w_s - v_i)`: what the sentence before eq. (5) derives (default).
+    Derived,
+    /// `theta* = theta_s + A_s_new (w_s - u)`: eq. (5) as printed; never looks at what the cameras saw.
+    Printed,
+    /// `theta* = theta_s + A_s_new (u - v_i) + A_s_new (w_s - v_f)`: the same estimate without assuming `v_f = u`.
+    Full,
+}
+
+/// Everything that steers learning. Schedules follow `x(t) = x_i (x_f / x_i)^(t / t_max)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningParams {
+    /// The learning rule.
+    pub rule: Rule,
+    /// The reading of eq. (5) (new rule only).
+    pub eq5: Eq5Reading,
+    /// `eps` of the Kohonen step for the inputs `w`.
+    pub eps: Schedule,
+    /// `sigma` of the neighbourhood `h_rs` for the inputs `w`.
+    pub sigma: Schedule,
+    /// `eps'` of eqs. (4) and (6), for the outputs `A` and `theta`.
+    pub eps_out: Schedule,
+    /// `sigma'` of the neighbourhood `h'_rs` of eqs. (4) and (6).
+    pub sigma_out: Schedule,
+    /// The trial at which every schedule reaches its final value (and stays there).
+    pub t_max: f64,
+    /// Whether `A*` is shared over the neighbourhood (eq. 4) or given to the winner alone.
+    pub share_a: bool,
+    /// Half width of the uniform distribution of the initial entries of `A` (radians per retina unit).
+    pub a_init_scale: f64,
+    /// `|dv|` below which eq. (3) is skipped (retina units): it would divide by (near) zero.
+    pub dv_min: f64,
+}
+
+impl LearningParams {
+    /// The defaults of the project (`configs/redundant-5dof.toml` restates and justifies them).
+    pub fn paper_default() -> Self {
+        let s = |i, f| Schedule::new(i, f).expect("constant schedule is valid");
+        Self {
+            rule: Rule::New,
+            eq5: Eq5Reading::Derived,
+            eps: s(1.0, 0.05),
+            sigma: s(3.0, 0.1),
+            eps_out: s(0.9, 0.9),
+            sigma_out: s(2.5, 0.01),
+            t_max: 10_000.0,
+            share_a: true,
+            a_init_scale: 1.0,
+            dv_min: 1e-9,
+        }
+    }
+
+    /// The predecessors' rule with the same schedules.
+    pub fn old_rule() -> Self {
+        Self { rule: Rule::Old, ..Self::paper_default() }
+    }
+
+    /// Checks every value: schedules positive and finite, `t_max > 0`, scales finite and positive.
+    pub fn validate(&self) -> Result<(), VisuomotorError> {
+        for (name, s) in [
+            ("eps", &self.eps),
+            ("sigma", &self.sigma),
+            ("eps_out", &self.eps_out),
+            ("sigma_out", &self.sigma_out),
+        ] {
+            s.validate().map_err(|e| VisuomotorError::Invalid {
+                field: format!("learning.{name}"),
+                expected: "initial and final finite and > 0".into(),
+                got: e.to_string(),
+            })?;
+        }
+        for (name, eps) in [("eps", &self.eps), ("eps_out", &self.eps_out)] {
+            if eps.initial > 1.0 || eps.r#final > 1.0 {
+                return Err(VisuomotorError::Invalid {
+                    field: format!("learning.{name}"),
+                    expected: "learning rates in (0, 1]".into(),
+                    got: format!("{} -> {}", eps.initial, eps.r#final),
+                });
+            }
+        }
+        positive("learning.t_max", self.t_max)?;
+        positive("learning.a_init_scale", self.a_init_scale)?;
+        positive("learning.dv_min", self.dv_min)?;
+        Ok(())
+    }
+}
+
+pub(crate) fn positive(field: &str, x: f64) -> Result<(), VisuomotorError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(VisuomotorError::Invalid {
+            field: field.into(),
+            expected: "a finite number > 0".into(),
+            got: x.to_string(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        LearningParams::paper_default().validate().unwrap();
+        LearningParams::old_rule().validate().unwrap();
+    }
+
+    #[test]
+    fn bad_values_name_the_field() {
+        let mut p = LearningParams::paper_default();
+        p.t_max = f64::NAN;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("learning.t_max"), "{e}");
+        let mut p = LearningParams::paper_default();
+        p.a_init_scale = 0.0;
+        assert!(p.validate().unwrap_err().to_string().contains("a_init_scale"));
+    }
+}
