@@ -1,0 +1,75 @@
+//! The crate's single error type.
+
+/// Everything that can go wrong in this crate. Every variant about bad input names the field and
+/// the form it was expected to have.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KinematicsError {
+    /// A field holds a value outside its allowed range (NaN, infinite, non-positive, ...).
+    #[error("{field} must be {expected}, got {got}")]
+    InvalidValue {
+        /// The field, with its index where it is one of many, e.g. `link_lengths[2]`.
+        field: String,
+        /// The allowed form, e.g. `finite and > 0`.
+        expected: &'static str,
+        /// The offending value, as text.
+        got: String,
+    },
+    /// A list has the wrong number of entries.
+    #[error("{field} must have {expected} entries, got {got}")]
+    WrongLength {
+        /// The list, e.g. `joint_limits` or `start`.
+        field: String,
+        /// The required number of entries, as text (e.g. `5` or `at least 1`).
+        expected: String,
+        /// The number of entries it had.
+        got: usize,
+    },
+    /// The reference solver ran out of iterations (or stalled) before the residual fell below
+    /// the tolerance, e.g. because the target is out of reach.
+    #[error(
+        "reference solver did not converge: residual {residual} m after {iterations} iterations (tolerance {tolerance} m)"
+    )]
+    DidNotConverge {
+        /// Iterations spent.
+        iterations: usize,
+        /// The distance from the end effector to the target when it gave up, in metres.
+        residual: f64,
+        /// The tolerance it was asked for, in metres.
+        tolerance: f64,
+    },
+    /// One target of a tracked path could not be reached.
+    #[error("path target {index} failed: {source}")]
+    PathTarget {
+        /// Index of the failing target in the path.
+        index: usize,
+        /// Why it failed.
+        #[source]
+        source: Box<KinematicsError>,
+    },
+}
+
+impl KinematicsError {
+    pub(crate) fn invalid(
+        field: impl Into<String>,
+        expected: &'static str,
+        got: impl std::fmt::Display,
+    ) -> Self {
+        KinematicsError::InvalidValue {
+            field: field.into(),
+            expected,
+            got: got.to_string(),
+        }
+    }
+
+    pub(crate) fn wrong_length(
+        field: impl Into<String>,
+        expected: impl std::fmt::Display,
+        got: usize,
+    ) -> Self {
+        KinematicsError::WrongLength {
+            field: field.into(),
+            expected: expected.to_string(),
+            got,
+        }
+    }
+}
