@@ -1,0 +1,597 @@
+//! The n-dimensional lattice of neurons and its Gaussian neighbourhood `h_rs`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::LatticeError;
+
+/// A regular n-dimensional lattice of nodes (neurons), indexed row-major: the last axis varies
+/// fastest, so node `(c_0, .., c_{n-1})` has index `sum_a c_a * stride_a` with `stride_{n-1} = 1`.
+///
+/// Serialised as `{ shape = [..] }`; deserialising validates the shape like [`Lattice::new`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "LatticeRepr", into = "LatticeRepr")]
+pub struct Lattice {
+    shape: Vec<usize>,
+    strides: Vec<usize>,
+    len: usize,
+}
+
+/// The serialised form of a [`Lattice`]: only the shape, so a file cannot hold inconsistent strides.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LatticeRepr {
+    shape: Vec<usize>,
+}
+
+impl TryFrom<LatticeRepr> for Lattice {
+    type Error = LatticeError;
+    fn try_from(repr: LatticeRepr) -> Result<Self, Self::Error> {
+        Lattice::new(&repr.shape)
+    }
+}
+
+impl From<Lattice> for LatticeRepr {
+    fn from(lattice: Lattice) -> Self {
+        LatticeRepr {
+            shape: lattice.shape,
+        }
+    }
+}
+
+impl Lattice {
+    /// A lattice of the given shape (side lengths per axis), e.g. `&[7, 12, 4]` for the paper's 336 neurons.
+    ///
+    /// # Errors
+    /// [`LatticeError::NoAxes`] for an empty shape, [`LatticeError::ZeroSide`] for a side of 0,
+    /// [`LatticeError::TooManyNodes`] if the node count overflows `usize`.
+    pub fn new(shape: &[usize]) -> Result<Lattice, LatticeError> {
+        if shape.is_empty() {
+            return Err(LatticeError::NoAxes);
+        }
+        if let Some(axis) = shape.iter().position(|&side| side == 0) {
+            return Err(LatticeError::ZeroSide {
+                axis,
+                shape: shape.to_vec(),
+            });
+        }
+        let mut strides = vec![0; shape.len()];
+        let mut len: usize = 1;
+        for (stride, &side) in strides.iter_mut().zip(shape).rev() {
+            *stride = len;
+            len = len
+                .checked_mul(side)
+                .ok_or_else(|| LatticeError::TooManyNodes {
+                    shape: shape.to_vec(),
+                })?;
+        }
+        Ok(Lattice {
+            shape: shape.to_vec(),
+            strides,
+            len,
+        })
+    }
+
+    /// The side length of every axis.
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    /// The index step of one unit along every axis (the last axis has stride 1).
+    pub fn strides(&self) -> &[usize] {
+        &self.strides
+    }
+
+    /// The number of axes.
+    pub fn dims(&self) -> usize {
+        self.shape.len()
+    }
+
+    /// The number of nodes (the product of the sides).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always `false`: a lattice has at least one node. Present for API symmetry with `len`.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The coordinate of `index` along `axis`.
+    #[inline]
+    fn coord(&self, index: usize, axis: usize) -> usize {
+        (index / self.strides[axis]) % self.shape[axis]
+    }
+
+    #[inline]
+    fn check_index(&self, index: usize) {
+        assert!(
+            index < self.len,
+            "lattice index {index} out of range (len {})",
+            self.len
+        );
+    }
+
+    /// The lattice coordinates of node `index`.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn coords(&self, index: usize) -> Vec<usize> {
+        let mut out = vec![0; self.dims()];
+        self.coords_into(index, &mut out);
+        out
+    }
+
+    /// Writes the lattice coordinates of node `index` into `out`, without allocating.
+    ///
+    /// # Panics
+    /// If `index >= self.len()` or `out.len() != self.dims()`.
+    pub fn coords_into(&self, index: usize, out: &mut [usize]) {
+        self.check_index(index);
+        assert_eq!(
+            out.len(),
+            self.dims(),
+            "coords_into: out.len() must equal dims()"
+        );
+        let mut rest = index;
+        for (c, &stride) in out.iter_mut().zip(&self.strides) {
+            *c = rest / stride;
+            rest %= stride;
+        }
+    }
+
+    /// The index of the node at `coords`, or `None` if `coords` has the wrong length or lies outside.
+    pub fn index(&self, coords: &[usize]) -> Option<usize> {
+        if coords.len() != self.dims() {
+            return None;
+        }
+        let mut index = 0;
+        for ((&c, &side), &stride) in coords.iter().zip(&self.shape).zip(&self.strides) {
+            if c >= side {
+                return None;
+            }
+            // No overflow: c * stride + (the rest) < side * stride <= len.
+            index += c * stride;
+        }
+        Some(index)
+    }
+
+    /// The squared Euclidean lattice distance `|r - s|^2` between nodes `a` and `b`.
+    ///
+    /// # Panics
+    /// If either index is out of range.
+    pub fn distance_sq(&self, a: usize, b: usize) -> f64 {
+        self.check_index(a);
+        self.check_index(b);
+        (0..self.dims())
+            .map(|axis| {
+                let d = self.coord(a, axis).abs_diff(self.coord(b, axis)) as f64;
+                d * d
+            })
+            .sum()
+    }
+
+    /// The axis neighbours of `index` inside the lattice (up to `2 * dims`, fewer at faces):
+    /// for each axis in order, the node one step lower, then the one step higher.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn neighbours(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
+        self.check_index(index);
+        (0..self.dims()).flat_map(move |axis| {
+            let c = self.coord(index, axis);
+            let stride = self.strides[axis];
+            let lower = (c > 0).then(|| index - stride);
+            let upper = (c + 1 < self.shape[axis]).then(|| index + stride);
+            lower.into_iter().chain(upper)
+        })
+    }
+
+    /// Every unordered pair of adjacent nodes exactly once, as `(lower index, higher index)`,
+    /// ordered by the lower index, then by axis.
+    pub fn neighbour_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.len).flat_map(move |index| {
+            (0..self.dims())
+                .filter(move |&axis| self.coord(index, axis) + 1 < self.shape[axis])
+                .map(move |axis| (index, index + self.strides[axis]))
+        })
+    }
+
+    /// Writes `h_rs = exp(-|r - s|^2 / (2 sigma^2))` for every node `r` into `out`, winner `s = winner`.
+    ///
+    /// Because the Gaussian of a squared Euclidean distance factorises over the axes, this takes
+    /// one exponential per distinct axis offset (at most the sum of the sides: 7 + 12 + 4 for the
+    /// paper) and then only products; it allocates nothing. The result equals
+    /// [`Lattice::neighbourhood_direct`] to rounding (a few ulp; relative accuracy is lost only where
+    /// values fall below `f64::MIN_POSITIVE`). `h` at the winner is exactly 1.
+    ///
+    /// # Panics
+    /// If `winner >= self.len()`, `out.len() != self.len()`, `scratch` was made for a lattice of a
+    /// different shape, or `sigma` is not `> 0` (NaN included). `sigma = +inf` gives all ones.
+    pub fn neighbourhood_into(
+        &self,
+        winner: usize,
+        sigma: f64,
+        scratch: &mut NeighbourhoodScratch,
+        out: &mut [f64],
+    ) {
+        self.check_index(winner);
+        assert!(sigma > 0.0, "neighbourhood sigma must be > 0, got {sigma}");
+        assert_eq!(
+            out.len(),
+            self.len,
+            "neighbourhood_into: out.len() must equal the lattice's len()"
+        );
+        assert!(
+            scratch.shape == self.shape,
+            "neighbourhood_into: scratch was made for shape {:?}, lattice has {:?}",
+            scratch.shape,
+            self.shape
+        );
+        // May be +inf for tiny sigma (then every offset but 0 gives exp(-inf) = 0) or 0 for sigma = inf.
+        let inv = 1.0 / (2.0 * sigma * sigma);
+        let axis_gauss = |d: usize| {
+            let d = d as f64;
+            (-(d * d) * inv).exp()
+        };
+
+        // Per-axis tables t_a[c] = exp(-(c - s_a)^2 / (2 sigma^2)); mirrored offsets reuse one exp.
+        for axis in 0..self.dims() {
+            let s = self.coord(winner, axis);
+            let side = self.shape[axis];
+            let table = &mut scratch.tables[scratch.offsets[axis]..scratch.offsets[axis + 1]];
+            table[s] = 1.0; // exact at the winner, and no 0 * inf for tiny sigma
+            for (d, t) in table[s + 1..].iter_mut().enumerate() {
+                *t = axis_gauss(d + 1);
+            }
+            for c in (0..s).rev() {
+                let mirror = 2 * s - c;
+                table[c] = if mirror < side {
+                    table[mirror]
+                } else {
+                    axis_gauss(s - c)
+                };
+            }
+        }
+
+        // Outer product, built from the last axis backwards in the front of `out`: after axis a,
+        // out[..block] holds the product over axes a..n (block = n_a * .. * n_{n-1}), and the next
+        // axis writes n_{a-1} scaled copies of it. Long contiguous loops without aliasing vectorise.
+        let dims = self.dims();
+        let last = &scratch.tables[scratch.offsets[dims - 1]..scratch.offsets[dims]];
+        out[..last.len()].copy_from_slice(last);
+        let mut filled = last.len();
+        for axis in (0..dims - 1).rev() {
+            let table = &scratch.tables[scratch.offsets[axis]..scratch.offsets[axis + 1]];
+            let (block, rest) = out.split_at_mut(filled);
+            for (dst, &g) in rest[..filled * (table.len() - 1)]
+                .chunks_exact_mut(filled)
+                .zip(&table[1..])
+            {
+                for (o, &b) in dst.iter_mut().zip(block.iter()) {
+                    *o = g * b;
+                }
+            }
+            let g = table[0];
+            for o in block.iter_mut() {
+                *o *= g;
+            }
+            filled *= table.len();
+        }
+        debug_assert_eq!(filled, self.len);
+    }
+
+    /// `h_rs` by the direct formula `exp(-|r - s|^2 / (2 sigma^2))`, node by node (allocates;
+    /// for tests and as the definition [`Lattice::neighbourhood_into`] is checked against).
+    ///
+    /// # Panics
+    /// If `winner >= self.len()` or `sigma` is not `> 0`.
+    pub fn neighbourhood_direct(&self, winner: usize, sigma: f64) -> Vec<f64> {
+        self.check_index(winner);
+        (0..self.len)
+            .map(|r| gaussian(self.distance_sq(r, winner), sigma))
+            .collect()
+    }
+}
+
+/// Per-axis tables for [`Lattice::neighbourhood_into`], allocated once per lattice (the sum of the
+/// sides, 23 values for 7 x 12 x 4) so the per-trial call allocates nothing.
+#[derive(Clone, Debug)]
+pub struct NeighbourhoodScratch {
+    shape: Vec<usize>,
+    /// `offsets[a]..offsets[a + 1]` is axis `a`'s table in `tables`.
+    offsets: Vec<usize>,
+    tables: Vec<f64>,
+}
+
+impl NeighbourhoodScratch {
+    /// Scratch space sized for `lattice`.
+    pub fn new(lattice: &Lattice) -> NeighbourhoodScratch {
+        let mut offsets = Vec::with_capacity(lattice.dims() + 1);
+        offsets.push(0);
+        let mut total = 0usize;
+        for &side in lattice.shape() {
+            total += side;
+            offsets.push(total);
+        }
+        NeighbourhoodScratch {
+            shape: lattice.shape().to_vec(),
+            offsets,
+            tables: vec![0.0; total],
+        }
+    }
+
+    /// Whether this scratch fits `lattice` (was made for a lattice of the same shape).
+    pub fn fits(&self, lattice: &Lattice) -> bool {
+        self.shape == lattice.shape()
+    }
+}
+
+/// The Gaussian neighbourhood function `exp(-d2 / (2 sigma^2))` of a squared distance `d2`;
+/// exactly 1 at `d2 = 0` (even when `2 sigma^2` underflows to 0).
+///
+/// # Panics
+/// If `sigma` is not `> 0` (NaN included).
+#[inline]
+pub fn gaussian(distance_sq: f64, sigma: f64) -> f64 {
+    assert!(sigma > 0.0, "gaussian sigma must be > 0, got {sigma}");
+    if distance_sq == 0.0 {
+        return 1.0;
+    }
+    (-distance_sq / (2.0 * sigma * sigma)).exp()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn paper() -> Lattice {
+        Lattice::new(&[7, 12, 4]).unwrap()
+    }
+
+    #[test]
+    fn new_computes_len_and_strides() {
+        let l = paper();
+        assert_eq!(l.len(), 336);
+        assert_eq!(l.dims(), 3);
+        assert_eq!(l.shape(), &[7, 12, 4]);
+        assert_eq!(l.strides(), &[48, 4, 1]);
+        assert!(!l.is_empty());
+    }
+
+    #[test]
+    fn new_rejects_bad_shapes_with_messages() {
+        assert_eq!(Lattice::new(&[]), Err(LatticeError::NoAxes));
+        let e = Lattice::new(&[7, 0, 4]).unwrap_err();
+        assert_eq!(
+            e,
+            LatticeError::ZeroSide {
+                axis: 1,
+                shape: vec![7, 0, 4]
+            }
+        );
+        assert!(
+            e.to_string()
+                .starts_with("lattice side 1 must be >= 1, got 0"),
+            "{e}"
+        );
+        let e = Lattice::new(&[usize::MAX, 2]).unwrap_err();
+        assert!(matches!(e, LatticeError::TooManyNodes { .. }));
+    }
+
+    #[test]
+    fn index_coords_round_trip() {
+        for shape in [&[7usize, 12, 4][..], &[20], &[8, 8], &[1, 5, 1, 3]] {
+            let l = Lattice::new(shape).unwrap();
+            let mut buf = vec![0; l.dims()];
+            let mut previous: Option<Vec<usize>> = None;
+            for i in 0..l.len() {
+                let c = l.coords(i);
+                l.coords_into(i, &mut buf);
+                assert_eq!(c, buf);
+                assert!(c.iter().zip(shape).all(|(&c, &s)| c < s));
+                assert_eq!(l.index(&c), Some(i));
+                // Row-major order is lexicographic order of the coordinates.
+                if let Some(p) = previous {
+                    assert!(p < c, "{p:?} !< {c:?}");
+                }
+                previous = Some(c);
+            }
+        }
+        // Row-major: the last axis varies fastest.
+        let l = paper();
+        assert_eq!(l.coords(1), vec![0, 0, 1]);
+        assert_eq!(l.coords(4), vec![0, 1, 0]);
+        assert_eq!(l.coords(48), vec![1, 0, 0]);
+        assert_eq!(l.coords(335), vec![6, 11, 3]);
+    }
+
+    #[test]
+    fn index_rejects_outside_and_wrong_length() {
+        let l = paper();
+        assert_eq!(l.index(&[7, 0, 0]), None);
+        assert_eq!(l.index(&[0, 12, 0]), None);
+        assert_eq!(l.index(&[0, 0, 4]), None);
+        assert_eq!(l.index(&[0, 0]), None);
+        assert_eq!(l.index(&[0, 0, 0, 0]), None);
+    }
+
+    #[test]
+    #[should_panic(expected = "out of range")]
+    fn coords_panics_out_of_range() {
+        paper().coords(336);
+    }
+
+    #[test]
+    fn distance_sq_hand_examples() {
+        let l = paper();
+        let at = |c: &[usize]| l.index(c).unwrap();
+        assert_eq!(l.distance_sq(at(&[0, 0, 0]), at(&[0, 0, 0])), 0.0);
+        assert_eq!(l.distance_sq(at(&[0, 0, 0]), at(&[0, 0, 1])), 1.0);
+        assert_eq!(l.distance_sq(at(&[1, 2, 3]), at(&[4, 6, 3])), 25.0);
+        assert_eq!(
+            l.distance_sq(at(&[6, 11, 3]), at(&[0, 0, 0])),
+            36.0 + 121.0 + 9.0
+        );
+        assert_eq!(l.distance_sq(at(&[2, 5, 1]), at(&[3, 4, 0])), 3.0);
+        // Symmetric.
+        assert_eq!(l.distance_sq(at(&[3, 4, 0]), at(&[2, 5, 1])), 3.0);
+        let line = Lattice::new(&[20]).unwrap();
+        assert_eq!(line.distance_sq(3, 17), 196.0);
+    }
+
+    #[test]
+    fn neighbour_counts_corner_edge_face_interior() {
+        let l = paper();
+        let count = |c: &[usize]| l.neighbours(l.index(c).unwrap()).count();
+        assert_eq!(count(&[0, 0, 0]), 3); // corner
+        assert_eq!(count(&[6, 11, 3]), 3); // opposite corner
+        assert_eq!(count(&[3, 0, 0]), 4); // edge
+        assert_eq!(count(&[3, 5, 0]), 5); // face
+        assert_eq!(count(&[3, 5, 2]), 6); // interior
+        let line = Lattice::new(&[20]).unwrap();
+        assert_eq!(line.neighbours(0).collect::<Vec<_>>(), vec![1]);
+        assert_eq!(line.neighbours(19).collect::<Vec<_>>(), vec![18]);
+        assert_eq!(line.neighbours(7).collect::<Vec<_>>(), vec![6, 8]);
+        let single = Lattice::new(&[1]).unwrap();
+        assert_eq!(single.neighbours(0).count(), 0);
+        // Every neighbour is at lattice distance 1.
+        for i in 0..l.len() {
+            for j in l.neighbours(i) {
+                assert_eq!(l.distance_sq(i, j), 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn neighbour_pairs_each_once() {
+        let l = paper();
+        let pairs: Vec<_> = l.neighbour_pairs().collect();
+        // (n_a - 1) * prod of the other sides, summed over axes.
+        assert_eq!(pairs.len(), 6 * 12 * 4 + 7 * 11 * 4 + 7 * 12 * 3);
+        let mut sorted = pairs.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), pairs.len());
+        for &(a, b) in &pairs {
+            assert!(a < b);
+            assert_eq!(l.distance_sq(a, b), 1.0);
+        }
+        // Twice the pair count is the total neighbour count.
+        let total: usize = (0..l.len()).map(|i| l.neighbours(i).count()).sum();
+        assert_eq!(total, 2 * pairs.len());
+    }
+
+    fn assert_close(a: &[f64], b: &[f64]) {
+        assert_eq!(a.len(), b.len());
+        for (r, (&x, &y)) in a.iter().zip(b).enumerate() {
+            // Relative 1e-12; below the normal range relative accuracy is impossible.
+            let tol = 1e-12 * x.abs().max(y.abs()) + f64::MIN_POSITIVE;
+            assert!(
+                (x - y).abs() <= tol,
+                "node {r}: factorised {x} vs direct {y}"
+            );
+        }
+    }
+
+    #[test]
+    fn factorised_equals_direct() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for shape in [&[7usize, 12, 4][..], &[20], &[8, 8], &[3, 1, 5, 2]] {
+            let l = Lattice::new(shape).unwrap();
+            let mut scratch = NeighbourhoodScratch::new(&l);
+            let mut out = vec![f64::NAN; l.len()];
+            let sigmas = [
+                0.01,
+                0.1,
+                0.5,
+                1.0,
+                2.5,
+                3.0,
+                10.0,
+                100.0,
+                1e-200,
+                f64::INFINITY,
+            ];
+            for _ in 0..20 {
+                let s = rng.random_range(0..l.len());
+                for sigma in sigmas.into_iter().chain([rng.random_range(0.05..20.0)]) {
+                    l.neighbourhood_into(s, sigma, &mut scratch, &mut out);
+                    assert_eq!(out[s], 1.0, "h at the winner must be exactly 1");
+                    assert_close(&out, &l.neighbourhood_direct(s, sigma));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn neighbourhood_hand_values() {
+        let l = Lattice::new(&[3, 3]).unwrap();
+        let mut scratch = NeighbourhoodScratch::new(&l);
+        let mut out = vec![0.0; 9];
+        l.neighbourhood_into(0, 1.0, &mut scratch, &mut out);
+        let e = |d2: f64| (-d2 / 2.0).exp();
+        let expected = [
+            1.0,
+            e(1.0),
+            e(4.0),
+            e(1.0),
+            e(2.0),
+            e(5.0),
+            e(4.0),
+            e(5.0),
+            e(8.0),
+        ];
+        assert_close(&out, &expected);
+        // Tiny sigma: only the winner.
+        l.neighbourhood_into(4, 0.01, &mut scratch, &mut out);
+        assert_eq!(out, [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    #[should_panic(expected = "sigma must be > 0")]
+    fn neighbourhood_rejects_zero_sigma() {
+        let l = paper();
+        let mut scratch = NeighbourhoodScratch::new(&l);
+        l.neighbourhood_into(0, 0.0, &mut scratch, &mut [0.0; 336]);
+    }
+
+    #[test]
+    #[should_panic(expected = "scratch was made for shape")]
+    fn neighbourhood_rejects_foreign_scratch() {
+        let l = paper();
+        let mut scratch = NeighbourhoodScratch::new(&Lattice::new(&[4, 12, 7]).unwrap());
+        l.neighbourhood_into(0, 1.0, &mut scratch, &mut [0.0; 336]);
+    }
+
+    #[test]
+    fn gaussian_values() {
+        assert_eq!(gaussian(0.0, 1e-300), 1.0);
+        assert_eq!(gaussian(0.0, 3.0), 1.0);
+        assert_eq!(gaussian(2.0, 1.0), (-1.0f64).exp());
+        assert_eq!(gaussian(1.0, 1e-300), 0.0);
+        assert_eq!(gaussian(1e6, f64::INFINITY), 1.0);
+    }
+
+    #[test]
+    #[should_panic(expected = "sigma must be > 0")]
+    fn gaussian_rejects_nan_sigma() {
+        gaussian(1.0, f64::NAN);
+    }
+
+    fn from_map(entries: Vec<(&'static str, Vec<usize>)>) -> Result<Lattice, String> {
+        use serde::de::value::{Error, MapDeserializer};
+        Lattice::deserialize(MapDeserializer::<_, Error>::new(entries.into_iter()))
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn deserialise_validates() {
+        assert_eq!(from_map(vec![("shape", vec![7, 12, 4])]), Ok(paper()));
+        let e = from_map(vec![("shape", vec![7, 0, 4])]).unwrap_err();
+        assert!(e.contains("lattice side 1 must be >= 1"), "{e}");
+        let e = from_map(vec![("shape", vec![7]), ("strides", vec![1])]).unwrap_err();
+        assert!(e.contains("unknown field"), "{e}");
+    }
+}
