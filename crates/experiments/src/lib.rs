@@ -1,1 +1,16 @@
-//! TODO
+//! Experiments for the reproduction of Martinetz, Ritter & Schulten: configs, seeded suites,
+//! measurements, the claims table, figures and reports. The `vmc` binary is its command line;
+//! `cargo xtask reproduce` runs `vmc reproduce`.
+//!
+//! This is the only crate of the workspace that does I/O: below it, `visuomotor`, `kinematics`,
+//! `stereo-vision` and `som-lattice` compute and return values.
+
+pub mod claims;
+pub mod config;
+pub mod figures;
+pub mod output;
+pub mod report;
+pub mod reproduce;
+pub mod run;
+pub mod stats;
+pub mod suites;

@@ -1,0 +1,249 @@
+//! `vmc`: train, use and check visuomotor maps, and run the reproduction suites.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use experiments::config::Config;
+use experiments::output::write_bytes;
+use experiments::reproduce::{self, Suite};
+use experiments::run;
+use indicatif::{ProgressBar, ProgressStyle};
+use visuomotor::Network;
+
+/// Self-organising visuomotor learning (Martinetz, Ritter & Schulten): train a Kohonen-map
+/// controller that teaches a simulated arm to reach what two cameras see.
+#[derive(Parser)]
+#[command(name = "vmc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Train one map; write DIR/learning_curve.csv and DIR/map.json.
+    Train {
+        /// The setup (a TOML file, e.g. configs/redundant-5dof.toml).
+        #[arg(long)]
+        config: PathBuf,
+        /// The seed of the initial map and of the targets.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Trials to run (default: the config's `trials`).
+        #[arg(long)]
+        trials: Option<u64>,
+        /// The output directory.
+        #[arg(long, default_value = "target/vmc-train")]
+        out: PathBuf,
+    },
+    /// Reach a target with a trained map (learning off); print the posture and the error.
+    Reach {
+        /// A map written by `vmc train`.
+        #[arg(long)]
+        map: PathBuf,
+        /// The setup the map was trained on (its arm and cameras are the world).
+        #[arg(long, default_value = "configs/redundant-5dof.toml")]
+        config: PathBuf,
+        /// The target, metres: X,Y,Z.
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        target: [f64; 3],
+    },
+    /// Validate a config: exit 0, or print what is wrong and exit 1.
+    Check {
+        /// The TOML file.
+        #[arg(long)]
+        config: PathBuf,
+    },
+    /// Run the reproduction suites and write CSVs, figures, summary.json and report.md.
+    Reproduce {
+        /// The output directory.
+        #[arg(long, default_value = "target/reproduce")]
+        out: PathBuf,
+        /// Run seeds 0 .. N.
+        #[arg(long, default_value_t = 20)]
+        seeds: u64,
+        /// Run only this suite (default: all).
+        #[arg(long, value_enum)]
+        suite: Option<Suite>,
+        /// A smoke run: 2 seeds.
+        #[arg(long)]
+        quick: bool,
+        /// The directory holding the configs.
+        #[arg(long, default_value = "configs")]
+        configs: PathBuf,
+    },
+}
+
+fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected X,Y,Z (three numbers separated by commas), got {s:?}"
+        ));
+    }
+    let mut p = [0.0; 3];
+    for (i, part) in parts.iter().enumerate() {
+        let x: f64 = part
+            .trim()
+            .parse()
+            .map_err(|_| format!("{part:?} is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("{part:?} is not a finite number"));
+        }
+        p[i] = x;
+    }
+    Ok(p)
+}
+
+fn bar(total: u64) -> ProgressBar {
+    let pb = ProgressBar::new(total);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} trials ({eta} left)",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    pb
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match run_cli(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Check { config } => match Config::load(&config) {
+            Ok(setup) => {
+                println!(
+                    "{}: ok ({} joints, lattice {:?}, {} trials)",
+                    config.display(),
+                    setup.arm.joint_count(),
+                    setup.lattice.shape(),
+                    setup.config.trials
+                );
+                Ok(ExitCode::SUCCESS)
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                Ok(ExitCode::FAILURE)
+            }
+        },
+        Command::Train {
+            config,
+            seed,
+            trials,
+            out,
+        } => {
+            let setup = Config::load(&config)?;
+            let trials = trials.unwrap_or(setup.config.trials);
+            anyhow::ensure!(trials > 0, "--trials must be at least 1");
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let pb = bar(trials);
+            let r = run::train(&setup, setup.config.learning.clone(), seed, trials, &|| {
+                pb.inc(1)
+            })?;
+            pb.finish_and_clear();
+            let mut csv = String::from("trial,error,error_gross\n");
+            for (t, (e, g)) in r.errors.iter().zip(&r.errors_gross).enumerate() {
+                csv.push_str(&format!("{t},{e},{g}\n"));
+            }
+            write_bytes(&out.join("learning_curve.csv"), csv.as_bytes())?;
+            write_bytes(&out.join("map.json"), r.trained.to_json().as_bytes())?;
+            let n = r.errors.len();
+            let last = run::mean_over(&r.errors, n.saturating_sub(100), n);
+            println!(
+                "trained {trials} trials (seed {seed}): mean error of the last 100 trials {:.3}% of D; wrote {}",
+                100.0 * last,
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Reach {
+            map,
+            config,
+            target,
+        } => {
+            let setup = Config::load(&config)?;
+            let text = std::fs::read_to_string(&map)
+                .with_context(|| format!("cannot read {}", map.display()))?;
+            let net = Network::from_json(&text).with_context(|| format!("{}", map.display()))?;
+            anyhow::ensure!(
+                net.joints() == setup.arm.joint_count(),
+                "{}: the map has {} joints, the arm of {} has {}",
+                map.display(),
+                net.joints(),
+                config.display(),
+                setup.arm.joint_count()
+            );
+            let x = glam::DVec3::from_array(target);
+            let rec = net
+                .reach(&setup.arm, &setup.eyes, x)
+                .map_err(|e| anyhow::anyhow!("cannot reach {x}: {e}"))?;
+            let d = setup.config.work_space.linear_dimension();
+            println!("winner: neuron {}", rec.winner);
+            println!("posture (rad): {:?}", rec.theta_fine);
+            println!("end effector: {}", rec.x_fine);
+            println!(
+                "error: {:.4} mm ({:.3}% of D = {d} m); after the gross move {:.4} mm",
+                1000.0 * rec.error(),
+                100.0 * rec.error() / d,
+                1000.0 * rec.error_gross()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Reproduce {
+            out,
+            seeds,
+            suite,
+            quick,
+            configs,
+        } => {
+            let opts = reproduce::Options {
+                out,
+                configs,
+                seeds: if quick { 2 } else { seeds },
+                suites: suite
+                    .map_or_else(|| vec![Suite::Redundancy, Suite::ToolPickup], |s| vec![s]),
+            };
+            let pb = bar(0);
+            let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|| pb.inc(1))?;
+            pb.finish_and_clear();
+            println!(
+                "{:<5} {:>12} {:>10}  verdict",
+                "claim", "median", "threshold"
+            );
+            for c in &summary.claims {
+                println!(
+                    "{:<5} {:>12.5} {} {:<8} {} ({}/{} seeds)",
+                    c.id,
+                    c.measured,
+                    c.direction.symbol(),
+                    c.threshold,
+                    if c.pass { "pass" } else { "FAIL" },
+                    c.seeds_passing,
+                    c.seeds
+                );
+            }
+            println!("wrote {}", opts.out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,198 @@
+//! `report.md`: the claims table, the figures, the parameters and the seed statistics.
+
+use std::fmt::Write;
+
+use crate::reproduce::Summary;
+use crate::run::{error_at, trials_to};
+use crate::stats::{mean, median, quantile};
+use crate::suites::VariantResult;
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.3}%", 100.0 * x)
+    } else {
+        "n/a".into()
+    }
+}
+
+fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "n/a".into()
+        } else {
+            "never".into()
+        };
+    }
+    if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+/// Renders the report.
+pub fn render(summary: &Summary, results: &[VariantResult]) -> String {
+    let mut s = String::new();
+    let seeds = summary.seeds;
+    let _ = writeln!(s, "# Reproduction report\n");
+    let _ = writeln!(
+        s,
+        "Martinetz, Ritter & Schulten, *Learning of Visuomotor-Coordination of a Robot Arm with \
+         Redundant Degrees of Freedom*. Produced by `cargo xtask reproduce` at commit `{}`, \
+         seeds 0..{} ({} seeds). Every number below is measured in this run; every threshold \
+         was fixed before the first run (issue \"experiments\") and is judged on the median over seeds.\n",
+        summary.commit,
+        seeds.saturating_sub(1),
+        seeds
+    );
+    let _ = writeln!(s, "## Claims\n");
+    let _ = writeln!(
+        s,
+        "| id | the paper | measured as | threshold | median | mean | 10-90% | seeds passing | verdict |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for c in &summary.claims {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} {} | {} | {} | {} .. {} | {}/{} | **{}** |",
+            c.id,
+            c.statement,
+            c.metric,
+            c.direction.symbol(),
+            num(c.threshold),
+            num(c.measured),
+            num(c.mean),
+            num(c.p10),
+            num(c.p90),
+            c.seeds_passing,
+            c.seeds,
+            if c.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let failing: Vec<_> = summary.claims.iter().filter(|c| !c.pass).collect();
+    if !failing.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nFailing claims ({}): {}. The analysis of each is in \
+            `docs/reproduction/README.md`; the seed-by-seed values are in `summary.json` (`per_seed`).",
+            failing.len(),
+            failing
+                .iter()
+                .map(|c| c.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+
+    let _ = writeln!(s, "\n## Figures\n");
+    for (f, caption) in [
+        (
+            "fig1_setup.svg",
+            "Fig. 1: the arm, the cameras and the work space (side and top view).",
+        ),
+        (
+            "fig2_learning_curve.svg",
+            "Fig. 2: error vs trial, median and 10-90% band over seeds.",
+        ),
+        (
+            "fig3_postures.svg",
+            "Fig. 3: postures along the work-space diagonal, initial, trained and pseudo-inverse reference (the median seed by error at t=6000).",
+        ),
+    ] {
+        let _ = writeln!(s, "![{caption}]({f})\n\n{caption}\n");
+    }
+
+    let _ = writeln!(s, "## Error by variant\n");
+    let _ = writeln!(
+        s,
+        "Error at trial t: the mean of the per-trial error `|x - x_f| / D` over trials t-50 .. t+49 (spec §4), per seed; then median [10%, 90%] over seeds. `D` is the work space's longest edge.\n"
+    );
+    let ts = [50usize, 200, 1000, 6000, 9950];
+    let _ = writeln!(
+        s,
+        "| variant | t=50 | t=200 | t=1000 | t=6000 | t=9950 | mean at 6000 | trials to 1% (median) | seeds below 1% at 6000 |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for r in results {
+        let mut row = format!("| {} |", r.variant.name);
+        for &t in &ts {
+            let e: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, t)).collect();
+            let _ = write!(
+                row,
+                " {} [{}, {}] |",
+                pct(median(&e)),
+                pct(quantile(&e, 0.1)),
+                pct(quantile(&e, 0.9))
+            );
+        }
+        let e6: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, 6000)).collect();
+        let to1: Vec<f64> = r
+            .seeds
+            .iter()
+            .map(|x| trials_to(&x.errors, 0.01).map_or(f64::INFINITY, |t| t as f64))
+            .collect();
+        let below = e6.iter().filter(|&&e| e < 0.01).count();
+        let _ = writeln!(
+            row,
+            " {} | {} | {}/{} |",
+            pct(mean(&e6)),
+            num(median(&to1)),
+            below,
+            r.seeds.len()
+        );
+        s.push_str(&row);
+    }
+    let _ = writeln!(
+        s,
+        "\nIn metres, multiply by D; as a fraction of the arm's total link length, multiply by D / L:\n"
+    );
+    for r in results {
+        let c = &r.variant.setup.config;
+        let d = c.work_space.linear_dimension();
+        let l = r.variant.setup.arm.total_length();
+        let e6: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, 6000)).collect();
+        let _ = writeln!(
+            s,
+            "- {}: D = {d} m, L = {l} m; median error at 6000 = {:.2} mm = {} of L",
+            r.variant.name,
+            1000.0 * d * median(&e6),
+            pct(median(&e6) * d / l)
+        );
+    }
+
+    let _ = writeln!(s, "\n## Counters (summed over seeds)\n");
+    let _ = writeln!(
+        s,
+        "| variant | trials | eq. (3) skipped | target unseen | gross move unseen | fine move unseen | eq. (5) non-finite |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in results {
+        let sum =
+            |f: fn(&visuomotor::Stats) -> u64| r.seeds.iter().map(|x| f(&x.stats)).sum::<u64>();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.variant.name,
+            sum(|x| x.trials),
+            sum(|x| x.a_updates_skipped),
+            sum(|x| x.unseen_target),
+            sum(|x| x.unseen_gross),
+            sum(|x| x.unseen_fine),
+            sum(|x| x.theta_updates_skipped)
+        );
+    }
+
+    let _ = writeln!(s, "\n## Parameters\n");
+    for (name, config) in &summary.config {
+        let _ = writeln!(
+            s,
+            "`{name}`, as parsed (the file itself says where each value comes from):\n"
+        );
+        let _ = writeln!(
+            s,
+            "```toml\n{}```\n",
+            toml::to_string(config).unwrap_or_default()
+        );
+    }
+    s
+}

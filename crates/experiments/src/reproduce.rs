@@ -1,0 +1,353 @@
+//! `vmc reproduce`: the suites, their output files, the figures and the claims table.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use serde::Serialize;
+
+use crate::claims::{self, Claim};
+use crate::config::{Config, Setup};
+use crate::figures::{self, Band, CurvePanel, PostureStage};
+use crate::output::{write_atomic, write_bytes};
+use crate::report;
+use crate::run::error_at;
+use crate::stats::{median, quantile};
+use crate::suites::{self, Variant, VariantResult};
+use visuomotor::Rule;
+
+/// A suite of the reproduction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Suite {
+    /// The 5-joint arm vs the 3-joint arm, new vs old rule: C1, C2, C3, C6, C7, C11.
+    Redundancy,
+    /// The tool pickup at trial 7000, new vs old rule: C4, C5.
+    ToolPickup,
+}
+
+impl Suite {
+    /// The suite's name in output files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Suite::Redundancy => "redundancy",
+            Suite::ToolPickup => "tool_pickup",
+        }
+    }
+}
+
+/// What to reproduce and where.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The output directory.
+    pub out: PathBuf,
+    /// The directory holding `redundant-5dof.toml`, `three-link.toml` and `tool-pickup.toml`.
+    pub configs: PathBuf,
+    /// Seeds `0 .. seeds`.
+    pub seeds: u64,
+    /// The suites to run.
+    pub suites: Vec<Suite>,
+}
+
+/// `summary.json`.
+#[derive(Serialize)]
+pub struct Summary {
+    /// The claims table.
+    pub claims: Vec<Claim>,
+    /// The configs used, by file name.
+    pub config: std::collections::BTreeMap<String, Config>,
+    /// The seeds, `0 .. N`.
+    pub seeds: u64,
+    /// The commit of the code that produced the files (`git rev-parse HEAD`), or `unknown`.
+    pub commit: String,
+}
+
+fn load(configs: &Path, name: &str) -> anyhow::Result<Setup> {
+    Ok(Config::load(&configs.join(name))?)
+}
+
+/// The variants of a suite.
+pub fn variants(suite: Suite, configs: &Path) -> anyhow::Result<Vec<Variant>> {
+    Ok(match suite {
+        Suite::Redundancy => {
+            let five = load(configs, "redundant-5dof.toml")?;
+            let three = load(configs, "three-link.toml")?;
+            let s = suite.name();
+            let mut new5 = Variant::with_rule(s, "new-5dof", &five, Rule::New);
+            new5.posture_paths = true;
+            vec![
+                new5,
+                Variant::with_rule(s, "old-5dof", &five, Rule::Old),
+                Variant::with_rule(s, "new-3dof", &three, Rule::New),
+                Variant::with_rule(s, "old-3dof", &three, Rule::Old),
+            ]
+        }
+        Suite::ToolPickup => {
+            let tool = load(configs, "tool-pickup.toml")?;
+            if tool.config.tool.is_none() {
+                bail!("tool-pickup.toml has no [tool] table");
+            }
+            let s = suite.name();
+            vec![
+                Variant::with_rule(s, "new-5dof-tool", &tool, Rule::New),
+                Variant::with_rule(s, "old-5dof-tool", &tool, Rule::Old),
+            ]
+        }
+    })
+}
+
+fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
+    results
+        .iter()
+        .find(|r| r.variant.name == name)
+        .with_context(|| format!("variant {name} missing"))
+}
+
+/// The whole reproduction: runs, files, figures and the claims. `progress` is called once per
+/// trial with the total number of trials known from `total`.
+pub fn reproduce(
+    opts: &Options,
+    total: &dyn Fn(u64),
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<Summary> {
+    if opts.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("cannot create {}", opts.out.display()))?;
+    let seeds: Vec<u64> = (0..opts.seeds).collect();
+    let mut variants_all = Vec::new();
+    for &suite in &opts.suites {
+        variants_all.extend(variants(suite, &opts.configs)?);
+    }
+    total(suites::total_trials(&variants_all, &seeds));
+    let results = suites::run_all(&variants_all, &seeds, progress)?;
+
+    let mut claims = Vec::new();
+    let mut panels = Vec::new();
+    if opts.suites.contains(&Suite::Redundancy) {
+        let new5 = find(&results, "new-5dof")?;
+        claims.extend(claims::redundancy(new5, find(&results, "new-3dof")?));
+        panels.push(curve_panel(
+            "5 vs 3 joints, new vs old rule",
+            &results,
+            "redundancy",
+            &[],
+        ));
+        write_postures(&opts.out.join("postures.csv"), new5)?;
+        draw_postures(&opts.out.join("fig3_postures.svg"), new5)?;
+        draw_setup(&opts.out.join("fig1_setup.svg"), new5)?;
+    }
+    if opts.suites.contains(&Suite::ToolPickup) {
+        let new = find(&results, "new-5dof-tool")?;
+        let at = new.variant.setup.config.tool.expect("checked").at_trial as usize;
+        claims.extend(claims::tool_pickup(
+            new,
+            find(&results, "old-5dof-tool")?,
+            at,
+        ));
+        panels.push(curve_panel(
+            "tool pickup",
+            &results,
+            "tool_pickup",
+            &[(at as f64, "tool pickup".into())],
+        ));
+    }
+    claims.sort_by(|a, b| claim_order(&a.id).cmp(&claim_order(&b.id)));
+    write_learning_curves(&opts.out.join("learning_curve.csv"), &results)?;
+    figures::learning_curves(&opts.out.join("fig2_learning_curve.svg"), &panels)?;
+
+    let mut config = std::collections::BTreeMap::new();
+    for v in &variants_all {
+        config
+            .entry(format!("{}.toml", v.setup.config.name))
+            .or_insert(v.setup.config.clone());
+    }
+    let summary = Summary {
+        claims,
+        config,
+        seeds: opts.seeds,
+        commit: commit(),
+    };
+    write_bytes(
+        &opts.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    write_bytes(
+        &opts.out.join("report.md"),
+        report::render(&summary, &results).as_bytes(),
+    )?;
+    Ok(summary)
+}
+
+fn claim_order(id: &str) -> (u32, String) {
+    let digits: String = id
+        .chars()
+        .skip(1)
+        .take_while(char::is_ascii_digit)
+        .collect();
+    (digits.parse().unwrap_or(u32::MAX), id.to_owned())
+}
+
+fn commit() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The learning curves of a suite's variants: the spec's windowed error every 50 trials.
+fn curve_panel(
+    title: &str,
+    results: &[VariantResult],
+    suite: &str,
+    markers: &[(f64, String)],
+) -> CurvePanel {
+    let bands = results
+        .iter()
+        .filter(|r| r.variant.suite == suite)
+        .map(|r| {
+            let trials = r.variant.setup.config.trials as usize;
+            let ts: Vec<usize> = (0..trials).step_by(50).chain([trials - 1]).collect();
+            let at = |q: f64| -> Vec<f64> {
+                ts.iter()
+                    .map(|&t| {
+                        let xs: Vec<f64> = r.seeds.iter().map(|s| error_at(&s.errors, t)).collect();
+                        quantile(&xs, q)
+                    })
+                    .collect()
+            };
+            Band {
+                label: r.variant.name.clone(),
+                trials: ts.iter().map(|&t| t as f64).collect(),
+                median: at(0.5),
+                p10: at(0.1),
+                p90: at(0.9),
+            }
+        })
+        .collect();
+    CurvePanel {
+        title: title.into(),
+        bands,
+        markers: markers.to_vec(),
+    }
+}
+
+fn write_learning_curves(path: &Path, results: &[VariantResult]) -> anyhow::Result<()> {
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(["suite", "variant", "seed", "trial", "error", "error_gross"])?;
+        for r in results {
+            for s in &r.seeds {
+                for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
+                    csv.write_record([
+                        r.variant.suite,
+                        &r.variant.name,
+                        &s.seed.to_string(),
+                        &t.to_string(),
+                        &e.to_string(),
+                        &g.to_string(),
+                    ])?;
+                }
+            }
+        }
+        csv.flush()?;
+        Ok(())
+    })
+}
+
+fn write_postures(path: &Path, v: &VariantResult) -> anyhow::Result<()> {
+    let n = v.variant.setup.arm.joint_count();
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        let mut header: Vec<String> = ["seed", "stage", "k", "x", "y", "z", "error"]
+            .map(String::from)
+            .to_vec();
+        header.extend((0..n).map(|j| format!("theta_{j}")));
+        csv.write_record(&header)?;
+        for s in &v.seeds {
+            let paths = s.paths.as_ref().expect("posture paths measured");
+            for (stage, p) in [
+                ("initial", &paths.initial),
+                ("trained", &paths.trained),
+                ("pseudo_inverse", &paths.pseudo_inverse),
+            ] {
+                for (k, ((x, e), theta)) in
+                    p.targets.iter().zip(&p.errors).zip(&p.postures).enumerate()
+                {
+                    let mut row = vec![
+                        s.seed.to_string(),
+                        stage.into(),
+                        k.to_string(),
+                        x.x.to_string(),
+                        x.y.to_string(),
+                        x.z.to_string(),
+                        e.to_string(),
+                    ];
+                    row.extend(theta.iter().map(f64::to_string));
+                    csv.write_record(&row)?;
+                }
+            }
+        }
+        csv.flush()?;
+        Ok(())
+    })
+}
+
+/// The seed whose error at t=6000 is the median one (ties to the lower seed): the run the
+/// posture figures show, so that they are neither the best nor the worst case.
+pub fn representative_seed(v: &VariantResult) -> usize {
+    let e: Vec<f64> = v.seeds.iter().map(|s| error_at(&s.errors, 6000)).collect();
+    let m = median(&e);
+    (0..e.len())
+        .min_by(|&a, &b| (e[a] - m).abs().total_cmp(&(e[b] - m).abs()))
+        .unwrap_or(0)
+}
+
+fn draw_postures(path: &Path, v: &VariantResult) -> anyhow::Result<()> {
+    let s = &v.seeds[representative_seed(v)];
+    let paths = s.paths.as_ref().expect("posture paths measured");
+    let arm = &v.variant.setup.arm;
+    let stage = |title: String, p: &crate::run::PosturePath| PostureStage {
+        title,
+        // A target the map could not reach (unseen) has no posture to draw.
+        postures: p
+            .postures
+            .iter()
+            .filter(|t| t.iter().all(|x| x.is_finite()))
+            .map(|t| arm.joint_positions(t))
+            .collect(),
+    };
+    let stages = [
+        stage(format!("initial (seed {})", s.seed), &paths.initial),
+        stage(
+            format!("trained, {} trials", v.variant.setup.config.trials),
+            &paths.trained,
+        ),
+        stage("pseudo-inverse reference".into(), &paths.pseudo_inverse),
+    ];
+    figures::posture_paths(path, &stages, v.variant.setup.work_space_corners())?;
+    Ok(())
+}
+
+fn draw_setup(path: &Path, v: &VariantResult) -> anyhow::Result<()> {
+    let setup = &v.variant.setup;
+    let s = &v.seeds[representative_seed(v)];
+    let paths = s.paths.as_ref().expect("posture paths measured");
+    let mid = paths.trained.postures.len() / 2;
+    let eyes = &setup.eyes;
+    let look = |d: &stereo_vision::CameraDescription| glam::DVec3::from_array(d.look_at);
+    let desc = eyes.description();
+    let fig = figures::Setup {
+        arm: setup.arm.joint_positions(&paths.trained.postures[mid]),
+        cameras: vec![
+            ("camera 1".into(), eyes.left.position(), look(&desc.left)),
+            ("camera 2".into(), eyes.right.position(), look(&desc.right)),
+        ],
+        work_space: setup.work_space_corners(),
+    };
+    figures::setup(path, &fig)?;
+    Ok(())
+}

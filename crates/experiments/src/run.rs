@@ -1,0 +1,239 @@
+//! One seeded training run of a setup, and the measurements made on it (spec §4).
+
+use glam::DVec3;
+use kinematics::reference::{self, DlsParams};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+
+use crate::config::Setup;
+
+/// The random streams of a run: the initial network and the targets come from separate streams
+/// of one seed, so that two rules run with the same seed start from the same map and see the
+/// same targets (a paired comparison).
+pub fn rngs(seed: u64) -> (ChaCha8Rng, ChaCha8Rng) {
+    let init = ChaCha8Rng::seed_from_u64(seed);
+    let mut targets = ChaCha8Rng::seed_from_u64(seed);
+    targets.set_stream(1);
+    (init, targets)
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The seed.
+    pub seed: u64,
+    /// Per trial, `|x - x_f| / D` after the fine move (NaN where the trial was skipped).
+    pub errors: Vec<f64>,
+    /// Per trial, `|x - x_i| / D` after the gross move (NaN where not reached).
+    pub errors_gross: Vec<f64>,
+    /// The network before its first trial.
+    pub initial: Network,
+    /// The network after the last trial.
+    pub trained: Network,
+}
+
+/// A fresh network for `setup` with `params`, drawn from `rng`.
+pub fn initial_network(
+    setup: &Setup,
+    params: LearningParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<Network, visuomotor::VisuomotorError> {
+    let init = Init {
+        eyes: &setup.eyes,
+        work_space: &setup.config.work_space,
+        postures: &setup.config.postures,
+    };
+    Network::random(
+        LatticeTopology::new(setup.lattice.clone()),
+        setup.arm.joint_count(),
+        params,
+        init,
+        rng,
+    )
+}
+
+/// Trains a fresh network for `trials` trials; `on_trial` is called after every trial (progress).
+pub fn train(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    on_trial: &(dyn Fn() + Sync),
+) -> Result<Run, visuomotor::VisuomotorError> {
+    let (mut init_rng, mut target_rng) = rngs(seed);
+    let initial = initial_network(setup, params, &mut init_rng)?;
+    let mut net = initial.clone();
+    let d = setup.config.work_space.linear_dimension();
+    let mut errors = Vec::with_capacity(trials as usize);
+    let mut errors_gross = Vec::with_capacity(trials as usize);
+    let mut arm = setup.arm_at(0);
+    let pickup = setup.config.tool.map(|t| t.at_trial);
+    let mut rec = TrialRecord::default();
+    for t in 0..trials {
+        if Some(t) == pickup {
+            arm = setup.arm_at(t);
+        }
+        let target = setup.config.work_space.sample(&mut target_rng);
+        let (e, eg) = match net.learn(&arm, &setup.eyes, target, &mut rec) {
+            Ok(()) => (rec.error() / d, rec.error_gross() / d),
+            Err(visuomotor::Skip::FineUnseen) => (rec.error() / d, rec.error_gross() / d),
+            Err(visuomotor::Skip::GrossUnseen) => (f64::NAN, rec.error_gross() / d),
+            Err(visuomotor::Skip::TargetUnseen) => (f64::NAN, f64::NAN),
+        };
+        errors.push(e);
+        errors_gross.push(eg);
+        on_trial();
+    }
+    Ok(Run {
+        seed,
+        errors,
+        errors_gross,
+        initial,
+        trained: net,
+    })
+}
+
+/// The mean of the finite values of `xs[lo..hi]` (clipped to `xs`), NaN if there are none.
+pub fn mean_over(xs: &[f64], lo: usize, hi: usize) -> f64 {
+    let hi = hi.min(xs.len());
+    let lo = lo.min(hi);
+    let (sum, n) = xs[lo..hi]
+        .iter()
+        .filter(|x| x.is_finite())
+        .fold((0.0, 0usize), |(s, n), &x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { sum / n as f64 }
+}
+
+/// The error at trial `t` (spec §4): the mean over trials `t-50 .. t+49`, clipped to the run.
+pub fn error_at(errors: &[f64], t: usize) -> f64 {
+    mean_over(errors, t.saturating_sub(50), t + 50)
+}
+
+/// The first trial `t` whose error (spec §4 window) is at or below `level`, if any.
+pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
+    (0..errors.len())
+        .step_by(10)
+        .find(|&t| error_at(errors, t) <= level)
+}
+
+/// A posture path along the work space's diagonal (Fig. 3, spec §4).
+#[derive(Clone, Debug, Serialize)]
+pub struct PosturePath {
+    /// The targets.
+    pub targets: Vec<DVec3>,
+    /// The final posture for each target.
+    pub postures: Vec<Vec<f64>>,
+    /// `|x - x_f| / D` for each target.
+    pub errors: Vec<f64>,
+}
+
+impl PosturePath {
+    /// `J = sum_k |theta_{k+1} - theta_k|`, radians.
+    pub fn total_variation(&self) -> f64 {
+        self.steps().iter().sum()
+    }
+    /// The largest single step `|theta_{k+1} - theta_k|`.
+    pub fn largest_step(&self) -> f64 {
+        self.steps().iter().copied().fold(0.0, f64::max)
+    }
+    /// The mean step.
+    pub fn mean_step(&self) -> f64 {
+        let s = self.steps();
+        if s.is_empty() {
+            0.0
+        } else {
+            s.iter().sum::<f64>() / s.len() as f64
+        }
+    }
+    fn steps(&self) -> Vec<f64> {
+        self.postures
+            .windows(2)
+            .map(|p| {
+                p[0].iter()
+                    .zip(&p[1])
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect()
+    }
+}
+
+/// The network, learning off, reaches each of `count` diagonal targets.
+pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
+    let arm = &setup.arm;
+    let d = setup.config.work_space.linear_dimension();
+    let targets = setup.config.work_space.diagonal(count);
+    let mut postures = Vec::with_capacity(count);
+    let mut errors = Vec::with_capacity(count);
+    for &x in &targets {
+        match net.reach(arm, &setup.eyes, x) {
+            Ok(rec) => {
+                errors.push(rec.error() / d);
+                postures.push(rec.theta_fine);
+            }
+            Err(_) => {
+                // Unseen moves do not happen inside a validated work space; keep the row honest.
+                errors.push(f64::NAN);
+                postures.push(vec![f64::NAN; arm.joint_count()]);
+            }
+        }
+    }
+    PosturePath {
+        targets,
+        postures,
+        errors,
+    }
+}
+
+/// The model-based reference: resolved-rate (damped least squares) tracking of the same targets,
+/// starting from `start`. It knows the kinematics; the learner does not.
+pub fn pseudo_inverse_path(
+    setup: &Setup,
+    start: &[f64],
+    count: usize,
+) -> Result<PosturePath, kinematics::KinematicsError> {
+    let arm = &setup.arm;
+    let d = setup.config.work_space.linear_dimension();
+    let targets = setup.config.work_space.diagonal(count);
+    let postures = reference::track_path(arm, start, &targets, &DlsParams::default())?;
+    let errors = targets
+        .iter()
+        .zip(&postures)
+        .map(|(x, p)| (*x - arm.end_effector(p)).length() / d)
+        .collect();
+    Ok(PosturePath {
+        targets,
+        postures,
+        errors,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_clip_and_skip_nan() {
+        let xs = [1.0, f64::NAN, 3.0];
+        assert_eq!(mean_over(&xs, 0, 10), 2.0);
+        assert!(mean_over(&xs, 5, 10).is_nan());
+        let ramp: Vec<f64> = (0..200).map(f64::from).collect();
+        // t = 100: mean of 50 ..= 149
+        assert_eq!(error_at(&ramp, 100), 99.5);
+    }
+
+    #[test]
+    fn path_measures() {
+        let p = PosturePath {
+            targets: vec![DVec3::ZERO; 3],
+            postures: vec![vec![0.0, 0.0], vec![3.0, 4.0], vec![3.0, 5.0]],
+            errors: vec![0.0; 3],
+        };
+        assert_eq!(p.total_variation(), 6.0);
+        assert_eq!(p.largest_step(), 5.0);
+        assert_eq!(p.mean_step(), 3.0);
+    }
+}
