@@ -1,5 +1,10 @@
-//! Project automation. `cargo xtask --help` lists the tasks.
+//! Project automation: `cargo xtask --help` lists the tasks. xtask only orchestrates: the work
+//! itself is done by the `vmc` binary of the experiments crate, built in release mode.
 
+use std::path::PathBuf;
+use std::process::Command;
+
+use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 
 /// Project automation for the visuomotor-som workspace.
@@ -12,12 +17,77 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Run the reproduction suites of the paper and write figures, CSVs and the claims table.
-    Reproduce,
+    /// Reproduce the paper: run the suites (seeds in parallel) and write learning_curve.csv,
+    /// postures.csv, summary.json, report.md and the figures to DIR.
+    Reproduce {
+        /// The output directory.
+        #[arg(long, default_value = "target/reproduce")]
+        out: PathBuf,
+        /// Run seeds 0 .. N (at least 10 for the claims; the default is 20).
+        #[arg(long, default_value_t = 20)]
+        seeds: u64,
+        /// Run one suite only: redundancy or tool-pickup.
+        #[arg(long)]
+        suite: Option<String>,
+        /// A smoke run of every suite with 2 seeds (a few seconds).
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+fn workspace_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_owned()
+}
+
+/// Runs `vmc ARGS` from the workspace root, built in release mode.
+fn vmc(args: &[String]) -> anyhow::Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(workspace_root())
+        .args([
+            "run",
+            "--release",
+            "--quiet",
+            "--package",
+            "experiments",
+            "--bin",
+            "vmc",
+            "--",
+        ])
+        .args(args)
+        .status()
+        .context("cannot start cargo")?;
+    if !status.success() {
+        bail!("vmc {} failed ({status})", args.join(" "));
+    }
+    Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().task {
-        Task::Reproduce => anyhow::bail!("`reproduce` is not implemented yet (see the experiments issue)"),
+        Task::Reproduce {
+            out,
+            seeds,
+            suite,
+            quick,
+        } => {
+            let mut args = vec![
+                "reproduce".to_owned(),
+                "--out".into(),
+                out.display().to_string(),
+                "--seeds".into(),
+                seeds.to_string(),
+            ];
+            if let Some(s) = suite {
+                args.extend(["--suite".into(), s]);
+            }
+            if quick {
+                args.push("--quick".into());
+            }
+            vmc(&args)
+        }
     }
 }

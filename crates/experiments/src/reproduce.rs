@@ -152,7 +152,7 @@ pub fn reproduce(
             &[(at as f64, "tool pickup".into())],
         ));
     }
-    claims.sort_by(|a, b| claim_order(&a.id).cmp(&claim_order(&b.id)));
+    claims.sort_by_key(|c| claim_order(&c.id));
     write_learning_curves(&opts.out.join("learning_curve.csv"), &results)?;
     figures::learning_curves(&opts.out.join("fig2_learning_curve.svg"), &panels)?;
 

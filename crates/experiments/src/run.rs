@@ -76,10 +76,11 @@ pub fn train(
             arm = setup.arm_at(t);
         }
         let target = setup.config.work_space.sample(&mut target_rng);
+        // A trial the cameras could not follow still left the arm somewhere: its error counts.
         let (e, eg) = match net.learn(&arm, &setup.eyes, target, &mut rec) {
-            Ok(()) => (rec.error() / d, rec.error_gross() / d),
-            Err(visuomotor::Skip::FineUnseen) => (rec.error() / d, rec.error_gross() / d),
-            Err(visuomotor::Skip::GrossUnseen) => (f64::NAN, rec.error_gross() / d),
+            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
+                (rec.error() / d, rec.error_gross() / d)
+            }
             Err(visuomotor::Skip::TargetUnseen) => (f64::NAN, f64::NAN),
         };
         errors.push(e);
@@ -168,14 +169,15 @@ pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
     let targets = setup.config.work_space.diagonal(count);
     let mut postures = Vec::with_capacity(count);
     let mut errors = Vec::with_capacity(count);
+    let mut rec = TrialRecord::default();
     for &x in &targets {
-        match net.reach(arm, &setup.eyes, x) {
-            Ok(rec) => {
+        match net.reach(arm, &setup.eyes, x, &mut rec) {
+            // An unseen move is still a posture the arm took: it belongs on the path.
+            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
                 errors.push(rec.error() / d);
-                postures.push(rec.theta_fine);
+                postures.push(rec.theta_fine.clone());
             }
-            Err(_) => {
-                // Unseen moves do not happen inside a validated work space; keep the row honest.
+            Err(visuomotor::Skip::TargetUnseen) => {
                 errors.push(f64::NAN);
                 postures.push(vec![f64::NAN; arm.joint_count()]);
             }

@@ -16,8 +16,11 @@ fn main() {
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |name: &str| -> u64 {
-            let v = args.next().unwrap_or_else(|| usage(&format!("{name} needs a value")));
-            v.parse().unwrap_or_else(|_| usage(&format!("{name}: not a whole number: {v}")))
+            let v = args
+                .next()
+                .unwrap_or_else(|| usage(&format!("{name} needs a value")));
+            v.parse()
+                .unwrap_or_else(|_| usage(&format!("{name}: not a whole number: {v}")))
         };
         match arg.as_str() {
             "--seed" => seed = value("--seed"),
@@ -35,7 +38,11 @@ fn main() {
     let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let postures = kinematics::PostureSampler::default();
-    let init = Init { eyes: &eyes, work_space: &work_space, postures: &postures };
+    let init = Init {
+        eyes: &eyes,
+        work_space: &work_space,
+        postures: &postures,
+    };
     let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
         .expect("the default setup is valid");
 
@@ -51,11 +58,18 @@ fn main() {
             }
         }
     }
-    println!("seed {seed}, rule {:?}, {trials} trials, D = {d} m", net.params().rule);
+    println!(
+        "seed {seed}, rule {:?}, {trials} trials, D = {d} m",
+        net.params().rule
+    );
     for t in [200usize, 1000, 6000, 10_000] {
         let lo = t.saturating_sub(50).min(trials);
         let hi = (t + 50).min(trials);
-        let window: Vec<f64> = errors[lo..hi].iter().copied().filter(|e| e.is_finite()).collect();
+        let window: Vec<f64> = errors[lo..hi]
+            .iter()
+            .copied()
+            .filter(|e| e.is_finite())
+            .collect();
         if window.is_empty() {
             continue;
         }

@@ -39,13 +39,17 @@ pub fn jacobian_update(
     a_star: &mut [f64],
 ) -> bool {
     let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
-    if !(dv2.sqrt() >= dv_min) {
+    // NaN fails this test too: a non-finite observation never divides.
+    let large_enough = dv2.sqrt() >= dv_min;
+    if !large_enough {
         return false;
     }
     let inv = 1.0 / dv2;
     let mut ok = true;
     for (row, out) in a_s.chunks_exact(4).zip(a_star.chunks_exact_mut(4)) {
-        let ar = (row[0] * residual[0] + row[1] * residual[1] + row[2] * residual[2]
+        let ar = (row[0] * residual[0]
+            + row[1] * residual[1]
+            + row[2] * residual[2]
             + row[3] * residual[3])
             * inv;
         for k in 0..4 {
@@ -94,11 +98,22 @@ mod tests {
         fine_move(&a, &u, &v_i, &mut dtheta);
         let dv = sub4(&v_f, &v_i);
         let mut a_star = vec![0.0; 20];
-        assert!(jacobian_update(&a, &sub4(&u, &v_f), &dv, 1e-12, &mut a_star));
+        assert!(jacobian_update(
+            &a,
+            &sub4(&u, &v_f),
+            &dv,
+            1e-12,
+            &mut a_star
+        ));
         let mut back = [0.0; 5];
         mat_vec(&a_star, &dv, &mut back);
         for j in 0..5 {
-            assert!((back[j] - dtheta[j]).abs() < 1e-12, "{j}: {} vs {}", back[j], dtheta[j]);
+            assert!(
+                (back[j] - dtheta[j]).abs() < 1e-12,
+                "{j}: {} vs {}",
+                back[j],
+                dtheta[j]
+            );
         }
     }
 
@@ -106,8 +121,20 @@ mod tests {
     fn eq3_skips_a_vanishing_dv() {
         let a = vec![1.0; 8];
         let mut a_star = vec![7.0; 8];
-        assert!(!jacobian_update(&a, &[1.0; 4], &[0.0; 4], 1e-9, &mut a_star));
-        assert!(!jacobian_update(&a, &[1.0; 4], &[f64::NAN; 4], 1e-9, &mut a_star));
+        assert!(!jacobian_update(
+            &a,
+            &[1.0; 4],
+            &[0.0; 4],
+            1e-9,
+            &mut a_star
+        ));
+        assert!(!jacobian_update(
+            &a,
+            &[1.0; 4],
+            &[f64::NAN; 4],
+            1e-9,
+            &mut a_star
+        ));
         assert_eq!(a_star, vec![7.0; 8]);
     }
 

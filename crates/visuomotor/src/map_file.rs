@@ -3,10 +3,10 @@
 use serde::{Deserialize, Serialize};
 use som_lattice::Lattice;
 
+use crate::VisuomotorError;
 use crate::network::{Network, Stats};
 use crate::params::LearningParams;
 use crate::topology::LatticeTopology;
-use crate::VisuomotorError;
 
 /// The version of the map file format this crate writes and reads.
 pub const FORMAT_VERSION: u32 = 1;

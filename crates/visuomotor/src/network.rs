@@ -6,13 +6,11 @@ use kinematics::PostureSampler;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use crate::equations::{
-    fine_move, jacobian_update, mat_vec, share_output, step_toward, sub4,
-};
+use crate::VisuomotorError;
+use crate::equations::{fine_move, jacobian_update, mat_vec, share_output, step_toward, sub4};
 use crate::params::{Eq5Reading, LearningParams, Rule};
 use crate::topology::{LatticeTopology, Topology};
 use crate::world::{Arm, Eyes, WorkSpace};
-use crate::VisuomotorError;
 
 /// Why a trial was skipped. A skipped trial leaves the network untouched (but for its counters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -217,7 +215,9 @@ impl<T: Topology> Network<T> {
             theta.extend_from_slice(&posture);
         }
         let s = params.a_init_scale;
-        let a = (0..nodes * joints * 4).map(|_| rng.random_range(-s..=s)).collect();
+        let a = (0..nodes * joints * 4)
+            .map(|_| rng.random_range(-s..=s))
+            .collect();
         Self::from_parts(topology, joints, w, theta, a, params)
     }
 
@@ -267,7 +267,12 @@ impl<T: Topology> Network<T> {
 
     /// Whether every number in the network is finite.
     pub fn is_finite(&self) -> bool {
-        self.w.as_flattened().iter().chain(&self.theta).chain(&self.a).all(|x| x.is_finite())
+        self.w
+            .as_flattened()
+            .iter()
+            .chain(&self.theta)
+            .chain(&self.a)
+            .all(|x| x.is_finite())
     }
 
     /// The winner `s = argmin_r |u - w_r|`.
@@ -318,13 +323,22 @@ impl<T: Topology> Network<T> {
         target: DVec3,
         rec: &mut TrialRecord,
     ) -> Result<(), Skip> {
-        assert_eq!(arm.joint_count(), self.joints, "the arm's joint count differs from the network's");
+        assert_eq!(
+            arm.joint_count(),
+            self.joints,
+            "the arm's joint count differs from the network's"
+        );
         rec.trial = self.stats.trials;
         rec.target = target;
         rec.a_update_skipped = false;
         rec.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
         rec.winner = self.winner(&rec.u);
-        self.gross_move(arm, eyes, rec)?;
+        if let Err(skip) = self.gross_move(arm, eyes, rec) {
+            // No fine move without v_i: the arm stays where the gross move put it.
+            rec.theta_fine.clone_from(&rec.theta_gross);
+            rec.x_fine = rec.x_gross;
+            return Err(skip);
+        }
         let s = rec.winner;
         rec.theta_fine.resize(self.joints, 0.0);
         let from = match self.params.rule {
@@ -342,15 +356,17 @@ impl<T: Topology> Network<T> {
 
     /// Reaches `target` with learning off: the same gross and fine moves, the network untouched.
     /// The final posture is `rec.theta_fine` (Fig. 3's posture paths, using a trained map).
+    ///
+    /// When a move is not seen, `rec` still holds the posture the arm took (after an unseen
+    /// gross move, the gross posture: there is no fine move without `v_i`).
     pub fn reach<A: Arm + ?Sized, E: Eyes + ?Sized>(
         &self,
         arm: &A,
         eyes: &E,
         target: DVec3,
-    ) -> Result<TrialRecord, Skip> {
-        let mut rec = TrialRecord::default();
-        self.moves(arm, eyes, target, &mut rec)?;
-        Ok(rec)
+        rec: &mut TrialRecord,
+    ) -> Result<(), Skip> {
+        self.moves(arm, eyes, target, rec)
     }
 
     /// One learning trial (spec §1): see the target, gross and fine move, then eq. (3), eq. (4),

@@ -73,7 +73,10 @@ impl LearningParams {
 
     /// The predecessors' rule with the same schedules.
     pub fn old_rule() -> Self {
-        Self { rule: Rule::Old, ..Self::paper_default() }
+        Self {
+            rule: Rule::Old,
+            ..Self::paper_default()
+        }
     }
 
     /// Checks every value: schedules positive and finite, `t_max > 0`, scales finite and positive.
@@ -136,6 +139,11 @@ mod tests {
         assert!(e.contains("learning.t_max"), "{e}");
         let mut p = LearningParams::paper_default();
         p.a_init_scale = 0.0;
-        assert!(p.validate().unwrap_err().to_string().contains("a_init_scale"));
+        assert!(
+            p.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("a_init_scale")
+        );
     }
 }

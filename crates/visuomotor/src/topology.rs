@@ -38,7 +38,8 @@ impl Topology for LatticeTopology {
         self.lattice.len()
     }
     fn neighbourhood(&mut self, winner: usize, sigma: f64, out: &mut [f64]) {
-        self.lattice.neighbourhood_into(winner, sigma, &mut self.scratch, out);
+        self.lattice
+            .neighbourhood_into(winner, sigma, &mut self.scratch, out);
     }
     fn adjacent_pairs(&self) -> Vec<(usize, usize)> {
         self.lattice.neighbour_pairs().collect()

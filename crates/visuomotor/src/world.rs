@@ -75,7 +75,10 @@ impl WorkSpace {
 
     /// The box of the project's default setup (`configs/redundant-5dof.toml` restates it).
     pub fn paper_default() -> Self {
-        Self { min: [0.35, -0.30, 0.0], max: [0.70, 0.30, 0.20] }
+        Self {
+            min: [0.35, -0.30, 0.0],
+            max: [0.70, 0.30, 0.20],
+        }
     }
 
     /// Checks that the corners are finite and ordered.
@@ -121,7 +124,9 @@ impl WorkSpace {
         match count {
             0 => Vec::new(),
             1 => vec![a.lerp(b, 0.5)],
-            _ => (0..count).map(|k| a.lerp(b, k as f64 / (count - 1) as f64)).collect(),
+            _ => (0..count)
+                .map(|k| a.lerp(b, k as f64 / (count - 1) as f64))
+                .collect(),
         }
     }
 

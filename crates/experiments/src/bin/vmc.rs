@@ -194,8 +194,8 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 setup.arm.joint_count()
             );
             let x = glam::DVec3::from_array(target);
-            let rec = net
-                .reach(&setup.arm, &setup.eyes, x)
+            let mut rec = visuomotor::TrialRecord::default();
+            net.reach(&setup.arm, &setup.eyes, x, &mut rec)
                 .map_err(|e| anyhow::anyhow!("cannot reach {x}: {e}"))?;
             let d = setup.config.work_space.linear_dimension();
             println!("winner: neuron {}", rec.winner);

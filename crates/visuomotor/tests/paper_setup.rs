@@ -1,0 +1,73 @@
+//! Seeded end-to-end runs on the paper's setup (5-joint arm, two cameras, 7 x 12 x 4 lattice).
+
+use rand::SeedableRng;
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+
+/// The per-trial errors (fraction of D) of `trials` trials, seed `seed`.
+fn run(params: LearningParams, seed: u64, trials: usize) -> Vec<f64> {
+    let arm = kinematics::Arm::paper_five_joint();
+    let eyes = stereo_vision::StereoPair::paper_default();
+    let ws = WorkSpace::paper_default();
+    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let postures = kinematics::PostureSampler::default();
+    let init = Init {
+        eyes: &eyes,
+        work_space: &ws,
+        postures: &postures,
+    };
+    let mut net =
+        Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng).unwrap();
+    let mut rec = TrialRecord::default();
+    let d = ws.linear_dimension();
+    (0..trials)
+        .map(|_| {
+            let x = ws.sample(&mut rng);
+            let _ = net.learn(&arm, &eyes, x, &mut rec);
+            (rec.target - rec.x_fine).length() / d
+        })
+        .collect()
+}
+
+fn mean(xs: &[f64]) -> f64 {
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
+/// The first and the last 100-trial mean error of 3000 trials, for seeds 1..=5.
+fn start_and_end(params: &LearningParams) -> (Vec<f64>, Vec<f64>) {
+    (1..=5)
+        .map(|seed| {
+            let e = run(params.clone(), seed, 3000);
+            (mean(&e[..100]), mean(&e[2900..]))
+        })
+        .unzip()
+}
+
+#[test]
+fn new_rule_lowers_the_error_tenfold_in_3000_trials() {
+    let (start, end) = start_and_end(&LearningParams::paper_default());
+    let ratios: Vec<f64> = start.iter().zip(&end).map(|(s, e)| s / e).collect();
+    // Judged on the median of 5 seeds, as the claims are: single seeds can fail (see report.md).
+    assert!(
+        median(ratios.clone()) >= 10.0,
+        "start/end ratios {ratios:?}"
+    );
+}
+
+#[test]
+fn old_rule_learns_more_slowly() {
+    let (new_start, new_end) = start_and_end(&LearningParams::paper_default());
+    let (old_start, old_end) = start_and_end(&LearningParams::old_rule());
+    let new_ratio = median(new_start.iter().zip(&new_end).map(|(s, e)| s / e).collect());
+    let old_ratio = median(old_start.iter().zip(&old_end).map(|(s, e)| s / e).collect());
+    // Same seeds, same initial maps and targets: the old rule lowers the error, but far less.
+    // (It plateaus: its fine move ignores v_i, so the gross miss of theta_s stays in the error;
+    // docs/reproduction/README.md has the measured curves.)
+    assert!(old_ratio > 1.0, "old rule start/end {old_ratio}");
+    assert!(old_ratio < new_ratio, "old {old_ratio} vs new {new_ratio}");
+}
