@@ -37,7 +37,7 @@ fn main() {
     let d = work_space.linear_dimension();
     let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let postures = kinematics::PostureSampler::default();
+    let postures = LearningParams::paper_postures();
     let init = Init {
         eyes: &eyes,
         work_space: &work_space,

@@ -30,7 +30,8 @@
 //! let work_space = WorkSpace::paper_default();
 //! let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
 //! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-//! let init = Init { eyes: &eyes, work_space: &work_space, postures: &Default::default() };
+//! let postures = LearningParams::paper_postures();
+//! let init = Init { eyes: &eyes, work_space: &work_space, postures: &postures };
 //! let mut net = Network::random(
 //!     LatticeTopology::new(lattice), 5, LearningParams::paper_default(), init, &mut rng,
 //! ).unwrap();

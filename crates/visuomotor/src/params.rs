@@ -61,14 +61,25 @@ impl LearningParams {
             rule: Rule::New,
             eq5: Eq5Reading::Derived,
             eps: s(1.0, 0.05),
-            sigma: s(3.0, 0.1),
-            eps_out: s(0.9, 0.9),
+            sigma: s(2.0, 0.2),
+            eps_out: s(0.9, 0.5),
             sigma_out: s(2.5, 0.01),
-            t_max: 10_000.0,
+            t_max: 6_000.0,
             share_a: true,
-            a_init_scale: 1.0,
+            a_init_scale: 0.3,
             dv_min: 1e-9,
         }
+    }
+
+    /// The initial postures of the project's setup: yaw within +-60 degrees, shoulder between
+    /// horizontal and vertical, every bend downward by at most 0.3 rad (so every posture is convex).
+    pub fn paper_postures() -> kinematics::PostureSampler {
+        kinematics::PostureSampler::new(
+            [-std::f64::consts::FRAC_PI_3, std::f64::consts::FRAC_PI_3],
+            [0.0, std::f64::consts::FRAC_PI_2],
+            [-0.3, 0.0],
+        )
+        .expect("valid intervals")
     }
 
     /// The predecessors' rule with the same schedules.

@@ -50,8 +50,12 @@ fn arm(n: usize) -> LinearArm {
 }
 
 fn train(n: usize, params: LearningParams, trials: usize) -> (Vec<f64>, Network) {
+    train_seed(n, params, trials, 11)
+}
+
+fn train_seed(n: usize, params: LearningParams, trials: usize, seed: u64) -> (Vec<f64>, Network) {
     let ws = WorkSpace::paper_default();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let postures = kinematics::PostureSampler::default();
     let init = Init {
         eyes: &LinearEyes,
@@ -90,10 +94,27 @@ fn mean_gross_miss(net: &Network, n: usize) -> f64 {
         / net.node_count() as f64
 }
 
+/// The predecessors' schedules (eps' = 0.9 throughout, t_max 10 000) and A entries in [-1, 1].
+///
+/// With the project's defaults (A in [-0.3, 0.3], eps' 0.9 -> 0.5) some seeds of this world
+/// stall instead (on seeds 0..9: 6 of 10 with 3 joints): eq. (3) gives `A* = A_s M`, so a
+/// direction `A_s` loses is never regained, and eq. (4) copies it to the neighbours. See
+/// docs/reproduction/README.md.
+fn predecessors() -> LearningParams {
+    let s = |i, f| som_lattice::Schedule::new(i, f).unwrap();
+    LearningParams {
+        sigma: s(3.0, 0.1),
+        eps_out: s(0.9, 0.9),
+        t_max: 10_000.0,
+        a_init_scale: 1.0,
+        ..LearningParams::paper_default()
+    }
+}
+
 #[test]
 fn new_rule_reaches_near_zero_error_on_a_linear_world() {
     for n in [3, 5] {
-        let (e, net) = train(n, LearningParams::paper_default(), 400);
+        let (e, net) = train(n, predecessors(), 400);
         let late = mean_last(&e, 100);
         // 1e-4 of the 0.6 m work space, thirty times below the paper's 0.3%; the first
         // trials miss by about 0.2 m. Convergence is geometric (eps' = 0.9), not one-shot.

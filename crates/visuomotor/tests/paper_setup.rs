@@ -10,7 +10,7 @@ fn run(params: LearningParams, seed: u64, trials: usize) -> Vec<f64> {
     let ws = WorkSpace::paper_default();
     let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let postures = kinematics::PostureSampler::default();
+    let postures = LearningParams::paper_postures();
     let init = Init {
         eyes: &eyes,
         work_space: &ws,
@@ -61,13 +61,24 @@ fn new_rule_lowers_the_error_tenfold_in_3000_trials() {
 
 #[test]
 fn old_rule_learns_more_slowly() {
-    let (new_start, new_end) = start_and_end(&LearningParams::paper_default());
-    let (old_start, old_end) = start_and_end(&LearningParams::old_rule());
-    let new_ratio = median(new_start.iter().zip(&new_end).map(|(s, e)| s / e).collect());
-    let old_ratio = median(old_start.iter().zip(&old_end).map(|(s, e)| s / e).collect());
-    // Same seeds, same initial maps and targets: the old rule lowers the error, but far less.
-    // (It plateaus: its fine move ignores v_i, so the gross miss of theta_s stays in the error;
-    // docs/reproduction/README.md has the measured curves.)
-    assert!(old_ratio > 1.0, "old rule start/end {old_ratio}");
-    assert!(old_ratio < new_ratio, "old {old_ratio} vs new {new_ratio}");
+    // Same seeds, same initial maps and targets for both rules.
+    let curves = |p: &LearningParams| -> Vec<Vec<f64>> {
+        (1..=5).map(|s| run(p.clone(), s, 3000)).collect()
+    };
+    let (new, old) = (
+        curves(&LearningParams::paper_default()),
+        curves(&LearningParams::old_rule()),
+    );
+    let whole = |c: &[Vec<f64>]| median(c.iter().map(|e| mean(e)).collect());
+    let old_ratio = median(
+        old.iter()
+            .map(|e| mean(&e[..100]) / mean(&e[2900..]))
+            .collect(),
+    );
+    // The old rule learns (its error falls severalfold) ...
+    assert!(old_ratio > 3.0, "old rule start/end {old_ratio}");
+    // ... but over the first 3000 trials its mean error is far above the new rule's, whose
+    // fine move corrects with what the cameras saw (v_i) from the first trial on.
+    let (n, o) = (whole(&new), whole(&old));
+    assert!(o > 2.0 * n, "mean error over 3000 trials: old {o}, new {n}");
 }
