@@ -7,7 +7,7 @@ use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
 use crate::VisuomotorError;
-use crate::equations::{fine_move, jacobian_update, mat_vec, share_output, step_toward, sub4};
+use crate::equations::{fine_move, jacobian_update, mat_vec, step_toward, sub4};
 use crate::params::{Eq5Reading, LearningParams, Rule};
 use crate::topology::{LatticeTopology, Topology};
 use crate::world::{Arm, Eyes, WorkSpace};
@@ -102,6 +102,8 @@ struct Scratch {
     h: Vec<f64>,
     h_out: Vec<f64>,
     a_star: Vec<f64>,
+    /// The winner's `A_s` after eq. (4), for eq. (5).
+    a_new: Vec<f64>,
     theta_star: Vec<f64>,
     tmp: Vec<f64>,
 }
@@ -112,6 +114,7 @@ impl Scratch {
             h: vec![0.0; nodes],
             h_out: vec![0.0; nodes],
             a_star: vec![0.0; joints * 4],
+            a_new: vec![0.0; joints * 4],
             theta_star: vec![0.0; joints],
             tmp: vec![0.0; joints],
         }
@@ -414,22 +417,29 @@ impl<T: Topology> Network<T> {
         };
         let sc = &mut self.scratch;
         self.topology.neighbourhood(s, sigma_out, &mut sc.h_out);
+        self.topology.neighbourhood(s, sigma, &mut sc.h);
 
-        // eq. (3), then eq. (4).
+        // eq. (3), then eq. (4). With sharing, eq. (4) itself runs in the single pass below; the
+        // winner's new A_s, which eq. (5) needs first, is computed here by the same expression.
         let a_s = &self.a[s * m..(s + 1) * m];
-        if jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star) {
+        let share_a = if jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star) {
             if p.share_a {
-                share_output(&mut self.a, &sc.a_star, eps_out, &sc.h_out);
+                sc.a_new.copy_from_slice(a_s);
+                step_toward(&mut sc.a_new, &sc.a_star, eps_out * sc.h_out[s]);
+                true
             } else {
                 step_toward(&mut self.a[s * m..(s + 1) * m], &sc.a_star, eps_out);
+                sc.a_new.copy_from_slice(&self.a[s * m..(s + 1) * m]);
+                false
             }
         } else {
             rec.a_update_skipped = true;
             self.stats.a_updates_skipped += 1;
-        }
+            sc.a_new.copy_from_slice(a_s);
+            false
+        };
 
         // eq. (5) with the improved A_s, then eq. (6).
-        let a_new = &self.a[s * m..(s + 1) * m];
         let theta_s = &self.theta[s * n..(s + 1) * n];
         let e = match (p.rule, p.eq5) {
             (Rule::Old, _) => sub4(&rec.u, &rec.v_f),
@@ -442,21 +452,125 @@ impl<T: Topology> Network<T> {
                 [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
             }
         };
-        mat_vec(a_new, &e, &mut sc.tmp);
+        mat_vec(&sc.a_new, &e, &mut sc.tmp);
         let mut finite = true;
         for ((ts, &th), &d) in sc.theta_star.iter_mut().zip(theta_s).zip(&sc.tmp) {
             *ts = th + d;
             finite &= ts.is_finite();
         }
-        if finite {
-            share_output(&mut self.theta, &sc.theta_star, eps_out, &sc.h_out);
-        } else {
+        if !finite {
             self.stats.theta_updates_skipped += 1;
         }
 
-        // The Kohonen step for the inputs.
-        self.topology.neighbourhood(s, sigma, &mut sc.h);
-        som_lattice::kohonen_step(&mut self.w, &rec.u, eps, &sc.h);
+        // Eqs. (4) and (6) and the Kohonen step `w_r += eps h_rs (u - w_r)` in one pass.
+        let pass = Pass {
+            a_star: share_a.then_some(&sc.a_star[..]),
+            theta_star: finite.then_some(&sc.theta_star[..]),
+            eps_out,
+            h_out: &sc.h_out,
+            eps,
+            h: &sc.h,
+            u: &rec.u,
+        };
+        match n {
+            3 => pass.run::<3, 12>(&mut self.a, &mut self.theta, &mut self.w),
+            5 => pass.run::<5, 20>(&mut self.a, &mut self.theta, &mut self.w),
+            7 => pass.run::<7, 28>(&mut self.a, &mut self.theta, &mut self.w),
+            _ => pass.run_dyn(n, &mut self.a, &mut self.theta, &mut self.w),
+        }
+    }
+}
+
+/// The shared update of every neuron `r` after a trial, in one pass over the neurons:
+/// eq. (4) `A_r += eps' h'_rs (A* - A_r)` (if `a_star`), eq. (6) `theta_r += eps' h'_rs
+/// (theta* - theta_r)` (if `theta_star`) and the Kohonen step `w_r = (1 - a) w_r + a u` with
+/// `a = eps h_rs`: the same expressions as [`crate::equations::share_output`] and
+/// [`som_lattice::kohonen_step`], so the same numbers to the bit. A neuron whose factor is exactly
+/// 0 is skipped (adding `0 * x` is the identity; the one bit it could change is the sign of a
+/// stored `-0.0`, which no trial produces).
+struct Pass<'a> {
+    a_star: Option<&'a [f64]>,
+    theta_star: Option<&'a [f64]>,
+    eps_out: f64,
+    h_out: &'a [f64],
+    eps: f64,
+    h: &'a [f64],
+    u: &'a [f64; 4],
+}
+
+impl Pass<'_> {
+    /// The pass for `N` joints (`M = 4 N`): fixed-size rows unroll and vectorise.
+    #[inline(always)]
+    fn run<const N: usize, const M: usize>(
+        &self,
+        a: &mut [f64],
+        theta: &mut [f64],
+        w: &mut [[f64; 4]],
+    ) {
+        let nodes = w.len();
+        assert!(a.len() == nodes * M && theta.len() == nodes * N && self.h.len() == nodes);
+        assert!(self.h_out.len() == nodes);
+        // Local copies: provably not aliased with the rows, so the row loops vectorise.
+        let a_star: Option<[f64; M]> = self.a_star.map(|x| x.try_into().expect("4 n entries"));
+        let t_star: Option<[f64; N]> = self.theta_star.map(|x| x.try_into().expect("n entries"));
+        let u = *self.u;
+        let rows = a
+            .chunks_exact_mut(M)
+            .zip(theta.chunks_exact_mut(N))
+            .zip(w.iter_mut())
+            .zip(self.h_out.iter().zip(self.h));
+        for (((ar, tr), wr), (&ho, &hr)) in rows {
+            let g = self.eps_out * ho;
+            if g != 0.0 {
+                if let Some(t) = &a_star {
+                    let ar: &mut [f64; M] = ar.try_into().expect("rows of M");
+                    for (yk, &tk) in ar.iter_mut().zip(t) {
+                        *yk += g * (tk - *yk);
+                    }
+                }
+                if let Some(t) = &t_star {
+                    let tr: &mut [f64; N] = tr.try_into().expect("rows of N");
+                    for (yk, &tk) in tr.iter_mut().zip(t) {
+                        *yk += g * (tk - *yk);
+                    }
+                }
+            }
+            let ak = self.eps * hr;
+            if ak != 0.0 {
+                let b = 1.0 - ak;
+                for k in 0..4 {
+                    wr[k] = b * wr[k] + ak * u[k];
+                }
+            }
+        }
+    }
+
+    /// The same pass for any joint count.
+    fn run_dyn(&self, n: usize, a: &mut [f64], theta: &mut [f64], w: &mut [[f64; 4]]) {
+        let m = 4 * n;
+        let u = self.u;
+        for (r, wr) in w.iter_mut().enumerate() {
+            let g = self.eps_out * self.h_out[r];
+            if g != 0.0 {
+                if let Some(t) = self.a_star {
+                    for (yk, &tk) in a[r * m..(r + 1) * m].iter_mut().zip(t) {
+                        *yk += g * (tk - *yk);
+                    }
+                }
+                if let Some(t) = self.theta_star {
+                    for (yk, &tk) in theta[r * n..(r + 1) * n].iter_mut().zip(t) {
+                        *yk += g * (tk - *yk);
+                    }
+                }
+            }
+            let ak = self.eps * self.h[r];
+            if ak != 0.0 {
+                let b = 1.0 - ak;
+                for k in 0..4 {
+                    wr[k] = b * wr[k] + ak * u[k];
+                }
+            }
+        }
     }
 }
 

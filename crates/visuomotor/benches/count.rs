@@ -1,0 +1,94 @@
+//! A fixed workload for profilers and instruction counters (issue 5): the paper's setup,
+//! `COUNT_WARM` trials (default 9000) untimed, then `COUNT_TRIALS` (default 1000) timed trials
+//! in `timed_trials`. Under callgrind:
+//!
+//! ```sh
+//! valgrind --tool=callgrind --toggle-collect='*timed_trials*' target/release/deps/count-*
+//! ```
+//!
+//! Its only output is one line: the mean wall time of a timed trial.
+#![allow(clippy::print_stdout)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+#[inline(never)]
+fn timed_trials(
+    net: &mut Network,
+    arm: &kinematics::Arm,
+    eyes: &stereo_vision::StereoPair,
+    targets: &[glam::DVec3],
+    rec: &mut TrialRecord,
+) {
+    for &t in targets {
+        let _ = black_box(net.learn(arm, eyes, t, rec));
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter that excludes this target skips it.
+    if std::env::args()
+        .skip(1)
+        .any(|a| !a.starts_with('-') && a != "count")
+    {
+        return;
+    }
+    let arm = kinematics::Arm::paper_five_joint();
+    let eyes = stereo_vision::StereoPair::paper_default();
+    let work_space = WorkSpace::paper_default();
+    let mut rng = ChaCha8Rng::seed_from_u64(env("COUNT_SEED", 1));
+    let postures = kinematics::PostureSampler::default();
+    let init = Init {
+        eyes: &eyes,
+        work_space: &work_space,
+        postures: &postures,
+    };
+    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
+    let mut net = Network::random(
+        LatticeTopology::new(lattice),
+        5,
+        LearningParams::paper_default(),
+        init,
+        &mut rng,
+    )
+    .expect("valid setup");
+    let mut rec = TrialRecord::default();
+    for _ in 0..env("COUNT_WARM", 9000) {
+        let _ = net.learn(&arm, &eyes, work_space.sample(&mut rng), &mut rec);
+    }
+    let targets: Vec<_> = (0..env("COUNT_TRIALS", 1000))
+        .map(|_| work_space.sample(&mut rng))
+        .collect();
+    let start = Instant::now();
+    timed_trials(&mut net, &arm, &eyes, &targets, &mut rec);
+    let per = start.elapsed().as_secs_f64() / targets.len().max(1) as f64;
+    // A hash of every bit of the state: equal before and after an optimisation means bit-exact.
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    let all = (0..net.node_count()).flat_map(|s| {
+        net.w(s)
+            .iter()
+            .chain(net.theta(s))
+            .chain(net.a(s))
+            .copied()
+            .collect::<Vec<_>>()
+    });
+    for x in all {
+        hash = (hash ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3);
+    }
+    println!(
+        "count: {:.3} us per trial after {} trials (state hash {hash:016x})",
+        per * 1e6,
+        net.stats().trials - targets.len() as u64,
+    );
+}
