@@ -38,7 +38,8 @@
 //! let mut rec = TrialRecord::default();
 //! for _ in 0..100 {
 //!     let target = work_space.sample(&mut rng);
-//!     net.learn(&arm, &eyes, target, &mut rec).unwrap();
+//!     // A move the cameras cannot see (off a retina) skips the trial; it is counted.
+//!     let _ = net.learn(&arm, &eyes, target, &mut rec);
 //! }
 //! assert_eq!(net.stats().trials, 100);
 //! assert!(net.is_finite());
