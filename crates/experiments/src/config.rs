@@ -96,6 +96,24 @@ pub struct Setup {
     pub lattice: Lattice,
 }
 
+/// At most this many trials in a config: `vmc train` and `vmc reproduce` keep two numbers per
+/// trial in memory (1.6 GB at the cap). Longer runs: `vmc soak`, which keeps none.
+pub const MAX_TRIALS: u64 = 100_000_000;
+/// At most this many neurons (lattice nodes).
+pub const MAX_NEURONS: usize = 1_000_000;
+/// At most this many numbers in the map (`neurons * (4 + 5 n)`, 800 MB as `f64`).
+pub const MAX_MAP_NUMBERS: usize = 100_000_000;
+/// At most this many joints (links + 1).
+pub const MAX_JOINTS: usize = 64;
+/// Posture bounds lie in `[-MAX_ANGLE, MAX_ANGLE]` radians (one turn either way).
+pub const MAX_ANGLE: f64 = std::f64::consts::TAU;
+/// `learning.a_init_scale` at most this (radians per retina unit): larger initial `A` make the
+/// first fine moves meaningless and risk overflow.
+pub const MAX_A_INIT_SCALE: f64 = 1e6;
+/// Interior sample points per axis of the work space checked against both cameras' views
+/// (besides its eight corners).
+pub const VIEW_SAMPLES_PER_AXIS: usize = 5;
+
 impl Config {
     /// Reads, parses and validates a config file.
     pub fn load(path: &Path) -> Result<Setup, ConfigError> {
@@ -110,7 +128,7 @@ impl Config {
     pub fn parse(text: &str, path: &Path) -> Result<Setup, ConfigError> {
         let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: path.to_owned(),
-            message: e.to_string(),
+            message: parse_message(text, &e),
         })?;
         config.validate(path)
     }
@@ -124,15 +142,57 @@ impl Config {
             message,
         };
         if self.name.trim().is_empty() {
-            return Err(invalid("name", "must not be empty".into()));
+            return Err(invalid(
+                "name",
+                "must not be empty (a short name such as \"redundant-5dof\")".into(),
+            ));
         }
-        if self.trials == 0 {
-            return Err(invalid("trials", "must be > 0".into()));
+        if self.name.chars().any(char::is_control) {
+            return Err(invalid(
+                "name",
+                "must be one line of printable characters".into(),
+            ));
+        }
+        if self.trials == 0 || self.trials > MAX_TRIALS {
+            return Err(invalid(
+                "trials",
+                format!("must be 1 ..= {MAX_TRIALS}, got {}", self.trials),
+            ));
         }
         let arm = Arm::new(self.arm.clone()).map_err(|e| invalid("arm", e.to_string()))?;
+        if !arm.total_length().is_finite() {
+            return Err(invalid(
+                "arm.link_lengths",
+                "the links must add up to a finite length".into(),
+            ));
+        }
+        if arm.joint_count() > MAX_JOINTS {
+            return Err(invalid(
+                "arm.link_lengths",
+                format!(
+                    "at most {} links ({MAX_JOINTS} joints), got {}",
+                    MAX_JOINTS - 1,
+                    arm.link_lengths().len()
+                ),
+            ));
+        }
         self.postures
             .validate()
             .map_err(|e| invalid("postures", e.to_string()))?;
+        for (name, [lo, hi]) in [
+            ("postures.yaw", self.postures.yaw),
+            ("postures.shoulder", self.postures.shoulder),
+            ("postures.bend", self.postures.bend),
+        ] {
+            if lo.abs() > MAX_ANGLE || hi.abs() > MAX_ANGLE {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "angles in [-{MAX_ANGLE:.4}, {MAX_ANGLE:.4}] rad (one turn), got [{lo}, {hi}]"
+                    ),
+                ));
+            }
+        }
         let eyes = StereoPair::from_description(&self.cameras)
             .map_err(|e| invalid("cameras", e.to_string()))?;
         self.work_space
@@ -140,35 +200,88 @@ impl Config {
             .map_err(|e| invalid("work_space", e.to_string()))?;
         let lattice = Lattice::new(&self.lattice.shape)
             .map_err(|e| invalid("lattice.shape", e.to_string()))?;
-        self.learning
-            .validate()
-            .map_err(|e| invalid("learning", e.to_string()))?;
-
-        let (lo, hi) = (self.work_space.min_corner(), self.work_space.max_corner());
-        if !arm.box_in_reach(lo, hi) {
-            let (r_min, r_max) = arm.reach_shell();
+        if lattice.len() > MAX_NEURONS {
             return Err(invalid(
-                "work_space",
+                "lattice.shape",
                 format!(
-                    "the box {lo} .. {hi} is not inside the arm's reach \
-                     ({r_min:.3} .. {r_max:.3} m from the shoulder at {})",
-                    arm.shoulder()
+                    "at most {MAX_NEURONS} neurons, got {:?} = {}",
+                    self.lattice.shape,
+                    lattice.len()
                 ),
             ));
         }
-        for (name, cam) in [("cameras.left", &eyes.left), ("cameras.right", &eyes.right)] {
-            let p = cam.position();
+        let numbers = lattice.len() * (4 + 5 * arm.joint_count());
+        if numbers > MAX_MAP_NUMBERS {
+            return Err(invalid(
+                "lattice.shape",
+                format!(
+                    "the map would hold {numbers} numbers ({} neurons x (4 + 5 x {} joints)); at most {MAX_MAP_NUMBERS}",
+                    lattice.len(),
+                    arm.joint_count()
+                ),
+            ));
+        }
+        self.learning
+            .validate()
+            .map_err(|e| invalid("learning", e.to_string()))?;
+        if self.learning.a_init_scale > MAX_A_INIT_SCALE {
+            return Err(invalid(
+                "learning.a_init_scale",
+                format!(
+                    "a finite number in (0, {MAX_A_INIT_SCALE:e}], got {}",
+                    self.learning.a_init_scale
+                ),
+            ));
+        }
+
+        let (lo, hi) = (self.work_space.min_corner(), self.work_space.max_corner());
+        let in_reach = |arm: &Arm, field: &str, what: &str| {
+            if arm.box_in_reach(lo, hi) {
+                return Ok(());
+            }
+            let (r_min, r_max) = arm.reach_shell();
+            Err(invalid(
+                field,
+                format!(
+                    "the box {lo} .. {hi} is not inside the reach of the arm{what} \
+                     ({r_min:.3} .. {r_max:.3} m from the shoulder at {}); accepted: a box \
+                     whose every point is within that distance",
+                    arm.shoulder()
+                ),
+            ))
+        };
+        in_reach(&arm, "work_space", "")?;
+        let (pl, pr) = (eyes.left.position(), eyes.right.position());
+        if pl == pr {
+            return Err(invalid(
+                "cameras.right.position",
+                format!(
+                    "the two cameras must stand apart (a stereo baseline > 0), both are at {pl}"
+                ),
+            ));
+        }
+        for (name, p) in [
+            ("cameras.left.position", pl),
+            ("cameras.right.position", pr),
+        ] {
             if p.cmpge(lo).all() && p.cmple(hi).all() {
                 return Err(invalid(
                     name,
-                    format!("the camera at {p} is inside the work space"),
+                    format!(
+                        "the camera at {p} is inside the work space {lo} .. {hi}; accepted: \
+                         a position outside it"
+                    ),
                 ));
             }
         }
-        if let Err((point, err)) = eyes.sees_box(lo, hi, 5) {
+        if let Err((point, err)) = eyes.sees_box(lo, hi, VIEW_SAMPLES_PER_AXIS) {
             return Err(invalid(
                 "work_space",
-                format!("the point {point} of the work space is not seen by both cameras: {err}"),
+                format!(
+                    "the point {point} of the work space is not seen by both cameras: {err}; \
+                     accepted: a box every corner and sampled interior point of which images \
+                     on both retinas"
+                ),
             ));
         }
         if let Some(tool) = &self.tool {
@@ -176,16 +289,22 @@ impl Config {
                 return Err(invalid(
                     "tool.at_trial",
                     format!(
-                        "must be inside the run (< trials = {}), got {}",
-                        self.trials, tool.at_trial
+                        "must be inside the run (0 ..= trials - 1 = {}), got {}",
+                        self.trials - 1,
+                        tool.at_trial
                     ),
                 ));
             }
             if !tool.extra_fraction.is_finite() {
-                return Err(invalid("tool.extra_fraction", "must be finite".into()));
+                return Err(invalid(
+                    "tool.extra_fraction",
+                    format!("must be a finite number, got {}", tool.extra_fraction),
+                ));
             }
-            arm.with_tool(tool.extra_fraction * arm.total_length())
+            let tooled = arm
+                .with_tool(tool.extra_fraction * arm.total_length())
                 .map_err(|e| invalid("tool.extra_fraction", e.to_string()))?;
+            in_reach(&tooled, "tool.extra_fraction", " with the tool")?;
         }
         Ok(Setup {
             config: self,
@@ -194,6 +313,139 @@ impl Config {
             lattice,
         })
     }
+}
+
+/// The parser's message with the line, the field path (e.g. `learning.eps.final`) and, for an
+/// unknown field or variant, the nearest accepted name.
+fn parse_message(text: &str, err: &toml::de::Error) -> String {
+    let mut out = String::new();
+    if let Some(span) = err.span() {
+        let line = text[..span.start.min(text.len())]
+            .bytes()
+            .filter(|&b| b == b'\n')
+            .count()
+            + 1;
+        out.push_str(&format!("line {line}: "));
+        if let Some(path) = field_path(text, span.start) {
+            out.push_str(&path);
+            out.push_str(": ");
+        }
+    }
+    let message = err.message().trim();
+    out.push_str(message);
+    if let Some((given, expected)) = unknown_name(message)
+        && let Some(near) = nearest(&given, &expected)
+    {
+        out.push_str(&format!("; did you mean `{near}`?"));
+    }
+    out
+}
+
+/// The dotted path of the deepest key or value at byte `at` of `text` (None at the top level or
+/// when the text does not parse as TOML).
+fn field_path(text: &str, at: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    type Best = Option<(usize, String)>;
+    fn consider(best: &mut Best, at: usize, span: std::ops::Range<usize>, p: &str) {
+        let len = span.end.saturating_sub(span.start);
+        if span.contains(&at) && best.as_ref().is_none_or(|(l, _)| len <= *l) {
+            *best = Some((len, p.to_owned()));
+        }
+    }
+    fn walk(value: &DeValue<'_>, path: &str, at: usize, best: &mut Best) {
+        match value {
+            DeValue::Table(t) => {
+                for (k, v) in t.iter() {
+                    let p = if path.is_empty() {
+                        k.get_ref().to_string()
+                    } else {
+                        format!("{path}.{}", k.get_ref())
+                    };
+                    consider(best, at, k.span(), &p);
+                    consider(best, at, v.span(), &p);
+                    walk(v.get_ref(), &p, at, best);
+                }
+            }
+            DeValue::Array(a) => {
+                for (i, v) in a.iter().enumerate() {
+                    let p = format!("{path}[{i}]");
+                    consider(best, at, v.span(), &p);
+                    walk(v.get_ref(), &p, at, best);
+                }
+            }
+            _ => {}
+        }
+    }
+    let root = DeTable::parse(text).ok()?;
+    let mut best = None;
+    walk(&DeValue::Table(root.into_inner()), "", at, &mut best);
+    best.map(|(_, p)| p).filter(|p| !p.is_empty())
+}
+
+/// From serde's "unknown field `x`, expected one of `a`, `b`" (or "unknown variant ..."), the name
+/// given and the names accepted.
+fn unknown_name(message: &str) -> Option<(String, Vec<String>)> {
+    let rest = message
+        .strip_prefix("unknown field `")
+        .or_else(|| message.strip_prefix("unknown variant `"))?;
+    let (given, rest) = rest.split_once('`')?;
+    let expected = rest
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_owned)
+        .collect();
+    Some((given.to_owned(), expected))
+}
+
+/// The accepted name closest to `given`, if it is close: at most 1 edit for names up to 4
+/// characters, 2 up to 8, 3 beyond (a transposition counts as one edit); failing that, the one
+/// accepted name `given` (2 characters or more) is the start of.
+pub fn nearest(given: &str, accepted: &[String]) -> Option<String> {
+    let prefix_of = || {
+        let mut hits = accepted
+            .iter()
+            .filter(|a| given.chars().count() >= 2 && a.starts_with(given));
+        match (hits.next(), hits.next()) {
+            (Some(a), None) => Some(a.clone()),
+            _ => None,
+        }
+    };
+    let (best, d) = accepted
+        .iter()
+        .map(|a| (a, edit_distance(&given.to_lowercase(), &a.to_lowercase())))
+        .min_by_key(|&(_, d)| d)?;
+    let allowed = match given.chars().count() {
+        0..=4 => 1,
+        5..=8 => 2,
+        _ => 3,
+    };
+    (d <= allowed).then(|| best.clone()).or_else(prefix_of)
+}
+
+/// The optimal-string-alignment distance: insertions, deletions, substitutions and adjacent
+/// transpositions (`lenght` is one edit from `length`).
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let w = b.len() + 1;
+    let mut d = vec![0usize; (a.len() + 1) * w];
+    for i in 0..=a.len() {
+        for j in 0..=b.len() {
+            d[i * w + j] = if i == 0 || j == 0 {
+                i + j
+            } else {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                let mut x = (d[(i - 1) * w + j] + 1)
+                    .min(d[i * w + j - 1] + 1)
+                    .min(d[(i - 1) * w + j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    x = x.min(d[(i - 2) * w + j - 2] + 1);
+                }
+                x
+            };
+        }
+    }
+    d[a.len() * w + b.len()]
 }
 
 impl Setup {
@@ -214,5 +466,52 @@ impl Setup {
             self.config.work_space.min_corner(),
             self.config.work_space.max_corner(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_counts_transpositions_once() {
+        assert_eq!(edit_distance("lenght", "length"), 1);
+        assert_eq!(edit_distance("trails", "trials"), 1);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    #[test]
+    fn nearest_only_when_close() {
+        let names: Vec<String> = ["trials", "name", "arm"].map(String::from).to_vec();
+        assert_eq!(nearest("trails", &names).as_deref(), Some("trials"));
+        assert_eq!(nearest("Name", &names).as_deref(), Some("name"));
+        assert_eq!(nearest("zzzzzz", &names), None);
+        assert_eq!(nearest("x", &[]), None);
+        let tool: Vec<String> = ["at_trial", "extra_fraction"].map(String::from).to_vec();
+        assert_eq!(nearest("at", &tool).as_deref(), Some("at_trial"));
+        assert_eq!(nearest("a", &tool), None);
+    }
+
+    #[test]
+    fn unknown_names_are_read_from_serde_messages() {
+        let (g, e) = unknown_name("unknown field `fnal`, expected `initial` or `final`").unwrap();
+        assert_eq!(g, "fnal");
+        assert_eq!(e, ["initial", "final"]);
+        assert!(unknown_name("missing field `trials`").is_none());
+    }
+
+    #[test]
+    fn field_paths_follow_tables_and_arrays() {
+        let text = "a = 1\n[b]\nc = [1, 2]\nd = { e = 3 }\n";
+        assert_eq!(
+            field_path(text, text.find("2]").unwrap()).as_deref(),
+            Some("b.c[1]")
+        );
+        assert_eq!(
+            field_path(text, text.find("e =").unwrap()).as_deref(),
+            Some("b.d.e")
+        );
+        assert_eq!(field_path(text, 0).as_deref(), Some("a"));
     }
 }

@@ -59,12 +59,54 @@ impl Network<LatticeTopology> {
         }
         let lattice = Lattice::new(&file.lattice_shape)
             .map_err(|e| VisuomotorError::MapFormat(format!("lattice_shape: {e}")))?;
+        // Counts before anything is sized by the lattice: a corrupted shape must not allocate.
+        let nodes = lattice.len();
+        for (field, len) in [
+            ("w", file.w.len()),
+            ("theta", file.theta.len()),
+            ("a", file.a.len()),
+        ] {
+            if len != nodes {
+                return Err(VisuomotorError::MapFormat(format!(
+                    "{field} has {len} neurons, expected {nodes} for lattice_shape {:?}",
+                    file.lattice_shape
+                )));
+            }
+        }
         let n = file.joints;
-        for (field, rows, width) in [("theta", &file.theta, n), ("a", &file.a, 4 * n)] {
+        let Some(width_a) = n.checked_mul(4).filter(|_| n >= 2) else {
+            return Err(VisuomotorError::MapFormat(format!(
+                "joints is {n}, expected at least 2"
+            )));
+        };
+        for (field, rows, width) in [("theta", &file.theta, n), ("a", &file.a, width_a)] {
             if let Some(i) = rows.iter().position(|r| r.len() != width) {
                 return Err(VisuomotorError::MapFormat(format!(
                     "{field}[{i}] has {} numbers, expected {width} for {n} joints",
                     rows[i].len()
+                )));
+            }
+        }
+        let st = &file.stats;
+        // The schedules read `trials` as an f64: beyond 2^53 it would no longer count.
+        if st.trials > 1 << 53 {
+            return Err(VisuomotorError::MapFormat(format!(
+                "stats.trials is {}, expected at most 2^53",
+                st.trials
+            )));
+        }
+        let skipped = [st.unseen_target, st.unseen_gross, st.unseen_fine]
+            .iter()
+            .try_fold(0u64, |acc, &x| acc.checked_add(x));
+        for (field, count) in [
+            ("unseen_target + unseen_gross + unseen_fine", skipped),
+            ("a_updates_skipped", Some(st.a_updates_skipped)),
+            ("theta_updates_skipped", Some(st.theta_updates_skipped)),
+        ] {
+            if count.is_none_or(|c| c > st.trials) {
+                return Err(VisuomotorError::MapFormat(format!(
+                    "stats.{field} exceeds stats.trials = {}",
+                    st.trials
                 )));
             }
         }
@@ -92,7 +134,44 @@ impl Network<LatticeTopology> {
     /// tools as `null`, or too large to be an `f64`) are rejected with the field that holds them.
     pub fn from_json(json: &str) -> Result<Self, VisuomotorError> {
         let file: MapFile =
-            serde_json::from_str(json).map_err(|e| VisuomotorError::MapFormat(e.to_string()))?;
+            serde_json::from_str(json).map_err(|e| describe_json_error(json, &e))?;
         Self::from_map_file(file)
+    }
+}
+
+/// serde_json's message, with what it most likely means: a truncated file, or a `null` where a
+/// number belongs (another tool's NaN or infinity), named by its path.
+fn describe_json_error(json: &str, e: &serde_json::Error) -> VisuomotorError {
+    if e.classify() == serde_json::error::Category::Eof {
+        return VisuomotorError::MapFormat(format!("the file ends early (truncated?): {e}"));
+    }
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(json)
+        && let Some(path) = first_null(&value, String::new())
+    {
+        return VisuomotorError::MapFormat(format!(
+            "{path} is null where a finite number belongs (a NaN or infinity written by \
+             another tool?): {e}"
+        ));
+    }
+    VisuomotorError::MapFormat(e.to_string())
+}
+
+/// The path (`w[3][1]`) of the first `null` in `value`, depth first.
+fn first_null(value: &serde_json::Value, path: String) -> Option<String> {
+    match value {
+        serde_json::Value::Null => Some(path),
+        serde_json::Value::Array(xs) => xs
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_null(x, format!("{path}[{i}]"))),
+        serde_json::Value::Object(m) => m.iter().find_map(|(k, x)| {
+            let p = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            first_null(x, p)
+        }),
+        _ => None,
     }
 }

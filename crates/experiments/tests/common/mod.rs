@@ -1,0 +1,71 @@
+//! Helpers shared by the integration tests: the repository's configs, edited copies of them, a
+//! scratch directory per test and the `vmc` binary cargo built for the tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The text of `configs/NAME`.
+pub fn config_text(name: &str) -> String {
+    std::fs::read_to_string(root().join("configs").join(name)).expect("config in the repository")
+}
+
+/// `configs/NAME` as a TOML table.
+pub fn config_table(name: &str) -> toml::Table {
+    toml::from_str(&config_text(name)).expect("the repository's configs parse")
+}
+
+/// A fresh, empty directory for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vmc-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create a scratch directory");
+    dir
+}
+
+/// The three configs of `vmc reproduce`, shortened to `trials` trials (the tool pickup at half),
+/// written into `dir`: a reproduce run of a second or less.
+pub fn short_configs(dir: &Path, trials: u64) {
+    std::fs::create_dir_all(dir).unwrap();
+    for name in ["redundant-5dof.toml", "three-link.toml", "tool-pickup.toml"] {
+        let mut t = config_table(name);
+        t.insert("trials".into(), toml::Value::Integer(trials as i64));
+        if let Some(tool) = t.get_mut("tool").and_then(toml::Value::as_table_mut) {
+            tool.insert("at_trial".into(), toml::Value::Integer(trials as i64 / 2));
+        }
+        std::fs::write(dir.join(name), toml::to_string(&t).unwrap()).unwrap();
+    }
+}
+
+/// `vmc` (the binary cargo builds for integration tests), run from the workspace root.
+pub fn vmc() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vmc"));
+    c.current_dir(root()).env("RUST_LOG", "warn");
+    c
+}
+
+/// Runs `vmc ARGS` and checks the contract for bad input: exit 0 or 1, never a panic (101) or a
+/// signal, and a message on stderr when it fails.
+pub fn vmc_ok_or_message(args: &[&str]) -> Output {
+    let out = vmc().args(args).output().expect("start vmc");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let code = out.status.code();
+    assert!(
+        matches!(code, Some(0 | 1)),
+        "vmc {args:?} exited with {:?}: {stderr}",
+        out.status
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "vmc {args:?} panicked: {stderr}"
+    );
+    if code == Some(1) {
+        assert!(!stderr.trim().is_empty(), "vmc {args:?} failed silently");
+    }
+    out
+}
