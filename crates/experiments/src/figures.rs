@@ -877,11 +877,12 @@ fn draw_setup_view(
         let style = (FONT, LEGEND_SIZE)
             .into_font()
             .color(&BLACK)
-            .pos(Pos::new(HPos::Left, VPos::Center));
+            .pos(Pos::new(HPos::Right, VPos::Center));
+        // Cameras stand at the edge of the scene: their names go to the left, inside the plot.
         chart.draw_series(std::iter::once(
             EmptyElement::at(at)
                 + TriangleMarker::new((0, 0), 8, CAMERA_COLOUR.filled())
-                + Text::new(name.clone(), (12, dy), style),
+                + Text::new(name.clone(), (-12, dy - 14), style),
         ))?;
     }
     Ok(())
