@@ -45,6 +45,9 @@ mod tests {
         assert_eq!(mean(&xs), 2.5);
         assert!(median(&[]).is_nan());
         assert_eq!(median(&[f64::INFINITY, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&[f64::INFINITY, f64::INFINITY, 1.0, 2.0]), f64::INFINITY);
+        assert_eq!(
+            median(&[f64::INFINITY, f64::INFINITY, 1.0, 2.0]),
+            f64::INFINITY
+        );
     }
 }
