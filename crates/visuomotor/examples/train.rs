@@ -36,7 +36,10 @@ fn main() {
     let work_space = WorkSpace::paper_default();
     let d = work_space.linear_dimension();
     let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
+    // Two streams of one seed, as `vmc` uses them: stream 0 the initial map, stream 1 the targets.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut targets = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    targets.set_stream(1);
     let postures = LearningParams::paper_postures();
     let init = Init {
         eyes: &eyes,
@@ -49,7 +52,7 @@ fn main() {
     let mut errors = Vec::with_capacity(trials);
     let mut rec = TrialRecord::default();
     for _ in 0..trials {
-        let target = work_space.sample(&mut rng);
+        let target = work_space.sample(&mut targets);
         match net.learn(&arm, &eyes, target, &mut rec) {
             Ok(()) => errors.push(rec.error() / d),
             Err(skip) => {
