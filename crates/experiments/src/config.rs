@@ -188,7 +188,7 @@ impl Config {
                 return Err(invalid(
                     name,
                     format!(
-                        "angles in [-{MAX_ANGLE:.4}, {MAX_ANGLE:.4}] rad (one turn), got [{lo}, {hi}]"
+                        "angles in [-{MAX_ANGLE:.4}, {MAX_ANGLE:.4}] rad (one turn), got [{lo:?}, {hi:?}]"
                     ),
                 ));
             }
@@ -228,7 +228,7 @@ impl Config {
             return Err(invalid(
                 "learning.a_init_scale",
                 format!(
-                    "a finite number in (0, {MAX_A_INIT_SCALE:e}], got {}",
+                    "a finite number in (0, {MAX_A_INIT_SCALE:e}], got {:?}",
                     self.learning.a_init_scale
                 ),
             ));
@@ -298,7 +298,7 @@ impl Config {
             if !tool.extra_fraction.is_finite() {
                 return Err(invalid(
                     "tool.extra_fraction",
-                    format!("must be a finite number, got {}", tool.extra_fraction),
+                    format!("must be a finite number, got {:?}", tool.extra_fraction),
                 ));
             }
             let tooled = arm
