@@ -33,6 +33,19 @@ enum Task {
         #[arg(long)]
         quick: bool,
     },
+    /// A long run of one map: every number stays finite and the error bounded (see
+    /// docs/reliability.md). Exits non-zero when it does not.
+    Soak {
+        /// The setup.
+        #[arg(long, default_value = "configs/redundant-5dof.toml")]
+        config: PathBuf,
+        /// Trials to run.
+        #[arg(long, default_value_t = 1_000_000)]
+        trials: u64,
+        /// The seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 fn workspace_root() -> PathBuf {
@@ -89,5 +102,18 @@ fn main() -> anyhow::Result<()> {
             }
             vmc(&args)
         }
+        Task::Soak {
+            config,
+            trials,
+            seed,
+        } => vmc(&[
+            "soak".into(),
+            "--config".into(),
+            config.display().to_string(),
+            "--trials".into(),
+            trials.to_string(),
+            "--seed".into(),
+            seed.to_string(),
+        ]),
     }
 }

@@ -75,6 +75,20 @@ enum Command {
         #[arg(long, default_value = "configs")]
         configs: PathBuf,
     },
+    /// A long run of one map (nothing kept per trial): log progress every 100 000 trials, then
+    /// check that every number of the map is finite and the error of the last 10 000 trials is
+    /// below 50% of D; exit 1 otherwise.
+    Soak {
+        /// The setup (a TOML file).
+        #[arg(long, default_value = "configs/redundant-5dof.toml")]
+        config: PathBuf,
+        /// Trials to run.
+        #[arg(long, default_value_t = 1_000_000)]
+        trials: u64,
+        /// The seed of the initial map and of the targets.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 fn parse_point(s: &str) -> Result<[f64; 3], String> {
@@ -209,6 +223,11 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Soak {
+            config,
+            trials,
+            seed,
+        } => soak(&config, trials, seed),
         Command::Reproduce {
             out,
             seeds,
@@ -245,5 +264,91 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             println!("wrote {}", opts.out.display());
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// The window of the soak's final error check, trials.
+const SOAK_WINDOW: usize = 10_000;
+/// The soak passes when the mean error of its last window is below this fraction of D.
+const SOAK_MAX_ERROR: f64 = 0.5;
+/// Progress is logged every this many trials.
+const SOAK_LOG_EVERY: u64 = 100_000;
+
+/// `vmc soak`: one map, `trials` trials, O(1) memory.
+fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(trials > 0, "--trials must be at least 1");
+    let setup = Config::load(config)?;
+    let (mut init_rng, mut target_rng) = run::rngs(seed);
+    let mut net = run::initial_network(&setup, setup.config.learning.clone(), &mut init_rng)?;
+    let d = setup.config.work_space.linear_dimension();
+    let pickup = setup.config.tool.map(|t| t.at_trial);
+    let mut arm = setup.arm_at(0);
+    let mut rec = visuomotor::TrialRecord::default();
+    // The last SOAK_WINDOW errors (fraction of D), NaN where the target was unseen (a ring).
+    let mut window = vec![f64::NAN; SOAK_WINDOW.min(trials as usize)];
+    let mut non_finite_errors = 0u64;
+    let started = std::time::Instant::now();
+    let window_mean = |w: &[f64]| run::mean_over(w, 0, w.len());
+    for t in 0..trials {
+        if Some(t) == pickup {
+            arm = setup.arm_at(t);
+        }
+        let target = setup.config.work_space.sample(&mut target_rng);
+        // A trial the cameras could not follow still left the arm somewhere: its error counts.
+        let e = match net.learn(&arm, &setup.eyes, target, &mut rec) {
+            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
+                let e = rec.error() / d;
+                if !e.is_finite() {
+                    non_finite_errors += 1;
+                }
+                e
+            }
+            Err(visuomotor::Skip::TargetUnseen) => f64::NAN,
+        };
+        let len = window.len();
+        window[(t as usize) % len] = e;
+        if (t + 1) % SOAK_LOG_EVERY == 0 {
+            tracing::info!(
+                trial = t + 1,
+                error_last_10k = format_args!("{:.4}% of D", 100.0 * window_mean(&window)),
+                finite = net.is_finite(),
+                elapsed_s = format_args!("{:.1}", started.elapsed().as_secs_f64()),
+                "soak"
+            );
+        }
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    let st = *net.stats();
+    let mean = window_mean(&window);
+    let finite = net.is_finite();
+    println!(
+        "soak: {trials} trials of {} (seed {seed}) in {elapsed:.1} s",
+        config.display()
+    );
+    println!(
+        "mean error of the last {} trials: {:.4}% of D (bound {:.0}%)",
+        window.len(),
+        100.0 * mean,
+        100.0 * SOAK_MAX_ERROR
+    );
+    println!(
+        "skipped: {} unseen targets, {} unseen gross moves, {} unseen fine moves; \
+         eq. (3) skipped {} times, eq. (6) {} times",
+        st.unseen_target,
+        st.unseen_gross,
+        st.unseen_fine,
+        st.a_updates_skipped,
+        st.theta_updates_skipped
+    );
+    println!("every number of the map finite: {finite}");
+    if finite && non_finite_errors == 0 && mean < SOAK_MAX_ERROR {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "soak failed: map finite {finite}, NaN errors {non_finite_errors}, \
+             final error {:.4} of D (must be < {SOAK_MAX_ERROR})",
+            mean
+        );
+        Ok(ExitCode::FAILURE)
     }
 }
