@@ -159,7 +159,10 @@ impl Config {
                 format!("must be 1 ..= {MAX_TRIALS}, got {}", self.trials),
             ));
         }
-        let arm = Arm::new(self.arm.clone()).map_err(|e| invalid("arm", e.to_string()))?;
+        let arm = Arm::new(self.arm.clone()).map_err(|e| {
+            let (field, message) = kinematics_field("arm", &e);
+            invalid(&field, message)
+        })?;
         if !arm.total_length().is_finite() {
             return Err(invalid(
                 "arm.link_lengths",
@@ -176,9 +179,10 @@ impl Config {
                 ),
             ));
         }
-        self.postures
-            .validate()
-            .map_err(|e| invalid("postures", e.to_string()))?;
+        self.postures.validate().map_err(|e| {
+            let (field, message) = kinematics_field("postures", &e);
+            invalid(&field, message)
+        })?;
         for (name, [lo, hi]) in [
             ("postures.yaw", self.postures.yaw),
             ("postures.shoulder", self.postures.shoulder),
@@ -193,11 +197,16 @@ impl Config {
                 ));
             }
         }
-        let eyes = StereoPair::from_description(&self.cameras)
-            .map_err(|e| invalid("cameras", e.to_string()))?;
-        self.work_space
-            .validate()
-            .map_err(|e| invalid("work_space", e.to_string()))?;
+        let eyes = StereoPair::from_description(&self.cameras).map_err(|e| match e {
+            stereo_vision::VisionError::Camera { side, source } => {
+                invalid(&format!("cameras.{side}"), source.to_string())
+            }
+            e => invalid("cameras", e.to_string()),
+        })?;
+        self.work_space.validate().map_err(|e| {
+            let (field, message) = visuomotor_field("work_space", e);
+            invalid(&field, message)
+        })?;
         let lattice = Lattice::new(&self.lattice.shape)
             .map_err(|e| invalid("lattice.shape", e.to_string()))?;
         if lattice.len() > MAX_NEURONS {
@@ -221,9 +230,10 @@ impl Config {
                 ),
             ));
         }
-        self.learning
-            .validate()
-            .map_err(|e| invalid("learning", e.to_string()))?;
+        self.learning.validate().map_err(|e| {
+            let (field, message) = visuomotor_field("learning", e);
+            invalid(&field, message)
+        })?;
         if self.learning.a_init_scale > MAX_A_INIT_SCALE {
             return Err(invalid(
                 "learning.a_init_scale",
@@ -312,6 +322,49 @@ impl Config {
             eyes,
             lattice,
         })
+    }
+}
+
+/// The field of a kinematics error under `table` (`arm.link_lengths[1]`) and what it says.
+fn kinematics_field(table: &str, e: &kinematics::KinematicsError) -> (String, String) {
+    use kinematics::KinematicsError as K;
+    match e {
+        K::InvalidValue {
+            field,
+            expected,
+            got,
+        } => (
+            format!("{table}.{field}"),
+            format!("must be {expected}, got {got}"),
+        ),
+        K::WrongLength {
+            field,
+            expected,
+            got,
+        } => (
+            format!("{table}.{field}"),
+            format!("must have {expected} entries, got {got}"),
+        ),
+        e => (table.to_owned(), e.to_string()),
+    }
+}
+
+/// The field of a visuomotor error (it names it from the top: `learning.t_max`) and what it says.
+fn visuomotor_field(table: &str, e: visuomotor::VisuomotorError) -> (String, String) {
+    match e {
+        visuomotor::VisuomotorError::Invalid {
+            field,
+            expected,
+            got,
+        } => {
+            let field = if field.starts_with(table) {
+                field
+            } else {
+                format!("{table}.{field}")
+            };
+            (field, format!("expected {expected}, got {got}"))
+        }
+        e => (table.to_owned(), e.to_string()),
     }
 }
 

@@ -111,7 +111,7 @@ fn arm_values() {
     rejected(
         b,
         &[("arm.base_height", f(-0.1))],
-        &["arm", "base_height", ">= 0"],
+        &["arm.base_height: must be finite and >= 0"],
     );
     rejected(
         b,
@@ -126,7 +126,7 @@ fn arm_values() {
     rejected(
         b,
         &[("arm.link_lengths[1]", f(f64::NAN))],
-        &["link_lengths[1]", "finite and > 0"],
+        &["arm.link_lengths[1]: must be finite and > 0, got NaN"],
     );
     rejected(
         b,
@@ -204,31 +204,27 @@ fn cameras() {
     rejected(
         b,
         &[("cameras.left.focal_length", f(0.0))],
-        &[
-            "cameras",
-            "left camera",
-            "focal_length must be finite and > 0",
-        ],
+        &["cameras.left: ", "focal_length must be finite and > 0"],
     );
     rejected(
         b,
         &[("cameras.right.focal_length", f(f64::NAN))],
-        &["right camera", "focal_length"],
+        &["cameras.right: ", "focal_length"],
     );
     rejected(
         b,
         &[("cameras.left.retina_half_size", Some(floats(&[0.0, 0.6])))],
-        &["left camera", "retina_half_size[0]", "> 0"],
+        &["cameras.left: ", "retina_half_size[0]", "> 0"],
     );
     rejected(
         b,
         &[("cameras.left.look_at", Some(floats(&[1.6, -0.45, 0.75])))],
-        &["left camera", "look_at must differ from position"],
+        &["cameras.left: ", "look_at must differ from position"],
     );
     rejected(
         b,
         &[("cameras.right.up", Some(floats(&[-1.075, -0.45, -0.65])))],
-        &["right camera", "up must be nonzero and not parallel"],
+        &["cameras.right: ", "up must be nonzero and not parallel"],
     );
     rejected(
         b,
@@ -236,7 +232,7 @@ fn cameras() {
             "cameras.right.position",
             Some(floats(&[f64::INFINITY, 0.0, 0.0])),
         )],
-        &["right camera", "position must be finite"],
+        &["cameras.right: ", "position must be finite"],
     );
     // Inside the work space (still looking at its centre from there).
     rejected(
@@ -388,12 +384,12 @@ fn learning_params() {
     rejected(
         b,
         &[("learning.t_max", f(0.0))],
-        &["learning.t_max", "finite number > 0"],
+        &["learning.t_max: expected a finite number > 0"],
     );
     rejected(
         b,
         &[("learning.t_max", f(f64::NAN))],
-        &["learning.t_max", "finite number > 0"],
+        &["learning.t_max: expected a finite number > 0"],
     );
     rejected(
         b,

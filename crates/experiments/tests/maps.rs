@@ -155,7 +155,12 @@ fn vmc_reach_explains_every_damaged_map() {
         (
             "joints-huge",
             edited(&json, |v| v["joints"] = (usize::MAX / 2).into()).into_bytes(),
-            "expected at least 2",
+            "theta[0] has 5 numbers, expected 9223372036854775807",
+        ),
+        (
+            "joints-1",
+            edited(&json, |v| v["joints"] = 1.into()).into_bytes(),
+            "joints is 1, expected at least 2",
         ),
         (
             "row-missing",
@@ -183,7 +188,7 @@ fn vmc_reach_explains_every_damaged_map() {
                 1,
             )
             .into_bytes(),
-            "number out of range",
+            "number out of range at line 1 column",
         ),
         (
             "params-bad",

@@ -74,12 +74,14 @@ impl Network<LatticeTopology> {
             }
         }
         let n = file.joints;
-        let Some(width_a) = n.checked_mul(4).filter(|_| n >= 2) else {
+        if n < 2 {
             return Err(VisuomotorError::MapFormat(format!(
                 "joints is {n}, expected at least 2"
             )));
-        };
-        for (field, rows, width) in [("theta", &file.theta, n), ("a", &file.a, width_a)] {
+        }
+        // theta first: once its rows hold n numbers each, 4 n cannot overflow.
+        for (field, rows, per_joint) in [("theta", &file.theta, 1), ("a", &file.a, 4)] {
+            let width = per_joint * n;
             if let Some(i) = rows.iter().position(|r| r.len() != width) {
                 return Err(VisuomotorError::MapFormat(format!(
                     "{field}[{i}] has {} numbers, expected {width} for {n} joints",
@@ -151,6 +153,11 @@ fn describe_json_error(json: &str, e: &serde_json::Error) -> VisuomotorError {
         return VisuomotorError::MapFormat(format!(
             "{path} is null where a finite number belongs (a NaN or infinity written by \
              another tool?): {e}"
+        ));
+    }
+    if e.to_string().starts_with("number out of range") {
+        return VisuomotorError::MapFormat(format!(
+            "{e} (a number beyond the range of f64: an infinity written as 1e999?)"
         ));
     }
     VisuomotorError::MapFormat(e.to_string())
