@@ -211,14 +211,12 @@ fn curve_panel(
         .map(|r| {
             let trials = r.variant.setup.config.trials as usize;
             let ts: Vec<usize> = (0..trials).step_by(50).chain([trials - 1]).collect();
-            let at = |q: f64| -> Vec<f64> {
-                ts.iter()
-                    .map(|&t| {
-                        let xs: Vec<f64> = r.seeds.iter().map(|s| error_at(&s.errors, t)).collect();
-                        quantile(&xs, q)
-                    })
-                    .collect()
-            };
+            // Per t, the seeds' windowed errors, computed once for all three quantiles.
+            let per_t: Vec<Vec<f64>> = ts
+                .iter()
+                .map(|&t| r.seeds.iter().map(|s| error_at(&s.errors, t)).collect())
+                .collect();
+            let at = |q: f64| -> Vec<f64> { per_t.iter().map(|xs| quantile(xs, q)).collect() };
             Band {
                 label: r.variant.name.clone(),
                 trials: ts.iter().map(|&t| t as f64).collect(),

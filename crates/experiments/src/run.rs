@@ -5,7 +5,7 @@ use kinematics::reference::{self, DlsParams};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
 
 use crate::config::Setup;
 
@@ -54,6 +54,61 @@ pub fn initial_network(
     )
 }
 
+/// What [`drive`] reports after each trial.
+pub struct Step<'a> {
+    /// The trial's index.
+    pub t: u64,
+    /// The network after the trial.
+    pub net: &'a Network,
+    /// `|x - x_f| / D` (NaN where the target was not seen).
+    pub error: f64,
+    /// `|x - x_i| / D` (NaN where the target was not seen).
+    pub error_gross: f64,
+    /// Whether the cameras saw the target (else the arm did not move).
+    pub target_seen: bool,
+}
+
+/// Runs `trials` learning trials of `net` in `setup`'s world (the tool picked up at its trial),
+/// drawing targets from `targets`, and calls `each` after every trial.
+pub fn drive(
+    setup: &Setup,
+    net: &mut Network,
+    targets: &mut ChaCha8Rng,
+    trials: u64,
+    mut each: impl FnMut(Step<'_>),
+) {
+    let d = setup.config.work_space.linear_dimension();
+    let mut arm = setup.arm_at(0);
+    let pickup = setup.config.tool.map(|t| t.at_trial);
+    let mut rec = TrialRecord::default();
+    for t in 0..trials {
+        if Some(t) == pickup {
+            arm = setup.arm_at(t);
+        }
+        let target = setup.config.work_space.sample(targets);
+        let outcome = net.learn(&arm, &setup.eyes, target, &mut rec);
+        let (error, error_gross) = errors_of(outcome, &rec, d);
+        let target_seen = outcome != Err(Skip::TargetUnseen);
+        each(Step {
+            t,
+            net,
+            error,
+            error_gross,
+            target_seen,
+        });
+    }
+}
+
+/// The errors after the fine and the gross move, fractions of `d`. A trial the cameras could
+/// not follow still left the arm somewhere, so its error counts; only an unseen target has none.
+fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64) {
+    if outcome.map_or_else(Skip::arm_moved, |()| true) {
+        (rec.error() / d, rec.error_gross() / d)
+    } else {
+        (f64::NAN, f64::NAN)
+    }
+}
+
 /// Trains a fresh network for `trials` trials; `on_trial` is called after every trial (progress).
 pub fn train(
     setup: &Setup,
@@ -65,28 +120,13 @@ pub fn train(
     let (mut init_rng, mut target_rng) = rngs(seed);
     let initial = initial_network(setup, params, &mut init_rng)?;
     let mut net = initial.clone();
-    let d = setup.config.work_space.linear_dimension();
     let mut errors = Vec::with_capacity(trials as usize);
     let mut errors_gross = Vec::with_capacity(trials as usize);
-    let mut arm = setup.arm_at(0);
-    let pickup = setup.config.tool.map(|t| t.at_trial);
-    let mut rec = TrialRecord::default();
-    for t in 0..trials {
-        if Some(t) == pickup {
-            arm = setup.arm_at(t);
-        }
-        let target = setup.config.work_space.sample(&mut target_rng);
-        // A trial the cameras could not follow still left the arm somewhere: its error counts.
-        let (e, eg) = match net.learn(&arm, &setup.eyes, target, &mut rec) {
-            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
-                (rec.error() / d, rec.error_gross() / d)
-            }
-            Err(visuomotor::Skip::TargetUnseen) => (f64::NAN, f64::NAN),
-        };
-        errors.push(e);
-        errors_gross.push(eg);
+    drive(setup, &mut net, &mut target_rng, trials, |step| {
+        errors.push(step.error);
+        errors_gross.push(step.error_gross);
         on_trial();
-    }
+    });
     Ok(Run {
         seed,
         errors,
@@ -171,17 +211,14 @@ pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
     let mut errors = Vec::with_capacity(count);
     let mut rec = TrialRecord::default();
     for &x in &targets {
-        match net.reach(arm, &setup.eyes, x, &mut rec) {
-            // An unseen move is still a posture the arm took: it belongs on the path.
-            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
-                errors.push(rec.error() / d);
-                postures.push(rec.theta_fine.clone());
-            }
-            Err(visuomotor::Skip::TargetUnseen) => {
-                errors.push(f64::NAN);
-                postures.push(vec![f64::NAN; arm.joint_count()]);
-            }
-        }
+        let outcome = net.reach(arm, &setup.eyes, x, &mut rec);
+        errors.push(errors_of(outcome, &rec, d).0);
+        // An unseen move is still a posture the arm took: it belongs on the path.
+        postures.push(if outcome.map_or_else(Skip::arm_moved, |()| true) {
+            rec.theta_fine.clone()
+        } else {
+            vec![f64::NAN; arm.joint_count()]
+        });
     }
     PosturePath {
         targets,

@@ -136,20 +136,19 @@ pub fn run_all(
     let jobs: Vec<(usize, u64)> = (0..variants.len())
         .flat_map(|v| seeds.iter().map(move |&s| (v, s)))
         .collect();
-    let mut results: Vec<SeedResult> = jobs
+    let results: Vec<SeedResult> = jobs
         .par_iter()
         .map(|&(v, s)| run_seed(&variants[v], s, on_trial))
         .collect::<anyhow::Result<_>>()?;
-    let mut out = Vec::with_capacity(variants.len());
-    for variant in variants.iter().rev() {
-        let seeds = results.split_off(results.len() - seeds.len());
-        out.push(VariantResult {
+    // Jobs are variant-major, so each variant's seeds are one consecutive run of results.
+    let mut results = results.into_iter();
+    Ok(variants
+        .iter()
+        .map(|variant| VariantResult {
             variant: variant.clone(),
-            seeds,
-        });
-    }
-    out.reverse();
-    Ok(out)
+            seeds: results.by_ref().take(seeds.len()).collect(),
+        })
+        .collect())
 }
 
 /// The total number of trials `run_all` will run (for a progress bar).

@@ -53,11 +53,16 @@ fn main() {
     let mut rec = TrialRecord::default();
     for _ in 0..trials {
         let target = work_space.sample(&mut targets);
+        // A skipped trial still counts where the arm moved (as `vmc` counts it).
         match net.learn(&arm, &eyes, target, &mut rec) {
             Ok(()) => errors.push(rec.error() / d),
             Err(skip) => {
                 eprintln!("trial {}: skipped ({skip})", rec.trial);
-                errors.push(f64::NAN);
+                errors.push(if skip.arm_moved() {
+                    rec.error() / d
+                } else {
+                    f64::NAN
+                });
             }
         }
     }

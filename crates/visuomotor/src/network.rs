@@ -26,6 +26,14 @@ pub enum Skip {
     FineUnseen,
 }
 
+impl Skip {
+    /// Whether the arm moved before the trial was skipped. Then the record's `theta_fine` and
+    /// `x_fine` say where it ended (after an unseen gross move, where the gross move put it).
+    pub fn arm_moved(self) -> bool {
+        !matches!(self, Skip::TargetUnseen)
+    }
+}
+
 /// Counts kept by the network over its life (saved with the map).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -280,43 +280,27 @@ fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<Exit
     let setup = Config::load(config)?;
     let (mut init_rng, mut target_rng) = run::rngs(seed);
     let mut net = run::initial_network(&setup, setup.config.learning.clone(), &mut init_rng)?;
-    let d = setup.config.work_space.linear_dimension();
-    let pickup = setup.config.tool.map(|t| t.at_trial);
-    let mut arm = setup.arm_at(0);
-    let mut rec = visuomotor::TrialRecord::default();
     // The last SOAK_WINDOW errors (fraction of D), NaN where the target was unseen (a ring).
     let mut window = vec![f64::NAN; SOAK_WINDOW.min(trials as usize)];
     let mut non_finite_errors = 0u64;
     let started = std::time::Instant::now();
     let window_mean = |w: &[f64]| run::mean_over(w, 0, w.len());
-    for t in 0..trials {
-        if Some(t) == pickup {
-            arm = setup.arm_at(t);
+    run::drive(&setup, &mut net, &mut target_rng, trials, |step| {
+        if step.target_seen && !step.error.is_finite() {
+            non_finite_errors += 1;
         }
-        let target = setup.config.work_space.sample(&mut target_rng);
-        // A trial the cameras could not follow still left the arm somewhere: its error counts.
-        let e = match net.learn(&arm, &setup.eyes, target, &mut rec) {
-            Ok(()) | Err(visuomotor::Skip::FineUnseen | visuomotor::Skip::GrossUnseen) => {
-                let e = rec.error() / d;
-                if !e.is_finite() {
-                    non_finite_errors += 1;
-                }
-                e
-            }
-            Err(visuomotor::Skip::TargetUnseen) => f64::NAN,
-        };
         let len = window.len();
-        window[(t as usize) % len] = e;
-        if (t + 1) % SOAK_LOG_EVERY == 0 {
+        window[(step.t as usize) % len] = step.error;
+        if (step.t + 1) % SOAK_LOG_EVERY == 0 {
             tracing::info!(
-                trial = t + 1,
+                trial = step.t + 1,
                 error_last_10k = format_args!("{:.4}% of D", 100.0 * window_mean(&window)),
-                finite = net.is_finite(),
+                finite = step.net.is_finite(),
                 elapsed_s = format_args!("{:.1}", started.elapsed().as_secs_f64()),
                 "soak"
             );
         }
-    }
+    });
     let elapsed = started.elapsed().as_secs_f64();
     let st = *net.stats();
     let mean = window_mean(&window);
