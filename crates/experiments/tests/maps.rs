@@ -299,3 +299,18 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn train_rejects_a_trial_count_it_cannot_hold() {
+    // Past the config's bound the run would not fit in memory: an error, not a capacity panic.
+    let out = common::vmc_ok_or_message(&[
+        "train",
+        "--config",
+        "configs/redundant-5dof.toml",
+        "--trials",
+        "18000000000000000000",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--trials must be 1 ..="), "{stderr}");
+}

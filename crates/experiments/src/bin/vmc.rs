@@ -167,7 +167,12 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             let setup = Config::load(&config)?;
             let trials = trials.unwrap_or(setup.config.trials);
-            anyhow::ensure!(trials > 0, "--trials must be at least 1");
+            // The config's own bound: train keeps two numbers per trial in memory.
+            let max = experiments::config::MAX_TRIALS;
+            anyhow::ensure!(
+                (1..=max).contains(&trials),
+                "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
+            );
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             let pb = bar(trials);
