@@ -154,9 +154,7 @@ pub fn error_at(errors: &[f64], t: usize) -> f64 {
 
 /// The first trial `t` whose error (spec §4 window) is at or below `level`, if any.
 pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
-    (0..errors.len())
-        .step_by(10)
-        .find(|&t| error_at(errors, t) <= level)
+    (0..errors.len()).find(|&t| error_at(errors, t) <= level)
 }
 
 /// A posture path along the work space's diagonal (Fig. 3, spec §4).
