@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use experiments::config::Config;
-use experiments::output::write_bytes;
+use experiments::output::{write_atomic, write_bytes};
 use experiments::reproduce::{self, Suite};
 use experiments::run;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -180,11 +180,16 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 pb.inc(1)
             })?;
             pb.finish_and_clear();
-            let mut csv = String::from("trial,error,error_gross\n");
-            for (t, (e, g)) in r.errors.iter().zip(&r.errors_gross).enumerate() {
-                csv.push_str(&format!("{t},{e},{g}\n"));
-            }
-            write_bytes(&out.join("learning_curve.csv"), csv.as_bytes())?;
+            // Streamed, as reproduce writes its curves: a long run is never held as text.
+            write_atomic(&out.join("learning_curve.csv"), |w| {
+                let mut csv = csv::Writer::from_writer(w);
+                csv.write_record(["trial", "error", "error_gross"])?;
+                for (t, (e, g)) in r.errors.iter().zip(&r.errors_gross).enumerate() {
+                    csv.write_record([t.to_string(), e.to_string(), g.to_string()])?;
+                }
+                csv.flush()?;
+                Ok(())
+            })?;
             write_bytes(&out.join("map.json"), r.trained.to_json().as_bytes())?;
             let n = r.errors.len();
             let last = run::mean_over(&r.errors, n.saturating_sub(100), n);
