@@ -61,8 +61,9 @@ pub struct Claim {
     pub p90: f64,
     /// The number of seeds.
     pub seeds: usize,
-    /// The number of seeds whose own measure passes.
-    pub seeds_passing: usize,
+    /// The number of seeds whose own measure passes (none for a measure over all seeds at once,
+    /// such as a spread).
+    pub seeds_passing: Option<usize>,
     /// The verdict: the median passes.
     pub pass: bool,
     /// The per-seed values, in seed order.
@@ -113,12 +114,42 @@ impl Claim {
             p10: quantile(&per_seed, 0.1),
             p90: quantile(&per_seed, 0.9),
             seeds: per_seed.len(),
-            seeds_passing: per_seed
-                .iter()
-                .filter(|&&x| direction.passes(x, threshold))
-                .count(),
+            seeds_passing: Some(
+                per_seed
+                    .iter()
+                    .filter(|&&x| direction.passes(x, threshold))
+                    .count(),
+            ),
             pass: direction.passes(measured, threshold),
             per_seed,
+        }
+    }
+
+    /// A claim measured once over all `seeds` (e.g. a ratio of spreads): no per-seed values, no
+    /// mean or band; NaN (not measurable) fails.
+    pub fn across_seeds(
+        id: &str,
+        statement: &str,
+        metric: &str,
+        threshold: f64,
+        direction: Direction,
+        measured: f64,
+        seeds: usize,
+    ) -> Self {
+        Self {
+            id: id.into(),
+            statement: statement.into(),
+            metric: metric.into(),
+            threshold,
+            direction,
+            measured,
+            mean: f64::NAN,
+            p10: f64::NAN,
+            p90: f64::NAN,
+            seeds,
+            seeds_passing: None,
+            pass: direction.passes(measured, threshold),
+            per_seed: Vec::new(),
         }
     }
 }
@@ -298,7 +329,7 @@ mod tests {
     fn claim_verdict_is_on_the_median() {
         let c = Claim::new("X", "", "", 1.0, Direction::AtMost, vec![0.5, 0.9, 5.0]);
         assert!(c.pass);
-        assert_eq!(c.seeds_passing, 2);
+        assert_eq!(c.seeds_passing, Some(2));
         let c = Claim::new("X", "", "", 1.0, Direction::AtMost, vec![0.5, 2.0, 5.0]);
         assert!(!c.pass);
         let c = Claim::new(
@@ -319,6 +350,9 @@ mod tests {
             vec![f64::NAN, f64::NAN],
         );
         assert!(!c.pass, "an unmeasurable claim fails");
+        let c = Claim::across_seeds("X", "", "", 1.0, Direction::AtMost, f64::NAN, 10);
+        assert!(!c.pass && c.seeds_passing.is_none());
+        assert!(Claim::across_seeds("X", "", "", 1.0, Direction::AtMost, 0.5, 10).pass);
     }
 
     #[test]

@@ -32,6 +32,9 @@ pub struct Config {
     /// A sudden tool pickup during the run (the paper's trial-7000 perturbation).
     #[serde(default)]
     pub tool: Option<ToolPickup>,
+    /// A slow change of the world after training (claim C10).
+    #[serde(default)]
+    pub drift: Option<Drift>,
 }
 
 /// The lattice of neurons.
@@ -50,6 +53,66 @@ pub struct ToolPickup {
     pub at_trial: u64,
     /// How much longer the last link gets, as a fraction of the arm's total link length.
     pub extra_fraction: f64,
+}
+
+/// A slow miscalibration (claim C10): from trial `from_trial` on, over `over_trials` trials, one
+/// camera turns linearly about the vertical through its centre and the arm's base moves up or
+/// down; after that the world stays as the drift left it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drift {
+    /// The first trial run in a drifted world.
+    pub from_trial: u64,
+    /// The trials the drift takes (at least 1); trial `from_trial + over_trials - 1` sees all of it.
+    pub over_trials: u64,
+    /// The camera that turns.
+    #[serde(default)]
+    pub camera: Eye,
+    /// Its total turn about the world's vertical through its centre, degrees (right-hand rule).
+    #[serde(default)]
+    pub camera_turn_deg: f64,
+    /// The total change of the base height, as a fraction of the arm's total link length.
+    #[serde(default)]
+    pub base_height_fraction: f64,
+    /// Learning is switched off from `from_trial` on: the map only reaches (the control run).
+    #[serde(default)]
+    pub freeze: bool,
+}
+
+/// One camera of the pair.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Eye {
+    /// `cameras.left`.
+    #[default]
+    Left,
+    /// `cameras.right`.
+    Right,
+}
+
+/// The largest `drift.camera_turn_deg` accepted, degrees.
+pub const MAX_CAMERA_TURN_DEG: f64 = 90.0;
+
+impl Drift {
+    /// How much of the drift is in place when trial `t` runs: 0 before `from_trial`, then
+    /// `(t - from_trial + 1) / over_trials` up to 1.
+    pub fn fraction_at(&self, t: u64) -> f64 {
+        if t < self.from_trial {
+            0.0
+        } else {
+            ((t - self.from_trial + 1) as f64 / self.over_trials as f64).min(1.0)
+        }
+    }
+
+    /// Whether the world changes when trial `t` runs (the drift moves on).
+    pub fn moves_at(&self, t: u64) -> bool {
+        t >= self.from_trial && t - self.from_trial < self.over_trials
+    }
+
+    /// Whether learning is off when trial `t` runs.
+    pub fn frozen_at(&self, t: u64) -> bool {
+        self.freeze && t >= self.from_trial
+    }
 }
 
 /// A config that cannot be used, with the file and the field at fault.
@@ -316,12 +379,16 @@ impl Config {
                 .map_err(|e| invalid("tool.extra_fraction", e.to_string()))?;
             in_reach(&tooled, "tool.extra_fraction", " with the tool")?;
         }
-        Ok(Setup {
+        let setup = Setup {
             config: self,
             arm,
             eyes,
             lattice,
-        })
+        };
+        if let Some(drift) = &setup.config.drift {
+            setup.validate_drift(drift, &invalid, &in_reach)?;
+        }
+        Ok(setup)
     }
 }
 
@@ -483,15 +550,129 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 impl Setup {
-    /// The arm as it is before trial `t` runs (with the tool from `tool.at_trial` on).
+    fn validate_drift(
+        &self,
+        drift: &Drift,
+        invalid: &dyn Fn(&str, String) -> ConfigError,
+        in_reach: &dyn Fn(&Arm, &str, &str) -> Result<(), ConfigError>,
+    ) -> Result<(), ConfigError> {
+        let trials = self.config.trials;
+        if drift.from_trial >= trials {
+            return Err(invalid(
+                "drift.from_trial",
+                format!(
+                    "must be inside the run (0 ..= trials - 1 = {}), got {}",
+                    trials - 1,
+                    drift.from_trial
+                ),
+            ));
+        }
+        if drift.over_trials == 0 || drift.over_trials > trials - drift.from_trial {
+            return Err(invalid(
+                "drift.over_trials",
+                format!(
+                    "must be 1 ..= trials - from_trial = {}, got {}",
+                    trials - drift.from_trial,
+                    drift.over_trials
+                ),
+            ));
+        }
+        let turn = drift.camera_turn_deg;
+        if !turn.is_finite() || turn.abs() > MAX_CAMERA_TURN_DEG {
+            return Err(invalid(
+                "drift.camera_turn_deg",
+                format!(
+                    "must be a number in [-{MAX_CAMERA_TURN_DEG}, {MAX_CAMERA_TURN_DEG}] degrees, got {turn:?}"
+                ),
+            ));
+        }
+        let rise = drift.base_height_fraction;
+        if !rise.is_finite() {
+            return Err(invalid(
+                "drift.base_height_fraction",
+                format!("must be a finite number, got {rise:?}"),
+            ));
+        }
+        let arm = self
+            .drifted_arm(drift, 1.0)
+            .map_err(|e| invalid("drift.base_height_fraction", e.to_string()))?;
+        in_reach(&arm, "drift.base_height_fraction", " after the drift")?;
+        let eyes = self
+            .drifted_eyes(drift, 1.0)
+            .map_err(|e| invalid("drift.camera_turn_deg", e.to_string()))?;
+        let (lo, hi) = self.work_space_corners();
+        if let Err((point, err)) = eyes.sees_box(lo, hi, VIEW_SAMPLES_PER_AXIS) {
+            return Err(invalid(
+                "drift.camera_turn_deg",
+                format!(
+                    "after the turn, the point {point} of the work space is not seen by both \
+                     cameras: {err}; accepted: a turn that keeps the whole box in view"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn drifted_arm(
+        &self,
+        drift: &Drift,
+        fraction: f64,
+    ) -> Result<Arm, kinematics::KinematicsError> {
+        let rise = fraction * drift.base_height_fraction * self.arm.total_length();
+        self.arm
+            .with_base_height(self.arm.description().base_height + rise)
+    }
+
+    fn drifted_eyes(
+        &self,
+        drift: &Drift,
+        fraction: f64,
+    ) -> Result<StereoPair, stereo_vision::VisionError> {
+        let angle = (fraction * drift.camera_turn_deg).to_radians();
+        let turn = |c: &stereo_vision::Camera| c.perturbed(DVec3::Z, angle, DVec3::ZERO);
+        let (left, right) = match drift.camera {
+            Eye::Left => (turn(&self.eyes.left)?, self.eyes.right.clone()),
+            Eye::Right => (self.eyes.left.clone(), turn(&self.eyes.right)?),
+        };
+        Ok(StereoPair::new(left, right))
+    }
+
+    /// The arm as it is when trial `t` runs: the base moved by the drift so far, and the tool
+    /// from `tool.at_trial` on.
     pub fn arm_at(&self, t: u64) -> Arm {
+        let arm = match &self.config.drift {
+            Some(drift) if t >= drift.from_trial => self
+                .drifted_arm(drift, drift.fraction_at(t))
+                .expect("validated at the drift's end; the base height moves linearly"),
+            _ => self.arm.clone(),
+        };
         match &self.config.tool {
-            Some(tool) if t >= tool.at_trial => self
-                .arm
+            Some(tool) if t >= tool.at_trial => arm
                 .with_tool(tool.extra_fraction * self.arm.total_length())
                 .expect("validated"),
-            _ => self.arm.clone(),
+            _ => arm,
         }
+    }
+
+    /// The cameras as they are when trial `t` runs (one turned by the drift so far).
+    pub fn eyes_at(&self, t: u64) -> StereoPair {
+        match &self.config.drift {
+            Some(drift) if t >= drift.from_trial => self
+                .drifted_eyes(drift, drift.fraction_at(t))
+                .expect("a finite turn of a valid camera is valid"),
+            _ => self.eyes.clone(),
+        }
+    }
+
+    /// Whether the world (arm or cameras) changes when trial `t` runs.
+    pub fn world_changes_at(&self, t: u64) -> bool {
+        self.config.tool.is_some_and(|tool| tool.at_trial == t)
+            || self.config.drift.is_some_and(|d| d.moves_at(t))
+    }
+
+    /// Whether learning is switched off when trial `t` runs (a frozen drift run).
+    pub fn frozen_at(&self, t: u64) -> bool {
+        self.config.drift.is_some_and(|d| d.frozen_at(t))
     }
 
     /// The work space's corners.

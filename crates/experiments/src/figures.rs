@@ -1,10 +1,12 @@
-//! The three figures of the reproduction, drawn as SVG from plain data.
+//! The figures of the reproduction, drawn as SVG from plain data.
 //!
 //! * Fig. 1, [`setup`]: the arm, the two cameras and the work space, side and top view.
 //! * Fig. 2, [`learning_curves`]: positioning error versus trial, median over seeds with a
 //!   shaded 10-90% band, logarithmic error axis, one panel per [`CurvePanel`].
 //! * Fig. 3, [`posture_paths`]: stroboscopic postures along a work-space diagonal, one column
 //!   per [`PostureStage`].
+//! * [`sensitivity`]: a summary over seeds against multiples of parameters' defaults, one line
+//!   per [`SensitivityRow`] (the ablation suite's sensitivity study).
 //!
 //! The module knows nothing about how the data was made: it draws numbers.
 //!
@@ -35,7 +37,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Band {
-    /// Legend entry; bands with the same label get the same colour in every panel.
+    /// Legend entry; bands with the same label get the same colour in every panel, and the bands
+    /// of one panel differ in colour.
     pub label: String,
     /// Trial numbers (x values).
     pub trials: Vec<f64>,
@@ -57,6 +60,23 @@ pub struct CurvePanel {
     pub bands: Vec<Band>,
     /// Vertical marker lines at a trial, with a label, e.g. `(7000.0, "tool pickup")`.
     pub markers: Vec<(f64, String)>,
+}
+
+/// One parameter of a sensitivity study: a summary over seeds (e.g. the final error) at each
+/// multiple of the parameter's default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivityRow {
+    /// The parameter, e.g. `eps_f`.
+    pub label: String,
+    /// The multiples of the default, e.g. `[0.5, 1, 2]` (> 0; drawn on a logarithmic axis).
+    pub factors: Vec<f64>,
+    /// The median over seeds at each factor, as a fraction (shown in percent).
+    pub median: Vec<f64>,
+    /// The 10% quantile over seeds at each factor.
+    pub p10: Vec<f64>,
+    /// The 90% quantile over seeds at each factor.
+    pub p90: Vec<f64>,
 }
 
 /// One stage of a stroboscopic posture path.
@@ -203,14 +223,32 @@ pub fn learning_curves(path: &Path, panels: &[CurvePanel]) -> Result<(), FigureE
         .enumerate()
         .map(|(i, panel)| panel_ranges(i, panel))
         .collect::<Result<Vec<_>, _>>()?;
-    // Colour by label, so one curve keeps its colour from panel to panel.
-    let mut labels: Vec<&str> = Vec::new();
-    for band in panels.iter().flat_map(|p| &p.bands) {
-        if !labels.contains(&band.label.as_str()) {
-            labels.push(&band.label);
+    // Colour by label, so one curve keeps its colour from panel to panel; a new label takes the
+    // first colour no other curve of its panel has, so a panel's curves always differ.
+    let mut assigned: Vec<(&str, usize)> = Vec::new();
+    for panel in panels {
+        for band in &panel.bands {
+            if assigned.iter().any(|(l, _)| *l == band.label) {
+                continue;
+            }
+            let taken: Vec<usize> = panel
+                .bands
+                .iter()
+                .filter_map(|b| assigned.iter().find(|(l, _)| *l == b.label))
+                .map(|&(_, c)| c)
+                .collect();
+            let free = (0..).find(|c| !taken.contains(c)).expect("unbounded");
+            assigned.push((&band.label, free));
         }
     }
-    let colour_of = |label: &str| colour(labels.iter().position(|l| *l == label).unwrap_or(0));
+    let colour_of = |label: &str| {
+        colour(
+            assigned
+                .iter()
+                .find(|(l, _)| *l == label)
+                .map_or(0, |&(_, c)| c),
+        )
+    };
 
     let size = (600 * panels.len() as u32, 500);
     let legends: Vec<Vec<(Glyph, &str)>> = panels
@@ -683,6 +721,142 @@ fn colour(index: usize) -> RGBColor {
     let hue = (index as f64 * 0.618_033_988_75).fract();
     let (r, g, b) = HSLColor(hue, 0.7, 0.42).rgb();
     RGBColor(r, g, b)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sensitivity
+
+/// A sensitivity study: for each [`SensitivityRow`], the median (marker, joined by a line) and
+/// the 10-90% range over seeds (a vertical bar) against the parameter's multiple of its default,
+/// both axes logarithmic; rows are set slightly apart sideways so their bars do not overlap.
+/// 900 x 560 pixels. `y_desc` names the quantity (shown in percent).
+///
+/// # Errors
+/// [`FigureError::Empty`] for no rows or a row without factors; [`FigureError::LengthMismatch`]
+/// when a row's median or quantiles do not have one value per factor; [`FigureError::NonFinite`]
+/// for NaN or infinite values, or a factor that is not > 0; [`FigureError::NothingPositive`]
+/// when no value is positive; [`FigureError::Draw`] and [`FigureError::Io`].
+pub fn sensitivity(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    rows: &[SensitivityRow],
+) -> Result<(), FigureError> {
+    if rows.is_empty() {
+        return Err(empty("rows"));
+    }
+    let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, row) in rows.iter().enumerate() {
+        let what = |field: &str| format!("rows[{i}].{field}");
+        if row.factors.is_empty() {
+            return Err(empty(what("factors")));
+        }
+        for (field, values) in [
+            ("factors", &row.factors),
+            ("median", &row.median),
+            ("p10", &row.p10),
+            ("p90", &row.p90),
+        ] {
+            if values.len() != row.factors.len() {
+                return Err(FigureError::LengthMismatch {
+                    what: what(field),
+                    expected: row.factors.len(),
+                    found: values.len(),
+                });
+            }
+            for (k, &v) in values.iter().enumerate() {
+                check_value(|| format!("{}[{k}]", what(field)), v)?;
+                if field == "factors" {
+                    if v <= 0.0 {
+                        return Err(FigureError::NonFinite {
+                            what: format!("{}[{k}] (a factor must be > 0)", what(field)),
+                            value: v,
+                        });
+                    }
+                    (x_lo, x_hi) = (x_lo.min(v), x_hi.max(v));
+                } else if v > 0.0 {
+                    (y_lo, y_hi) = (y_lo.min(v), y_hi.max(v));
+                }
+            }
+        }
+    }
+    if y_lo > y_hi {
+        return Err(FigureError::NothingPositive {
+            what: "rows".into(),
+        });
+    }
+    let (y_lo, y_hi) = (100.0 * y_lo / 1.3, 100.0 * y_hi * 1.3);
+    // Rows spread over a factor of 2^0.2 around each factor.
+    let spread = 2f64.powf(0.2);
+    let shift = |i: usize| -> f64 {
+        if rows.len() == 1 {
+            1.0
+        } else {
+            spread.powf(i as f64 / (rows.len() - 1) as f64 - 0.5)
+        }
+    };
+    let (x_lo, x_hi) = (x_lo / 1.25, x_hi * 1.25);
+    let colours: Vec<RGBColor> = (0..rows.len()).map(colour).collect();
+    let legend: Vec<(Glyph, &str)> = rows
+        .iter()
+        .zip(&colours)
+        .map(|(r, &c)| (Glyph::Line(c), r.label.as_str()))
+        .chain(std::iter::once((
+            Glyph::Line(NOTE_GREY),
+            "marker: median, bar: 10-90% of seeds",
+        )))
+        .collect();
+    let size = (900u32, 560u32);
+    let strip = legend_height(&legend, size.0);
+    let mut factors: Vec<f64> = rows.iter().flat_map(|r| r.factors.clone()).collect();
+    factors.sort_by(f64::total_cmp);
+    factors.dedup();
+    render(path, size, |root| {
+        let (plot, legend_area) = root.split_vertically(size.1 - strip);
+        let (bold, light) = log_ticks(y_lo, y_hi);
+        let y_spec = (y_lo..y_hi)
+            .log_scale()
+            .with_key_points(bold)
+            .with_light_points(light);
+        let x_spec = (x_lo..x_hi).log_scale().with_key_points(factors);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(title, (FONT, TITLE_SIZE))
+            .margin(12)
+            .margin_right(30)
+            .x_label_area_size(56)
+            .y_label_area_size(88)
+            .build_cartesian_2d(x_spec, y_spec)?;
+        chart
+            .configure_mesh()
+            .x_desc("multiple of the default value")
+            .y_desc(y_desc)
+            .x_label_formatter(&|v| format!("{}x", fmt_number(*v)))
+            .y_label_formatter(&|v| format!("{}%", fmt_number(*v)))
+            .label_style((FONT, TICK_SIZE))
+            .axis_desc_style((FONT, DESC_SIZE))
+            .bold_line_style(GRID_BOLD)
+            .light_line_style(GRID_LIGHT)
+            .max_light_lines(1)
+            .draw()?;
+        for (i, (row, &c)) in rows.iter().zip(&colours).enumerate() {
+            let x = |k: usize| row.factors[k] * shift(i);
+            for k in 0..row.factors.len() {
+                if row.p10[k] > 0.0 && row.p90[k] > 0.0 {
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        [(x(k), 100.0 * row.p10[k]), (x(k), 100.0 * row.p90[k])],
+                        c.mix(0.6).stroke_width(3),
+                    )))?;
+                }
+            }
+            for run in positive_runs(row.factors.len(), |k| row.median[k] > 0.0) {
+                let line: Vec<(f64, f64)> = run.map(|k| (x(k), 100.0 * row.median[k])).collect();
+                chart.draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))?;
+                chart.draw_series(line.into_iter().map(|p| Circle::new(p, 5, c.filled())))?;
+            }
+        }
+        draw_legend(&legend_area, &legend)
+    })
 }
 
 // ---------------------------------------------------------------------------------------------

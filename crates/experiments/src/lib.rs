@@ -5,6 +5,7 @@
 //! This is the only crate of the workspace that does I/O: below it, `visuomotor`, `kinematics`,
 //! `stereo-vision` and `som-lattice` compute and return values.
 
+pub mod ablations;
 pub mod claims;
 pub mod config;
 pub mod figures;

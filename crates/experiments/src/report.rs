@@ -30,8 +30,14 @@ fn num(x: f64) -> String {
     }
 }
 
-/// Renders the report.
-pub fn render(summary: &Summary, results: &[VariantResult]) -> String {
+/// Renders the report: the claims, the `figures` written (file, caption), the error of every
+/// variant, the ablation suite's section if it ran, the counters and the configs.
+pub fn render(
+    summary: &Summary,
+    results: &[VariantResult],
+    figures: &[(&str, &str)],
+    ablations: Option<&str>,
+) -> String {
     let mut s = String::new();
     let seeds = summary.seeds;
     let _ = writeln!(s, "# Reproduction report\n");
@@ -64,7 +70,8 @@ pub fn render(summary: &Summary, results: &[VariantResult]) -> String {
             num(c.mean),
             num(c.p10),
             num(c.p90),
-            c.seeds_passing,
+            c.seeds_passing
+                .map_or_else(|| "n/a".into(), |n| n.to_string()),
             c.seeds,
             if c.pass { "pass" } else { "FAIL" }
         );
@@ -85,20 +92,7 @@ pub fn render(summary: &Summary, results: &[VariantResult]) -> String {
     }
 
     let _ = writeln!(s, "\n## Figures\n");
-    for (f, caption) in [
-        (
-            "fig1_setup.svg",
-            "Fig. 1: the arm, the cameras and the work space (side and top view).",
-        ),
-        (
-            "fig2_learning_curve.svg",
-            "Fig. 2: error vs trial, median and 10-90% band over seeds.",
-        ),
-        (
-            "fig3_postures.svg",
-            "Fig. 3: postures along the work-space diagonal, initial, trained and pseudo-inverse reference (the median seed by error at t=6000).",
-        ),
-    ] {
+    for (f, caption) in figures {
         let _ = writeln!(s, "![{caption}]({f})\n\n{caption}\n");
     }
 
@@ -158,6 +152,11 @@ pub fn render(summary: &Summary, results: &[VariantResult]) -> String {
             1000.0 * d * median(&e6),
             pct(median(&e6) * d / l)
         );
+    }
+
+    if let Some(section) = ablations {
+        let _ = writeln!(s);
+        s.push_str(section);
     }
 
     let _ = writeln!(s, "\n## Counters (summed over seeds)\n");

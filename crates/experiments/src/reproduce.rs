@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use serde::Serialize;
 
+use crate::ablations;
 use crate::claims::{self, Claim};
 use crate::config::{Config, Setup};
 use crate::figures::{self, Band, CurvePanel, PostureStage};
@@ -23,6 +24,9 @@ pub enum Suite {
     Redundancy,
     /// The tool pickup at trial 7000, new vs old rule: C4, C5.
     ToolPickup,
+    /// Old vs new rule, sharing A, slow drift (C8, C9, C10), eq. (5) readings, output rates,
+    /// sensitivity and other bodies.
+    Ablations,
 }
 
 impl Suite {
@@ -31,8 +35,12 @@ impl Suite {
         match self {
             Suite::Redundancy => "redundancy",
             Suite::ToolPickup => "tool_pickup",
+            Suite::Ablations => ablations::SUITE,
         }
     }
+
+    /// Every suite, in the order they run.
+    pub const ALL: [Suite; 3] = [Suite::Redundancy, Suite::ToolPickup, Suite::Ablations];
 }
 
 /// What to reproduce and where.
@@ -40,7 +48,8 @@ impl Suite {
 pub struct Options {
     /// The output directory.
     pub out: PathBuf,
-    /// The directory holding `redundant-5dof.toml`, `three-link.toml` and `tool-pickup.toml`.
+    /// The directory holding `redundant-5dof.toml`, `three-link.toml`, `tool-pickup.toml`,
+    /// `camera-drift.toml` and `base-drift.toml`.
     pub configs: PathBuf,
     /// Seeds `0 .. seeds`.
     pub seeds: u64,
@@ -48,12 +57,29 @@ pub struct Options {
     pub suites: Vec<Suite>,
 }
 
+/// What a variant is, in `summary.json`.
+#[derive(Serialize)]
+pub struct VariantInfo {
+    /// Its suite.
+    pub suite: &'static str,
+    /// Its name (the `variant` column of `learning_curve.csv`).
+    pub name: String,
+    /// The config file it comes from.
+    pub config: String,
+    /// The learning rule.
+    pub rule: Rule,
+    /// What differs from the config file (empty: nothing but the rule).
+    pub change: String,
+}
+
 /// `summary.json`.
 #[derive(Serialize)]
 pub struct Summary {
     /// The claims table.
     pub claims: Vec<Claim>,
-    /// The configs used, by file name.
+    /// The variants run, in the order of `learning_curve.csv`.
+    pub variants: Vec<VariantInfo>,
+    /// The config files used, by file name, as parsed (variants' changes are in `variants`).
     pub config: std::collections::BTreeMap<String, Config>,
     /// The seeds, `0 .. N`.
     pub seeds: u64,
@@ -92,7 +118,22 @@ pub fn variants(suite: Suite, configs: &Path) -> anyhow::Result<Vec<Variant>> {
                 Variant::with_rule(s, "old-5dof-tool", &tool, Rule::Old),
             ]
         }
+        Suite::Ablations => ablations::variants(configs)?,
     })
+}
+
+/// The variants of `suites`, each once: a variant two suites need (`new-5dof` is in the
+/// redundancy and the ablation suite) runs in the first suite that names it.
+pub fn variants_of(suites: &[Suite], configs: &Path) -> anyhow::Result<Vec<Variant>> {
+    let mut all: Vec<Variant> = Vec::new();
+    for &suite in suites {
+        for v in variants(suite, configs)? {
+            if !all.iter().any(|x| x.name == v.name) {
+                all.push(v);
+            }
+        }
+    }
+    Ok(all)
 }
 
 fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
@@ -115,15 +156,13 @@ pub fn reproduce(
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create {}", opts.out.display()))?;
     let seeds: Vec<u64> = (0..opts.seeds).collect();
-    let mut variants_all = Vec::new();
-    for &suite in &opts.suites {
-        variants_all.extend(variants(suite, &opts.configs)?);
-    }
+    let variants_all = variants_of(&opts.suites, &opts.configs)?;
     total(suites::total_trials(&variants_all, &seeds));
     let results = suites::run_all(&variants_all, &seeds, progress)?;
 
     let mut claims = Vec::new();
     let mut panels = Vec::new();
+    let mut figures_written: Vec<(&str, &str)> = Vec::new();
     if opts.suites.contains(&Suite::Redundancy) {
         let new5 = find(&results, "new-5dof")?;
         claims.extend(claims::redundancy(new5, find(&results, "new-3dof")?));
@@ -136,6 +175,7 @@ pub fn reproduce(
         write_postures(&opts.out.join("postures.csv"), new5)?;
         draw_postures(&opts.out.join("fig3_postures.svg"), new5)?;
         draw_setup(&opts.out.join("fig1_setup.svg"), new5)?;
+        figures_written.push(FIG1);
     }
     if opts.suites.contains(&Suite::ToolPickup) {
         let new = find(&results, "new-5dof-tool")?;
@@ -152,18 +192,50 @@ pub fn reproduce(
             &[(at as f64, "tool pickup".into())],
         ));
     }
+    if !panels.is_empty() {
+        figures::learning_curves(&opts.out.join("fig2_learning_curve.svg"), &panels)?;
+        figures_written.push(FIG2);
+    }
+    if opts.suites.contains(&Suite::Redundancy) {
+        figures_written.push(FIG3);
+    }
+    let mut ablation_report = None;
+    if opts.suites.contains(&Suite::Ablations) {
+        claims.extend(ablations::claims(&results)?);
+        let panels = ablations::curve_panels(&results, &|r| band(r, 0))?;
+        figures::learning_curves(&opts.out.join("fig4_ablations.svg"), &panels)?;
+        let panels = ablations::drift_panels(&results, &band)?;
+        figures::learning_curves(&opts.out.join("fig5_drift.svg"), &panels)?;
+        figures::sensitivity(
+            &opts.out.join("fig6_sensitivity.svg"),
+            "sensitivity: final error of the 5-joint arm, new rule",
+            "final error (% of work-space size)",
+            &ablations::sensitivity_rows(&results)?,
+        )?;
+        figures_written.extend([FIG4, FIG5, FIG6]);
+        ablation_report = Some(ablations::report(&results)?);
+    }
     claims.sort_by_key(|c| claim_order(&c.id));
     write_learning_curves(&opts.out.join("learning_curve.csv"), &results)?;
-    figures::learning_curves(&opts.out.join("fig2_learning_curve.svg"), &panels)?;
 
     let mut config = std::collections::BTreeMap::new();
-    for v in &variants_all {
+    for v in variants_all.iter().filter(|v| v.change.is_empty()) {
         config
-            .entry(format!("{}.toml", v.setup.config.name))
+            .entry(config_file(v))
             .or_insert(v.setup.config.clone());
     }
     let summary = Summary {
         claims,
+        variants: variants_all
+            .iter()
+            .map(|v| VariantInfo {
+                suite: v.suite,
+                name: v.name.clone(),
+                config: config_file(v),
+                rule: v.params.rule,
+                change: v.change.clone(),
+            })
+            .collect(),
         config,
         seeds: opts.seeds,
         commit: commit(),
@@ -174,9 +246,46 @@ pub fn reproduce(
     )?;
     write_bytes(
         &opts.out.join("report.md"),
-        report::render(&summary, &results).as_bytes(),
+        report::render(
+            &summary,
+            &results,
+            &figures_written,
+            ablation_report.as_deref(),
+        )
+        .as_bytes(),
     )?;
     Ok(summary)
+}
+
+/// The figures, with their captions in `report.md`.
+const FIG1: (&str, &str) = (
+    "fig1_setup.svg",
+    "Fig. 1: the arm, the cameras and the work space (side and top view).",
+);
+const FIG2: (&str, &str) = (
+    "fig2_learning_curve.svg",
+    "Fig. 2: error vs trial, median and 10-90% band over seeds.",
+);
+const FIG3: (&str, &str) = (
+    "fig3_postures.svg",
+    "Fig. 3: postures along the work-space diagonal, initial, trained and pseudo-inverse reference (the median seed by error at t=6000).",
+);
+const FIG4: (&str, &str) = (
+    "fig4_ablations.svg",
+    "Fig. 4: ablations, error vs trial: old vs new rule and A to the winner alone (C8, C9); the readings of eq. (5) and one shared eps/sigma; other bodies.",
+);
+const FIG5: (&str, &str) = (
+    "fig5_drift.svg",
+    "Fig. 5: slow miscalibration after 10 000 trials of training (C10): learning on vs frozen.",
+);
+const FIG6: (&str, &str) = (
+    "fig6_sensitivity.svg",
+    "Fig. 6: sensitivity: the final error (mean of the last 100 trials) with one parameter at 0.5x, 1x and 2x its default.",
+);
+
+/// The config file a variant was loaded from.
+fn config_file(v: &Variant) -> String {
+    format!("{}.toml", v.setup.config.name)
 }
 
 fn claim_order(id: &str) -> (u32, String) {
@@ -208,28 +317,33 @@ fn curve_panel(
     let bands = results
         .iter()
         .filter(|r| r.variant.suite == suite)
-        .map(|r| {
-            let trials = r.variant.setup.config.trials as usize;
-            let ts: Vec<usize> = (0..trials).step_by(50).chain([trials - 1]).collect();
-            // Per t, the seeds' windowed errors, computed once for all three quantiles.
-            let per_t: Vec<Vec<f64>> = ts
-                .iter()
-                .map(|&t| r.seeds.iter().map(|s| error_at(&s.errors, t)).collect())
-                .collect();
-            let at = |q: f64| -> Vec<f64> { per_t.iter().map(|xs| quantile(xs, q)).collect() };
-            Band {
-                label: r.variant.name.clone(),
-                trials: ts.iter().map(|&t| t as f64).collect(),
-                median: at(0.5),
-                p10: at(0.1),
-                p90: at(0.9),
-            }
-        })
+        .map(|r| band(r, 0))
         .collect();
     CurvePanel {
         title: title.into(),
         bands,
         markers: markers.to_vec(),
+    }
+}
+
+/// A variant's learning curve from trial `from` on: the spec's windowed error every 50 trials,
+/// median and 10-90% over seeds.
+fn band(r: &VariantResult, from: usize) -> Band {
+    let trials = r.variant.setup.config.trials as usize;
+    let from = from.min(trials - 1);
+    let ts: Vec<usize> = (from..trials).step_by(50).chain([trials - 1]).collect();
+    // Per t, the seeds' windowed errors, computed once for all three quantiles.
+    let per_t: Vec<Vec<f64>> = ts
+        .iter()
+        .map(|&t| r.seeds.iter().map(|s| error_at(&s.errors, t)).collect())
+        .collect();
+    let at = |q: f64| -> Vec<f64> { per_t.iter().map(|xs| quantile(xs, q)).collect() };
+    Band {
+        label: r.variant.name.clone(),
+        trials: ts.iter().map(|&t| t as f64).collect(),
+        median: at(0.5),
+        p10: at(0.1),
+        p90: at(0.9),
     }
 }
 

@@ -68,8 +68,9 @@ pub struct Step<'a> {
     pub target_seen: bool,
 }
 
-/// Runs `trials` learning trials of `net` in `setup`'s world (the tool picked up at its trial),
-/// drawing targets from `targets`, and calls `each` after every trial.
+/// Runs `trials` trials of `net` in `setup`'s world, drawing targets from `targets`, and calls
+/// `each` after every trial. The world changes as the config says (the tool picked up at its
+/// trial, the drift over its trials); a frozen drift run only reaches from the drift's start on.
 pub fn drive(
     setup: &Setup,
     net: &mut Network,
@@ -78,15 +79,18 @@ pub fn drive(
     mut each: impl FnMut(Step<'_>),
 ) {
     let d = setup.config.work_space.linear_dimension();
-    let mut arm = setup.arm_at(0);
-    let pickup = setup.config.tool.map(|t| t.at_trial);
+    let (mut arm, mut eyes) = (setup.arm_at(0), setup.eyes_at(0));
     let mut rec = TrialRecord::default();
     for t in 0..trials {
-        if Some(t) == pickup {
-            arm = setup.arm_at(t);
+        if setup.world_changes_at(t) {
+            (arm, eyes) = (setup.arm_at(t), setup.eyes_at(t));
         }
         let target = setup.config.work_space.sample(targets);
-        let outcome = net.learn(&arm, &setup.eyes, target, &mut rec);
+        let outcome = if setup.frozen_at(t) {
+            net.reach(&arm, &eyes, target, &mut rec)
+        } else {
+            net.learn(&arm, &eyes, target, &mut rec)
+        };
         let (error, error_gross) = errors_of(outcome, &rec, d);
         let target_seen = outcome != Err(Skip::TargetUnseen);
         each(Step {

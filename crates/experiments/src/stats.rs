@@ -10,7 +10,8 @@ pub fn quantile(xs: &[f64], q: f64) -> f64 {
     let pos = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
     let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
     let f = pos - lo as f64;
-    if lo == hi {
+    // Equal neighbours (two infinities among them) need no interpolation: inf - inf is NaN.
+    if v[lo] == v[hi] {
         v[lo]
     } else {
         v[lo] + f * (v[hi] - v[lo])
@@ -47,6 +48,12 @@ mod tests {
         assert_eq!(median(&[f64::INFINITY, 1.0, 2.0]), 2.0);
         assert_eq!(
             median(&[f64::INFINITY, f64::INFINITY, 1.0, 2.0]),
+            f64::INFINITY
+        );
+        // Every seed "never": the median is never, not NaN.
+        assert_eq!(median(&[f64::INFINITY; 4]), f64::INFINITY);
+        assert_eq!(
+            quantile(&[1.0, f64::INFINITY, f64::INFINITY], 0.75),
             f64::INFINITY
         );
     }

@@ -25,6 +25,9 @@ pub struct Variant {
     pub params: LearningParams,
     /// Whether to measure posture paths (Fig. 3) on this variant.
     pub posture_paths: bool,
+    /// What differs from the config file the variant was loaded from (empty: nothing but the
+    /// rule, which the name says).
+    pub change: String,
 }
 
 impl Variant {
@@ -40,6 +43,7 @@ impl Variant {
             setup: setup.clone(),
             params,
             posture_paths: false,
+            change: String::new(),
         }
     }
 }

@@ -78,7 +78,7 @@ fn s(x: &str) -> Option<Value> {
 
 #[test]
 fn the_repository_configs_are_valid() {
-    for name in ["redundant-5dof.toml", "three-link.toml", "tool-pickup.toml"] {
+    for name in common::REPRODUCE_CONFIGS {
         let text = common::config_text(name);
         Config::parse(&text, Path::new(name)).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -472,6 +472,83 @@ fn tool_pickup() {
         &[("tool.at", i(7000))],
         &["tool.at", "did you mean `at_trial`?"],
     );
+}
+
+#[test]
+fn drift() {
+    let b = "camera-drift.toml";
+    let trials = common::config_table(b)["trials"].as_integer().unwrap();
+    rejected(
+        b,
+        &[("drift.from_trial", i(trials))],
+        &["drift.from_trial", "inside the run"],
+    );
+    rejected(
+        b,
+        &[("drift.over_trials", i(0))],
+        &["drift.over_trials", "must be 1 ..= trials - from_trial"],
+    );
+    rejected(
+        b,
+        &[
+            ("drift.from_trial", i(trials - 10)),
+            ("drift.over_trials", i(11)),
+        ],
+        &["drift.over_trials", "= 10, got 11"],
+    );
+    for bad in [f64::NAN, f64::INFINITY, 91.0, -400.0] {
+        rejected(
+            b,
+            &[("drift.camera_turn_deg", f(bad))],
+            &["drift.camera_turn_deg", "[-90, 90] degrees"],
+        );
+    }
+    // Turned 40 degrees, the left camera looks past the work space.
+    rejected(
+        b,
+        &[("drift.camera_turn_deg", f(40.0))],
+        &[
+            "drift.camera_turn_deg",
+            "after the turn",
+            "not seen by both cameras",
+        ],
+    );
+    rejected(
+        b,
+        &[("drift.camera", s("middle"))],
+        &["drift.camera", "`left`"],
+    );
+    rejected(
+        b,
+        &[("drift.base_height_fraction", f(f64::NAN))],
+        &["drift.base_height_fraction", "finite"],
+    );
+    // The base rises 1.8 m: the box is out of reach.
+    rejected(
+        b,
+        &[("drift.base_height_fraction", f(2.0))],
+        &[
+            "drift.base_height_fraction",
+            "reach of the arm after the drift",
+        ],
+    );
+    rejected(
+        b,
+        &[("drift.freez", Some(Value::Boolean(true)))],
+        &["drift.freez", "did you mean `freeze`?"],
+    );
+    // Optional fields default: a drift of the base alone, frozen.
+    let base = "redundant-5dof.toml";
+    check(
+        base,
+        &[
+            ("drift.from_trial", i(100)),
+            ("drift.over_trials", i(50)),
+            ("drift.base_height_fraction", f(0.02)),
+            ("drift.freeze", Some(Value::Boolean(true))),
+        ],
+    )
+    .unwrap();
 }
 
 #[test]

@@ -14,8 +14,9 @@ use rand::{RngExt, SeedableRng};
 
 /// Trials per run in the shortened configs.
 const TRIALS: u64 = 1000;
-/// Variants of `vmc reproduce` (4 redundancy + 2 tool pickup) and seeds of `--quick`.
-const VARIANTS: u64 = 6;
+/// Variants of `vmc reproduce` (4 redundancy + 2 tool pickup + 22 ablations not already in the
+/// redundancy suite) and seeds of `--quick`.
+const VARIANTS: u64 = 28;
 const SEEDS: u64 = 2;
 
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -73,7 +74,7 @@ fn killed_runs_leave_no_torn_files_and_reruns_overwrite_cleanly() {
     assert!(reproduce(&configs, &base).status().unwrap().success());
     let whole_time = started.elapsed();
     let whole = files(&base);
-    assert_eq!(whole.len(), 7, "{:?}", whole.keys());
+    assert_eq!(whole.len(), 10, "{:?}", whole.keys());
     for (name, bytes) in &whole {
         assert_whole(name, bytes);
     }
@@ -146,7 +147,7 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let one = run("one-thread", "1");
     let two = run("two-threads", "2");
     let again = run("two-threads-again", "2");
-    assert_eq!(one.len(), 7);
+    assert_eq!(one.len(), 10);
     for (name, bytes) in &one {
         assert_eq!(Some(bytes), two.get(name), "{name}: 1 vs 2 threads");
         assert_eq!(

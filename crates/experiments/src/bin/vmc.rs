@@ -249,8 +249,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 out,
                 configs,
                 seeds: if quick { 2 } else { seeds },
-                suites: suite
-                    .map_or_else(|| vec![Suite::Redundancy, Suite::ToolPickup], |s| vec![s]),
+                suites: suite.map_or_else(|| Suite::ALL.to_vec(), |s| vec![s]),
             };
             let pb = bar(0);
             let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|| pb.inc(1))?;
@@ -260,15 +259,17 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 "claim", "median", "threshold"
             );
             for c in &summary.claims {
+                let passing = c.seeds_passing.map_or_else(
+                    || format!("over {} seeds", c.seeds),
+                    |n| format!("{n}/{} seeds", c.seeds),
+                );
                 println!(
-                    "{:<5} {:>12.5} {} {:<8} {} ({}/{} seeds)",
+                    "{:<5} {:>12.5} {} {:<8} {} ({passing})",
                     c.id,
                     c.measured,
                     c.direction.symbol(),
                     c.threshold,
                     if c.pass { "pass" } else { "FAIL" },
-                    c.seeds_passing,
-                    c.seeds
                 );
             }
             println!("wrote {}", opts.out.display());

@@ -28,15 +28,29 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The three configs of `vmc reproduce`, shortened to `trials` trials (the tool pickup at half),
-/// written into `dir`: a reproduce run of a second or less.
+/// The configs of `vmc reproduce`.
+pub const REPRODUCE_CONFIGS: [&str; 5] = [
+    "redundant-5dof.toml",
+    "three-link.toml",
+    "tool-pickup.toml",
+    "camera-drift.toml",
+    "base-drift.toml",
+];
+
+/// The configs of `vmc reproduce`, shortened to `trials` trials (the tool pickup and the drift
+/// at half), written into `dir`: a reproduce run of a second or so.
 pub fn short_configs(dir: &Path, trials: u64) {
     std::fs::create_dir_all(dir).unwrap();
-    for name in ["redundant-5dof.toml", "three-link.toml", "tool-pickup.toml"] {
+    let half = toml::Value::Integer(trials as i64 / 2);
+    for name in REPRODUCE_CONFIGS {
         let mut t = config_table(name);
         t.insert("trials".into(), toml::Value::Integer(trials as i64));
         if let Some(tool) = t.get_mut("tool").and_then(toml::Value::as_table_mut) {
-            tool.insert("at_trial".into(), toml::Value::Integer(trials as i64 / 2));
+            tool.insert("at_trial".into(), half.clone());
+        }
+        if let Some(drift) = t.get_mut("drift").and_then(toml::Value::as_table_mut) {
+            drift.insert("from_trial".into(), half.clone());
+            drift.insert("over_trials".into(), half.clone());
         }
         std::fs::write(dir.join(name), toml::to_string(&t).unwrap()).unwrap();
     }
