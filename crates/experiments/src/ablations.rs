@@ -14,15 +14,13 @@ use visuomotor::{Eq5Reading, LearningParams, Rule};
 use crate::claims::{Claim, Direction};
 use crate::config::{Config, Drift, Setup};
 use crate::figures::{CurvePanel, SensitivityRow};
-use crate::run::{mean_over, trials_to};
+use crate::run::mean_over;
 use crate::stats::{median, quantile};
+pub use crate::suites::LEVEL;
 use crate::suites::{Variant, VariantResult};
 
 /// The suite's name in output files.
 pub const SUITE: &str = "ablations";
-
-/// The error level of C8 and C9's "trials to 1%".
-pub const LEVEL: f64 = 0.01;
 
 /// The multiples of each default in the sensitivity study (1x is `new-5dof` itself).
 pub const FACTORS: [f64; 2] = [0.5, 2.0];
@@ -238,7 +236,7 @@ fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a Vari
 pub fn trials_to_level(v: &VariantResult) -> Vec<f64> {
     v.seeds
         .iter()
-        .map(|s| trials_to(&s.errors, LEVEL).map_or(f64::INFINITY, |t| t as f64))
+        .map(|s| s.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
         .collect()
 }
 
@@ -529,19 +527,31 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
     let _ = writeln!(s, "\n### Sensitivity\n");
     let _ = writeln!(
         s,
-        "Final error, median [10%, 90%] over seeds, each parameter scaled alone (1x = `new-5dof`).\n"
+        "Final error, median [10%, 90%] over seeds, and the seeds whose final error is below 1%; \
+         each parameter scaled alone (1x = `new-5dof`).\n"
     );
     let _ = writeln!(s, "| parameter | 0.5x | 1x | 2x |");
     let _ = writeln!(s, "|---|---|---|---|");
+    let below = |name: &str| -> anyhow::Result<String> {
+        let f = finals(find(results, name)?);
+        let n = f.iter().filter(|&&e| e < LEVEL).count();
+        Ok(format!("{n}/{}", f.len()))
+    };
     for (knob, row) in KNOBS.iter().zip(sensitivity_rows(results)?) {
         let _ = write!(s, "| `{}` |", knob.field);
-        for k in 0..row.factors.len() {
+        for (k, &factor) in row.factors.iter().enumerate() {
+            let name = if factor == 1.0 {
+                "new-5dof".to_owned()
+            } else {
+                knob_variant(knob, factor)
+            };
             let _ = write!(
                 s,
-                " {} [{}, {}] |",
+                " {} [{}, {}], {} below 1% |",
                 pct(row.median[k]),
                 pct(row.p10[k]),
-                pct(row.p90[k])
+                pct(row.p90[k]),
+                below(&name)?
             );
         }
         let _ = writeln!(s);

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::reproduce::Summary;
-use crate::run::{error_at, trials_to};
+use crate::run::error_at;
 use crate::stats::{mean, median, quantile};
 use crate::suites::VariantResult;
 
@@ -123,7 +123,7 @@ pub fn render(
         let to1: Vec<f64> = r
             .seeds
             .iter()
-            .map(|x| trials_to(&x.errors, 0.01).map_or(f64::INFINITY, |t| t as f64))
+            .map(|x| x.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
             .collect();
         let below = e6.iter().filter(|&&e| e < 0.01).count();
         let _ = writeln!(

@@ -347,27 +347,51 @@ fn band(r: &VariantResult, from: usize) -> Band {
     }
 }
 
+/// Seeds whose rows are formatted at once, in parallel, before they are written in order:
+/// bounds the memory held (about 0.5 MB per seed of 10 000 trials).
+const CSV_BATCH: usize = 16;
+
 fn write_learning_curves(path: &Path, results: &[VariantResult]) -> anyhow::Result<()> {
+    use rayon::prelude::*;
+    use std::io::Write;
+    let runs: Vec<(&VariantResult, &suites::SeedResult)> = results
+        .iter()
+        .flat_map(|r| r.seeds.iter().map(move |s| (r, s)))
+        .collect();
     write_atomic(path, |w| {
-        let mut csv = csv::Writer::from_writer(w);
-        csv.write_record(["suite", "variant", "seed", "trial", "error", "error_gross"])?;
-        for r in results {
-            for s in &r.seeds {
-                for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
-                    csv.write_record([
-                        r.variant.suite,
-                        &r.variant.name,
-                        &s.seed.to_string(),
-                        &t.to_string(),
-                        &e.to_string(),
-                        &g.to_string(),
-                    ])?;
-                }
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header.write_record(["suite", "variant", "seed", "trial", "error", "error_gross"])?;
+        w.write_all(&header.into_inner()?)?;
+        for batch in runs.chunks(CSV_BATCH) {
+            let parts = batch
+                .par_iter()
+                .map(|&(r, s)| learning_curve_rows(r, s))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            for part in parts {
+                w.write_all(&part)?;
             }
         }
-        csv.flush()?;
         Ok(())
     })
+}
+
+/// One seed's rows of `learning_curve.csv`.
+fn learning_curve_rows(r: &VariantResult, s: &suites::SeedResult) -> anyhow::Result<Vec<u8>> {
+    let mut csv = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::with_capacity(48 * s.errors.len()));
+    let seed = s.seed.to_string();
+    for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
+        csv.write_record([
+            r.variant.suite,
+            &r.variant.name,
+            &seed,
+            &t.to_string(),
+            &e.to_string(),
+            &g.to_string(),
+        ])?;
+    }
+    Ok(csv.into_inner()?)
 }
 
 fn write_postures(path: &Path, v: &VariantResult) -> anyhow::Result<()> {

@@ -12,6 +12,9 @@ use crate::run::{self, PosturePath};
 /// The number of targets on the diagonal posture path (spec §4).
 pub const PATH_POINTS: usize = 50;
 
+/// The error level of "trials to 1%" (claims C8, C9 and the report).
+pub const LEVEL: f64 = 0.01;
+
 /// A setup learnt with one set of parameters, under a name used in every output file.
 #[derive(Clone, Debug)]
 pub struct Variant {
@@ -68,6 +71,9 @@ pub struct SeedResult {
     pub errors: Vec<f64>,
     /// Per-trial error after the gross move, fraction of `D`.
     pub errors_gross: Vec<f64>,
+    /// The first trial whose error (spec §4 window) is at most [`LEVEL`], if any (measured in
+    /// the seed's parallel job: it reads the whole run).
+    pub trials_to_level: Option<usize>,
     /// Lattice smoothness (mean `|theta_r - theta_r'|` over neighbours) at start.
     pub smoothness_start: f64,
     /// The same at the end.
@@ -125,6 +131,7 @@ pub fn run_seed(
         smoothness_start: run.initial.lattice_smoothness(),
         smoothness_end: run.trained.lattice_smoothness(),
         stats: *run.trained.stats(),
+        trials_to_level: run::trials_to(&run.errors, LEVEL),
         errors: run.errors,
         errors_gross: run.errors_gross,
         paths,
