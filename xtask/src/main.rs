@@ -26,7 +26,7 @@ enum Task {
         /// Run seeds 0 .. N (at least 10 for the claims; the default is 20).
         #[arg(long, default_value_t = 20)]
         seeds: u64,
-        /// Run one suite only: redundancy or tool-pickup.
+        /// Run one suite only: redundancy, tool-pickup or ablations.
         #[arg(long)]
         suite: Option<String>,
         /// A smoke run of every suite with 2 seeds (a few seconds).
