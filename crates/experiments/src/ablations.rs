@@ -14,10 +14,11 @@ use visuomotor::{Eq5Reading, LearningParams, Rule};
 use crate::claims::{Claim, Direction};
 use crate::config::{Config, Drift, Setup};
 use crate::figures::{CurvePanel, SensitivityRow};
+use crate::report::pct;
 use crate::run::mean_over;
 use crate::stats::{median, quantile};
 pub use crate::suites::LEVEL;
-use crate::suites::{Variant, VariantResult};
+use crate::suites::{Variant, VariantResult, find};
 
 /// The suite's name in output files.
 pub const SUITE: &str = "ablations";
@@ -223,13 +224,6 @@ pub fn variants(configs: &Path) -> anyhow::Result<Vec<Variant>> {
         });
     }
     Ok(v)
-}
-
-fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
-    results
-        .iter()
-        .find(|r| r.variant.name == name)
-        .with_context(|| format!("variant {name} missing"))
 }
 
 /// Trials until the error (spec §4 window) is at most 1%, per seed; infinite if never.
@@ -455,14 +449,6 @@ pub fn drift_panels(
             })
         })
         .collect()
-}
-
-fn pct(x: f64) -> String {
-    if x.is_finite() {
-        format!("{:.3}%", 100.0 * x)
-    } else {
-        "n/a".into()
-    }
 }
 
 fn trials(x: f64) -> String {

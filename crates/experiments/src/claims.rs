@@ -102,26 +102,27 @@ impl Claim {
         direction: Direction,
         per_seed: Vec<f64>,
     ) -> Self {
-        let measured = median(&per_seed);
-        Self {
-            id: id.into(),
-            statement: statement.into(),
-            metric: metric.into(),
+        let all = Self::across_seeds(
+            id,
+            statement,
+            metric,
             threshold,
             direction,
-            measured,
+            median(&per_seed),
+            per_seed.len(),
+        );
+        Self {
             mean: mean(&per_seed),
             p10: quantile(&per_seed, 0.1),
             p90: quantile(&per_seed, 0.9),
-            seeds: per_seed.len(),
             seeds_passing: Some(
                 per_seed
                     .iter()
                     .filter(|&&x| direction.passes(x, threshold))
                     .count(),
             ),
-            pass: direction.passes(measured, threshold),
             per_seed,
+            ..all
         }
     }
 

@@ -447,6 +447,38 @@ fn check_box(what: &str, (min, max): (DVec3, DVec3)) -> Result<Bounds, FigureErr
     Ok(Bounds { min, max })
 }
 
+/// Checks one curve: `x` not empty, every column one value per `x` and finite. Widens the `x`
+/// range by `x` and the `y` range by the positive values of the other columns.
+fn check_curve(
+    what: &dyn Fn(&str) -> String,
+    x: (&str, &[f64]),
+    ys: [(&str, &[f64]); 3],
+    (x_lo, x_hi): (&mut f64, &mut f64),
+    (y_lo, y_hi): (&mut f64, &mut f64),
+) -> Result<(), FigureError> {
+    if x.1.is_empty() {
+        return Err(empty(what(x.0)));
+    }
+    for (field, values) in std::iter::once(x).chain(ys) {
+        if values.len() != x.1.len() {
+            return Err(FigureError::LengthMismatch {
+                what: what(field),
+                expected: x.1.len(),
+                found: values.len(),
+            });
+        }
+        for (k, &v) in values.iter().enumerate() {
+            check_value(|| format!("{}[{k}]", what(field)), v)?;
+            if field == x.0 {
+                (*x_lo, *x_hi) = (x_lo.min(v), x_hi.max(v));
+            } else if v > 0.0 {
+                (*y_lo, *y_hi) = (y_lo.min(v), y_hi.max(v));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Axis ranges of one learning-curve panel: trials, and error in percent (positive values only).
 struct PanelRanges {
     x: Range<f64>,
@@ -460,32 +492,17 @@ fn panel_ranges(i: usize, panel: &CurvePanel) -> Result<PanelRanges, FigureError
     let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (b, band) in panel.bands.iter().enumerate() {
-        let what = |field: &str| format!("panels[{i}].bands[{b}].{field}");
-        if band.trials.is_empty() {
-            return Err(empty(what("trials")));
-        }
-        for (field, values) in [
+        check_curve(
+            &|field| format!("panels[{i}].bands[{b}].{field}"),
             ("trials", &band.trials),
-            ("median", &band.median),
-            ("p10", &band.p10),
-            ("p90", &band.p90),
-        ] {
-            if values.len() != band.trials.len() {
-                return Err(FigureError::LengthMismatch {
-                    what: what(field),
-                    expected: band.trials.len(),
-                    found: values.len(),
-                });
-            }
-            for (k, &v) in values.iter().enumerate() {
-                check_value(|| format!("{}[{k}]", what(field)), v)?;
-                if field == "trials" {
-                    (x_lo, x_hi) = (x_lo.min(v), x_hi.max(v));
-                } else if v > 0.0 {
-                    (y_lo, y_hi) = (y_lo.min(v), y_hi.max(v));
-                }
-            }
-        }
+            [
+                ("median", &band.median),
+                ("p10", &band.p10),
+                ("p90", &band.p90),
+            ],
+            (&mut x_lo, &mut x_hi),
+            (&mut y_lo, &mut y_hi),
+        )?;
     }
     for (m, (x, _)) in panel.markers.iter().enumerate() {
         check_value(|| format!("panels[{i}].markers[{m}].0"), *x)?;
@@ -748,38 +765,23 @@ pub fn sensitivity(
     let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (i, row) in rows.iter().enumerate() {
-        let what = |field: &str| format!("rows[{i}].{field}");
-        if row.factors.is_empty() {
-            return Err(empty(what("factors")));
+        if let Some(k) = row.factors.iter().position(|&f| f <= 0.0) {
+            return Err(FigureError::NonFinite {
+                what: format!("rows[{i}].factors[{k}] (a factor must be > 0)"),
+                value: row.factors[k],
+            });
         }
-        for (field, values) in [
+        check_curve(
+            &|field| format!("rows[{i}].{field}"),
             ("factors", &row.factors),
-            ("median", &row.median),
-            ("p10", &row.p10),
-            ("p90", &row.p90),
-        ] {
-            if values.len() != row.factors.len() {
-                return Err(FigureError::LengthMismatch {
-                    what: what(field),
-                    expected: row.factors.len(),
-                    found: values.len(),
-                });
-            }
-            for (k, &v) in values.iter().enumerate() {
-                check_value(|| format!("{}[{k}]", what(field)), v)?;
-                if field == "factors" {
-                    if v <= 0.0 {
-                        return Err(FigureError::NonFinite {
-                            what: format!("{}[{k}] (a factor must be > 0)", what(field)),
-                            value: v,
-                        });
-                    }
-                    (x_lo, x_hi) = (x_lo.min(v), x_hi.max(v));
-                } else if v > 0.0 {
-                    (y_lo, y_hi) = (y_lo.min(v), y_hi.max(v));
-                }
-            }
-        }
+            [
+                ("median", &row.median),
+                ("p10", &row.p10),
+                ("p90", &row.p90),
+            ],
+            (&mut x_lo, &mut x_hi),
+            (&mut y_lo, &mut y_hi),
+        )?;
     }
     if y_lo > y_hi {
         return Err(FigureError::NothingPositive {

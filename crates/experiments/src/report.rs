@@ -7,7 +7,8 @@ use crate::run::error_at;
 use crate::stats::{mean, median, quantile};
 use crate::suites::VariantResult;
 
-fn pct(x: f64) -> String {
+/// A fraction in percent with three decimals, `n/a` if not finite.
+pub fn pct(x: f64) -> String {
     if x.is_finite() {
         format!("{:.3}%", 100.0 * x)
     } else {

@@ -13,7 +13,7 @@ use crate::output::{write_atomic, write_bytes};
 use crate::report;
 use crate::run::error_at;
 use crate::stats::{median, quantile};
-use crate::suites::{self, Variant, VariantResult};
+use crate::suites::{self, Variant, VariantResult, find};
 use visuomotor::Rule;
 
 /// A suite of the reproduction.
@@ -134,13 +134,6 @@ pub fn variants_of(suites: &[Suite], configs: &Path) -> anyhow::Result<Vec<Varia
         }
     }
     Ok(all)
-}
-
-fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
-    results
-        .iter()
-        .find(|r| r.variant.name == name)
-        .with_context(|| format!("variant {name} missing"))
 }
 
 /// The whole reproduction: runs, files, figures and the claims. `progress` is called once per

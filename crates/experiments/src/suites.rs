@@ -162,6 +162,14 @@ pub fn run_all(
         .collect())
 }
 
+/// The results of the variant named `name`.
+pub fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
+    results
+        .iter()
+        .find(|r| r.variant.name == name)
+        .ok_or_else(|| anyhow::anyhow!("variant {name} missing"))
+}
+
 /// The total number of trials `run_all` will run (for a progress bar).
 pub fn total_trials(variants: &[Variant], seeds: &[u64]) -> u64 {
     variants.iter().map(|v| v.setup.config.trials).sum::<u64>() * seeds.len() as u64
