@@ -223,24 +223,7 @@ pub fn learning_curves(path: &Path, panels: &[CurvePanel]) -> Result<(), FigureE
         .enumerate()
         .map(|(i, panel)| panel_ranges(i, panel))
         .collect::<Result<Vec<_>, _>>()?;
-    // Colour by label, so one curve keeps its colour from panel to panel; a new label takes the
-    // first colour no other curve of its panel has, so a panel's curves always differ.
-    let mut assigned: Vec<(&str, usize)> = Vec::new();
-    for panel in panels {
-        for band in &panel.bands {
-            if assigned.iter().any(|(l, _)| *l == band.label) {
-                continue;
-            }
-            let taken: Vec<usize> = panel
-                .bands
-                .iter()
-                .filter_map(|b| assigned.iter().find(|(l, _)| *l == b.label))
-                .map(|&(_, c)| c)
-                .collect();
-            let free = (0..).find(|c| !taken.contains(c)).expect("unbounded");
-            assigned.push((&band.label, free));
-        }
-    }
+    let assigned = colour_indices(panels);
     let colour_of = |label: &str| {
         colour(
             assigned
@@ -445,6 +428,29 @@ fn check_box(what: &str, (min, max): (DVec3, DVec3)) -> Result<Bounds, FigureErr
         }
     }
     Ok(Bounds { min, max })
+}
+
+/// A colour index per label: one curve keeps its colour from panel to panel, and a label takes
+/// the first colour none of the labels it shares a panel with has (greedy graph colouring, in
+/// order of first appearance), so a panel's curves always differ.
+fn colour_indices(panels: &[CurvePanel]) -> Vec<(&str, usize)> {
+    let mut assigned: Vec<(&str, usize)> = Vec::new();
+    for band in panels.iter().flat_map(|p| &p.bands) {
+        let label = band.label.as_str();
+        if assigned.iter().any(|(l, _)| *l == label) {
+            continue;
+        }
+        let taken: Vec<usize> = panels
+            .iter()
+            .filter(|p| p.bands.iter().any(|b| b.label == label))
+            .flat_map(|p| &p.bands)
+            .filter_map(|b| assigned.iter().find(|(l, _)| *l == b.label))
+            .map(|&(_, c)| c)
+            .collect();
+        let free = (0..).find(|c| !taken.contains(c)).expect("unbounded");
+        assigned.push((label, free));
+    }
+    assigned
 }
 
 /// Checks one curve: `x` not empty, every column one value per `x` and finite. Widens the `x`
@@ -1695,6 +1701,91 @@ mod tests {
         for (i, a) in colours.iter().enumerate() {
             for b in &colours[i + 1..] {
                 assert_ne!(a, b);
+            }
+        }
+    }
+
+    fn rows() -> Vec<SensitivityRow> {
+        ["eps_f", "sigma_i"]
+            .iter()
+            .enumerate()
+            .map(|(i, name)| SensitivityRow {
+                label: (*name).into(),
+                factors: vec![0.5, 1.0, 2.0],
+                median: vec![0.004, 0.0035 + 0.001 * i as f64, 0.005],
+                p10: vec![0.003; 3],
+                p90: vec![0.05, 0.02, 0.2],
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sensitivity_draws_every_row_and_rejects_bad_input() {
+        let dir = scratch_dir("sensitivity");
+        let path = dir.join("s.svg");
+        sensitivity(&path, "sensitivity", "final error", &rows()).unwrap();
+        let svg = read_svg(&path);
+        for text in ["eps_f", "sigma_i", "0.5x", "2x", "final error"] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        let with = |edit: &dyn Fn(&mut Vec<SensitivityRow>)| {
+            let mut r = rows();
+            edit(&mut r);
+            sensitivity(&path, "", "", &r).unwrap_err()
+        };
+        assert!(matches!(
+            sensitivity(&path, "", "", &[]),
+            Err(FigureError::Empty { what }) if what == "rows"
+        ));
+        let e = with(&|r| r[1].factors[0] = 0.0);
+        assert!(
+            matches!(&e, FigureError::NonFinite { what, .. } if what.starts_with("rows[1].factors[0]")),
+            "{e}"
+        );
+        let e = with(&|r| r[0].p90[2] = f64::NAN);
+        assert!(
+            matches!(&e, FigureError::NonFinite { what, .. } if what == "rows[0].p90[2]"),
+            "{e}"
+        );
+        let e = with(&|r| {
+            r[1].median.pop();
+        });
+        assert!(
+            matches!(&e, FigureError::LengthMismatch { what, expected: 3, found: 2 } if what == "rows[1].median"),
+            "{e}"
+        );
+        let e = with(&|r| {
+            for row in r.iter_mut() {
+                row.median = vec![0.0; 3];
+                row.p10 = vec![0.0; 3];
+                row.p90 = vec![0.0; 3];
+            }
+        });
+        assert!(matches!(e, FigureError::NothingPositive { .. }), "{e}");
+    }
+
+    #[test]
+    fn colours_follow_labels_and_differ_within_a_panel() {
+        let panel = |labels: &[&str]| CurvePanel {
+            title: String::new(),
+            bands: labels.iter().map(|l| band(l, 1.0)).collect(),
+            markers: Vec::new(),
+        };
+        let panels = [
+            panel(&["a", "b", "c"]),
+            panel(&["a", "d", "e"]),
+            panel(&["d", "b"]),
+        ];
+        let c = colour_indices(&panels);
+        let of = |l: &str| c.iter().find(|(x, _)| *x == l).unwrap().1;
+        assert_eq!((of("a"), of("b"), of("c")), (0, 1, 2));
+        // Five labels, but no panel has more than three: three colours are enough.
+        assert!(c.iter().all(|&(_, k)| k < 3), "{c:?}");
+        for p in &panels {
+            for (i, x) in p.bands.iter().enumerate() {
+                for y in &p.bands[i + 1..] {
+                    assert_ne!(of(&x.label), of(&y.label), "{c:?}");
+                }
             }
         }
     }
