@@ -451,7 +451,8 @@ pub fn drift_panels(
         .collect()
 }
 
-fn trials(x: f64) -> String {
+/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
+pub fn trials(x: f64) -> String {
     if x.is_finite() {
         format!("{x:.0}")
     } else if x.is_nan() {

@@ -16,12 +16,16 @@ pub fn pct(x: f64) -> String {
     }
 }
 
+/// A claim's number: three decimals, none from 100 on; `inf` (a ratio over 0, a trial count
+/// never reached) and `n/a` (not measurable) where not finite.
 fn num(x: f64) -> String {
     if !x.is_finite() {
         return if x.is_nan() {
             "n/a".into()
+        } else if x > 0.0 {
+            "inf".into()
         } else {
-            "never".into()
+            "-inf".into()
         };
     }
     if x.abs() >= 100.0 {
@@ -131,7 +135,7 @@ pub fn render(
             row,
             " {} | {} | {}/{} |",
             pct(mean(&e6)),
-            num(median(&to1)),
+            crate::ablations::trials(median(&to1)),
             below,
             r.seeds.len()
         );
