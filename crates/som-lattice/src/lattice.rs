@@ -199,10 +199,16 @@ impl Lattice {
     /// Writes `h_rs = exp(-|r - s|^2 / (2 sigma^2))` for every node `r` into `out`, winner `s = winner`.
     ///
     /// Because the Gaussian of a squared Euclidean distance factorises over the axes, this takes
-    /// one exponential per distinct axis offset (at most the sum of the sides: 7 + 12 + 4 for the
-    /// paper) and then only products; it allocates nothing. The result equals
-    /// [`Lattice::neighbourhood_direct`] to rounding (a few ulp; relative accuracy is lost only where
-    /// values fall below `f64::MIN_POSITIVE`). `h` at the winner is exactly 1.
+    /// one exponential per distinct offset from the winner over all axes (at most the longest side
+    /// minus 1: 11 for the paper's 7 x 12 x 4) and then only products; it allocates nothing. The
+    /// result equals [`Lattice::neighbourhood_direct`] to rounding (a few ulp; relative accuracy is
+    /// lost only where values fall below `f64::MIN_POSITIVE`). `h` at the winner is exactly 1.
+    ///
+    /// The values are deterministic to the bit: each is `t_0 * (t_1 * (.. * t_{n-1}))` of the
+    /// per-axis factors `t_a = exp(-d_a^2 / (2 sigma^2))` (exactly 1 at `d_a = 0`), in IEEE
+    /// round-to-nearest. Products whose operands or result fall below the normal range (a narrow
+    /// neighbourhood's far tail) are computed with integers to the same bits: the hardware takes a
+    /// ~70 ns microcode assist for each of those.
     ///
     /// # Panics
     /// If `winner >= self.len()`, `out.len() != self.len()`, `scratch` was made for a lattice of a
@@ -229,52 +235,50 @@ impl Lattice {
         );
         // May be +inf for tiny sigma (then every offset but 0 gives exp(-inf) = 0) or 0 for sigma = inf.
         let inv = 1.0 / (2.0 * sigma * sigma);
-        let axis_gauss = |d: usize| {
-            let d = d as f64;
-            (-(d * d) * inv).exp()
-        };
 
-        // Per-axis tables t_a[c] = exp(-(c - s_a)^2 / (2 sigma^2)); mirrored offsets reuse one exp.
-        for axis in 0..self.dims() {
+        // One table of exp(-d^2 / (2 sigma^2)) for every offset d that occurs on any axis: the
+        // per-axis tables below are copies of it, so each distinct offset costs one exp.
+        let dims = self.dims();
+        let reach = (0..dims)
+            .map(|axis| {
+                let s = self.coord(winner, axis);
+                s.max(self.shape[axis] - 1 - s)
+            })
+            .max()
+            .unwrap_or(0);
+        let gauss = &mut scratch.gauss[..=reach];
+        gauss[0] = 1.0; // exact at the winner, and no 0 * inf for tiny sigma
+        for (d, g) in gauss.iter_mut().enumerate().skip(1) {
+            let d = d as f64;
+            *g = gauss_exp(-(d * d) * inv);
+        }
+
+        // Per-axis tables t_a[c] = exp(-(c - s_a)^2 / (2 sigma^2)).
+        for axis in 0..dims {
             let s = self.coord(winner, axis);
-            let side = self.shape[axis];
             let table = &mut scratch.tables[scratch.offsets[axis]..scratch.offsets[axis + 1]];
-            table[s] = 1.0; // exact at the winner, and no 0 * inf for tiny sigma
-            for (d, t) in table[s + 1..].iter_mut().enumerate() {
-                *t = axis_gauss(d + 1);
-            }
-            for c in (0..s).rev() {
-                let mirror = 2 * s - c;
-                table[c] = if mirror < side {
-                    table[mirror]
-                } else {
-                    axis_gauss(s - c)
-                };
+            for (c, t) in table.iter_mut().enumerate() {
+                *t = scratch.gauss[c.abs_diff(s)];
             }
         }
 
         // Outer product, built from the last axis backwards in the front of `out`: after axis a,
         // out[..block] holds the product over axes a..n (block = n_a * .. * n_{n-1}), and the next
         // axis writes n_{a-1} scaled copies of it. Long contiguous loops without aliasing vectorise.
-        let dims = self.dims();
         let last = &scratch.tables[scratch.offsets[dims - 1]..scratch.offsets[dims]];
         out[..last.len()].copy_from_slice(last);
         let mut filled = last.len();
         for axis in (0..dims - 1).rev() {
             let table = &scratch.tables[scratch.offsets[axis]..scratch.offsets[axis + 1]];
             let (block, rest) = out.split_at_mut(filled);
+            let low = min_positive(block);
             for (dst, &g) in rest[..filled * (table.len() - 1)]
                 .chunks_exact_mut(filled)
                 .zip(&table[1..])
             {
-                for (o, &b) in dst.iter_mut().zip(block.iter()) {
-                    *o = g * b;
-                }
+                scale_into(dst, block, low, g);
             }
-            let g = table[0];
-            for o in block.iter_mut() {
-                *o *= g;
-            }
+            scale_in_place(block, low, table[0]);
             filled *= table.len();
         }
         debug_assert_eq!(filled, self.len);
@@ -301,6 +305,8 @@ pub struct NeighbourhoodScratch {
     /// `offsets[a]..offsets[a + 1]` is axis `a`'s table in `tables`.
     offsets: Vec<usize>,
     tables: Vec<f64>,
+    /// `exp(-d^2 / (2 sigma^2))` for `d = 0 .. max side`, shared by the axes.
+    gauss: Vec<f64>,
 }
 
 impl NeighbourhoodScratch {
@@ -313,16 +319,164 @@ impl NeighbourhoodScratch {
             total += side;
             offsets.push(total);
         }
+        let longest = lattice.shape().iter().copied().max().unwrap_or(1);
         NeighbourhoodScratch {
             shape: lattice.shape().to_vec(),
             offsets,
             tables: vec![0.0; total],
+            gauss: vec![0.0; longest],
         }
     }
 
     /// Whether this scratch fits `lattice` (was made for a lattice of the same shape).
     pub fn fits(&self, lattice: &Lattice) -> bool {
         self.shape == lattice.shape()
+    }
+}
+
+/// `exp(x)` for the neighbourhood's exponents `x <= 0`. Below `-1024` the result is 0 (the true
+/// value is below 1e-444, far under half the smallest subnormal; glibc's `exp` returns exactly 0
+/// there too, through a slower underflow path), so it is returned without the call.
+#[inline]
+fn gauss_exp(x: f64) -> f64 {
+    if x <= -1024.0 { 0.0 } else { x.exp() }
+}
+
+/// `2^-1021`: a product of normal numbers `g * b` with `b >= 2^-1021 / g` is normal.
+const SAFE_PRODUCT: f64 = f64::from_bits(2 << 52);
+
+/// The smallest non-zero value of `xs` (all `>= 0`), `+inf` if there is none. Two lanes in the
+/// `a < b ? a : b` form of `minpd`, so it vectorises.
+#[inline]
+fn min_positive(xs: &[f64]) -> f64 {
+    let mut m = [f64::INFINITY; 2];
+    let mut pairs = xs.chunks_exact(2);
+    for p in &mut pairs {
+        for j in 0..2 {
+            let x = if p[j] == 0.0 { f64::INFINITY } else { p[j] };
+            m[j] = if x < m[j] { x } else { m[j] };
+        }
+    }
+    for &x in pairs.remainder() {
+        if x != 0.0 && x < m[0] {
+            m[0] = x;
+        }
+    }
+    if m[0] < m[1] { m[0] } else { m[1] }
+}
+
+/// Whether some `g * b`, `b` a value `>= low` (the smallest non-zero one) or 0, could take an
+/// operand or a result below the normal range, where the hardware multiply is exact but about 50
+/// times slower (a microcode assist). Zeros are harmless: `0 * x = +0` at full speed.
+#[inline]
+fn needs_soft(low: f64, g: f64) -> bool {
+    // Biased exponents: both normal and e_g + e_low >= 1024 make every g * b >= 2^-1022.
+    let (eg, el) = (g.to_bits() >> 52, low.to_bits() >> 52);
+    g != 0.0 && low.is_finite() && (eg == 0 || el == 0 || eg + el < 1024)
+}
+
+/// `dst[i] = g * src[i]` (`low` the smallest non-zero `src[i]`), bit for bit the hardware
+/// product, without subnormal assists.
+#[inline]
+fn scale_into(dst: &mut [f64], src: &[f64], low: f64, g: f64) {
+    if !needs_soft(low, g) {
+        for (o, &b) in dst.iter_mut().zip(src) {
+            *o = g * b;
+        }
+    } else if g < f64::MIN_POSITIVE {
+        for (o, &b) in dst.iter_mut().zip(src) {
+            *o = mul_soft(g, b);
+        }
+    } else {
+        // Vector products of the safe lanes (the others multiply 0), then the few others.
+        let thr = SAFE_PRODUCT / g;
+        for (o, &b) in dst.iter_mut().zip(src) {
+            *o = g * if b >= thr { b } else { 0.0 };
+        }
+        for (o, &b) in dst.iter_mut().zip(src) {
+            if b < thr && b != 0.0 {
+                *o = mul_nonneg(g, b);
+            }
+        }
+    }
+}
+
+/// `block[i] *= g`, as [`scale_into`].
+#[inline]
+fn scale_in_place(block: &mut [f64], low: f64, g: f64) {
+    if !needs_soft(low, g) {
+        for o in block.iter_mut() {
+            *o *= g;
+        }
+    } else {
+        for o in block.iter_mut() {
+            *o = mul_nonneg(g, *o);
+        }
+    }
+}
+
+/// `a * b` for finite `a, b >= 0` whose product is finite: the hardware product where no operand
+/// or result can be subnormal, otherwise [`mul_soft`].
+#[inline]
+fn mul_nonneg(a: f64, b: f64) -> f64 {
+    let (ea, eb) = (a.to_bits() >> 52, b.to_bits() >> 52);
+    if ea != 0 && eb != 0 {
+        // Both normal: a * b is in [2^(ea + eb - 2046), 2^(ea + eb - 2044)).
+        if ea + eb >= 1024 {
+            return a * b; // >= 2^-1022: the hardware is fast and exact
+        }
+        if ea + eb <= 968 {
+            return 0.0; // < 2^-1076, below half the smallest subnormal: rounds to +0
+        }
+    }
+    mul_soft(a, b)
+}
+
+/// `a * b` rounded to nearest, ties to even, computed with integers: the same bits as the hardware
+/// product, subnormal and underflowing results included. For finite `a, b >= 0` whose product is
+/// finite (`+inf` is returned on overflow).
+fn mul_soft(a: f64, b: f64) -> f64 {
+    // value = m 2^e with an integer significand m (no hidden bit for subnormals)
+    fn split(x: f64) -> (u128, i32) {
+        let bits = x.to_bits();
+        let (field, frac) = ((bits >> 52) as i32, bits & ((1 << 52) - 1));
+        if field == 0 {
+            (u128::from(frac), -1074)
+        } else {
+            (u128::from(frac | (1 << 52)), field - 1075)
+        }
+    }
+    debug_assert!(a >= 0.0 && b >= 0.0 && a.is_finite() && b.is_finite());
+    let ((ma, ea), (mb, eb)) = (split(a), split(b));
+    let p = ma * mb; // < 2^106
+    if p == 0 {
+        return 0.0;
+    }
+    let e = ea + eb;
+    let len = 128 - p.leading_zeros() as i32;
+    // The exponent of the result's last significand bit: 53 bits, but not below the subnormal grid.
+    let lsb = (e + len - 53).max(-1074);
+    let shift = lsb - e;
+    let q = if shift <= 0 {
+        p << -shift
+    } else if shift >= 128 {
+        0
+    } else {
+        let q = p >> shift;
+        let rem = p & ((1u128 << shift) - 1);
+        let half = 1u128 << (shift - 1);
+        if rem > half || (rem == half && q & 1 == 1) {
+            q + 1
+        } else {
+            q
+        }
+    };
+    // q <= 2^53 carries into the exponent field on its own: bits = (lsb + 1074) << 52 + q.
+    let bits = (((lsb + 1074) as u64) << 52) + q as u64;
+    if bits >= f64::INFINITY.to_bits() {
+        f64::INFINITY
+    } else {
+        f64::from_bits(bits)
     }
 }
 
@@ -523,6 +677,134 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The implementation before the shared exp table and the soft products: per-axis tables
+    /// with mirrored offsets, hardware products. The current one must match it to the bit.
+    fn neighbourhood_reference(l: &Lattice, winner: usize, sigma: f64) -> Vec<f64> {
+        let inv = 1.0 / (2.0 * sigma * sigma);
+        let axis_gauss = |d: usize| {
+            let d = d as f64;
+            (-(d * d) * inv).exp()
+        };
+        let tables: Vec<Vec<f64>> = (0..l.dims())
+            .map(|axis| {
+                let s = l.coord(winner, axis);
+                (0..l.shape[axis])
+                    .map(|c| {
+                        if c == s {
+                            1.0
+                        } else {
+                            axis_gauss(c.abs_diff(s))
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        (0..l.len())
+            .map(|r| {
+                let mut h = tables[l.dims() - 1][l.coord(r, l.dims() - 1)];
+                for axis in (0..l.dims() - 1).rev() {
+                    h *= tables[axis][l.coord(r, axis)];
+                }
+                h
+            })
+            .collect()
+    }
+
+    #[test]
+    fn neighbourhood_is_bit_identical_to_the_reference() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for shape in [
+            &[7usize, 12, 4][..],
+            &[14, 24, 8],
+            &[20],
+            &[8, 8],
+            &[3, 1, 5, 2],
+        ] {
+            let l = Lattice::new(shape).unwrap();
+            let mut scratch = NeighbourhoodScratch::new(&l);
+            let mut out = vec![f64::NAN; l.len()];
+            let mut subnormal = 0;
+            for _ in 0..30 {
+                let s = rng.random_range(0..l.len());
+                // 0.15 .. 0.4 put the far tail into the subnormal range.
+                for sigma in [
+                    0.01,
+                    0.15,
+                    0.2,
+                    0.25,
+                    0.3,
+                    0.4,
+                    1.0,
+                    2.5,
+                    1e-200,
+                    f64::INFINITY,
+                ]
+                .into_iter()
+                .chain([rng.random_range(0.1..0.5), rng.random_range(0.05..20.0)])
+                {
+                    l.neighbourhood_into(s, sigma, &mut scratch, &mut out);
+                    let want = neighbourhood_reference(&l, s, sigma);
+                    for (r, (x, y)) in out.iter().zip(&want).enumerate() {
+                        assert_eq!(
+                            x.to_bits(),
+                            y.to_bits(),
+                            "{shape:?} s {s} sigma {sigma} node {r}"
+                        );
+                    }
+                    subnormal += out.iter().filter(|x| x.is_subnormal()).count();
+                }
+            }
+            if l.len() > 100 {
+                assert!(
+                    subnormal > 0,
+                    "{shape:?}: the subnormal path was not exercised"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn soft_product_equals_the_hardware() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let edge = [
+            0.0,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            f64::from_bits((1 << 52) - 1),
+            1.0,
+            0.5,
+            f64::EPSILON,
+        ];
+        let mut checked = 0;
+        for _ in 0..200_000 {
+            // Random exponents over the whole range below 1 and random significands.
+            let mut x = || {
+                if rng.random_range(0..10) == 0 {
+                    edge[rng.random_range(0..edge.len())]
+                } else {
+                    let field: u64 = rng.random_range(0..1024);
+                    f64::from_bits((field << 52) | (rng.random::<u64>() >> 12))
+                }
+            };
+            let (a, b) = (x(), x());
+            assert_eq!(mul_soft(a, b).to_bits(), (a * b).to_bits(), "{a:e} * {b:e}");
+            assert_eq!(
+                mul_nonneg(a, b).to_bits(),
+                (a * b).to_bits(),
+                "{a:e} * {b:e}"
+            );
+            checked += usize::from((a * b).is_subnormal());
+        }
+        assert!(checked > 1000, "only {checked} subnormal products");
+        // Ties at the subnormal grid: 3 * 2^-1075 rounds to 2 * 2^-1074 (even), 2^-1075 to 0.
+        let (a, b) = (f64::from_bits(3), 0.5);
+        assert_eq!(mul_soft(a, b).to_bits(), (a * b).to_bits());
+        assert_eq!(mul_soft(a, b).to_bits(), 2);
+        assert_eq!(mul_soft(f64::from_bits(1), 0.5).to_bits(), 0);
+        assert_eq!(mul_soft(1.5, 1.5), 2.25);
+        assert_eq!(mul_soft(f64::MAX, 2.0), f64::INFINITY);
     }
 
     #[test]

@@ -6,7 +6,9 @@
 //! valgrind --tool=callgrind --toggle-collect='*timed_trials*' target/release/deps/count-*
 //! ```
 //!
-//! Its only output is one line: the mean wall time of a timed trial.
+//! `COUNT_CUTOFF=1e-3` runs the truncated neighbourhood mode instead of the exact one.
+//!
+//! Its only output is one line: the mean wall time of a timed trial and a hash of the final state.
 #![allow(clippy::print_stdout)]
 
 use std::hint::black_box;
@@ -55,14 +57,15 @@ fn main() {
         postures: &postures,
     };
     let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
-    let mut net = Network::random(
-        LatticeTopology::new(lattice),
-        5,
-        LearningParams::paper_default(),
-        init,
-        &mut rng,
-    )
-    .expect("valid setup");
+    let mut params = LearningParams::paper_default();
+    if let Some(cutoff) = std::env::var("COUNT_CUTOFF")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.neighbourhood = visuomotor::Neighbourhood::Truncated { cutoff };
+    }
+    let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
+        .expect("valid setup");
     let mut rec = TrialRecord::default();
     for _ in 0..env("COUNT_WARM", 9000) {
         let _ = net.learn(&arm, &eyes, work_space.sample(&mut rng), &mut rec);

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use visuomotor::Neighbourhood;
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
 
 /// Trials timed between two restores of the snapshot.
@@ -44,6 +45,24 @@ fn world(joints: usize) -> World {
 }
 
 fn network(w: &World, shape: &[usize], joints: usize, rng: &mut ChaCha8Rng) -> Network {
+    network_with(w, shape, joints, LearningParams::paper_default(), rng)
+}
+
+/// The truncated-neighbourhood parameters compared in `docs/performance.md`.
+fn truncated(cutoff: f64) -> LearningParams {
+    LearningParams {
+        neighbourhood: Neighbourhood::Truncated { cutoff },
+        ..LearningParams::paper_default()
+    }
+}
+
+fn network_with(
+    w: &World,
+    shape: &[usize],
+    joints: usize,
+    params: LearningParams,
+    rng: &mut ChaCha8Rng,
+) -> Network {
     let lattice = som_lattice::Lattice::new(shape).expect("valid lattice");
     let postures = kinematics::PostureSampler::default();
     let init = Init {
@@ -51,14 +70,7 @@ fn network(w: &World, shape: &[usize], joints: usize, rng: &mut ChaCha8Rng) -> N
         work_space: &w.work_space,
         postures: &postures,
     };
-    Network::random(
-        LatticeTopology::new(lattice),
-        joints,
-        LearningParams::paper_default(),
-        init,
-        rng,
-    )
-    .expect("valid setup")
+    Network::random(LatticeTopology::new(lattice), joints, params, init, rng).expect("valid setup")
 }
 
 /// `trials` learning trials on random targets (skipped trials count as trials, as in a run).
@@ -119,6 +131,16 @@ fn trial(c: &mut Criterion) {
             b.iter_custom(|iters| time_trials(snap, &w, &targets, iters))
         });
     }
+    // The same states in the truncated mode (the parameters are switched, the neurons kept).
+    for cutoff in [1e-3, 1e-6] {
+        for (name, snap) in [("early", &early), ("mid_5000", &mid), ("late_9000", &late)] {
+            let mut snap = snap.clone();
+            snap.set_params(truncated(cutoff)).expect("valid cutoff");
+            g.bench_function(format!("{name}_truncated_{cutoff:e}"), |b| {
+                b.iter_custom(|iters| time_trials(&snap, &w, &targets, iters))
+            });
+        }
+    }
     g.finish();
 }
 
@@ -177,22 +199,29 @@ fn run(c: &mut Criterion) {
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(4));
     g.throughput(Throughput::Elements(10_000));
-    g.bench_function("10000_trials", |b| {
-        let mut seed = 0;
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                seed += 1;
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                let mut net = network(&w, &[7, 12, 4], 5, &mut rng);
-                let start = Instant::now();
-                train(&mut net, &w, 10_000, &mut rng);
-                total += start.elapsed();
-                black_box(&net);
-            }
-            total
-        })
-    });
+    let modes = [
+        ("10000_trials", LearningParams::paper_default()),
+        ("10000_trials_truncated_1e-3", truncated(1e-3)),
+        ("10000_trials_truncated_1e-6", truncated(1e-6)),
+    ];
+    for (name, params) in modes {
+        g.bench_function(name, |b| {
+            let mut seed = 0;
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    seed += 1;
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    let mut net = network_with(&w, &[7, 12, 4], 5, params.clone(), &mut rng);
+                    let start = Instant::now();
+                    train(&mut net, &w, 10_000, &mut rng);
+                    total += start.elapsed();
+                    black_box(&net);
+                }
+                total
+            })
+        });
+    }
     g.finish();
 }
 

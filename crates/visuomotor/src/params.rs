@@ -27,6 +27,43 @@ pub enum Eq5Reading {
     Full,
 }
 
+/// How far a trial's learning step reaches over the lattice.
+///
+/// Serialised as `{ mode = "exact" }` or `{ mode = "truncated", cutoff = 1e-3 }`; a config or map
+/// file without the field means [`Neighbourhood::Exact`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Neighbourhood {
+    /// Every neuron learns with its `h_rs` and `h'_rs`, as in the paper (the default). Neurons are
+    /// skipped only where skipping provably changes no bit, so results are exactly those of the
+    /// plain update.
+    #[default]
+    Exact,
+    /// Neurons whose `h'_rs` is below `cutoff` skip eqs. (4) and (6), and neurons whose `h_rs` is
+    /// below it skip the Kohonen step (`h` is relative to the winner's, `h_ss = 1`). Faster while
+    /// the neighbourhoods are wide; not the paper's update. `docs/performance.md` measures both
+    /// effects.
+    Truncated {
+        /// The smallest `h` that is still applied, in `(0, 1)`.
+        cutoff: f64,
+    },
+}
+
+impl Neighbourhood {
+    /// Whether this is [`Neighbourhood::Exact`].
+    pub fn is_exact(&self) -> bool {
+        matches!(self, Neighbourhood::Exact)
+    }
+
+    /// The cutoff below which `h` is skipped: 0 for the exact mode.
+    pub fn cutoff(&self) -> f64 {
+        match *self {
+            Neighbourhood::Exact => 0.0,
+            Neighbourhood::Truncated { cutoff } => cutoff,
+        }
+    }
+}
+
 /// Everything that steers learning. Schedules follow `x(t) = x_i (x_f / x_i)^(t / t_max)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,6 +88,10 @@ pub struct LearningParams {
     pub a_init_scale: f64,
     /// `|dv|` below which eq. (3) is skipped (retina units): it would divide by (near) zero.
     pub dv_min: f64,
+    /// Exact (every neuron, the default) or truncated neighbourhood. Absent from a file means
+    /// exact, and the exact mode is not written, so older files and outputs keep their bytes.
+    #[serde(default, skip_serializing_if = "Neighbourhood::is_exact")]
+    pub neighbourhood: Neighbourhood,
 }
 
 impl LearningParams {
@@ -68,6 +109,7 @@ impl LearningParams {
             share_a: true,
             a_init_scale: 0.3,
             dv_min: 1e-9,
+            neighbourhood: Neighbourhood::Exact,
         }
     }
 
@@ -90,7 +132,8 @@ impl LearningParams {
         }
     }
 
-    /// Checks every value: schedules positive and finite, `t_max > 0`, scales finite and positive.
+    /// Checks every value: schedules positive and finite, `t_max > 0`, scales finite and positive,
+    /// a truncation cutoff in `(0, 1)`.
     pub fn validate(&self) -> Result<(), VisuomotorError> {
         for (name, s) in [
             ("eps", &self.eps),
@@ -116,6 +159,16 @@ impl LearningParams {
         positive("learning.t_max", self.t_max)?;
         positive("learning.a_init_scale", self.a_init_scale)?;
         positive("learning.dv_min", self.dv_min)?;
+        if let Neighbourhood::Truncated { cutoff } = self.neighbourhood {
+            // Written so that NaN fails too.
+            if !(cutoff > 0.0 && cutoff < 1.0) {
+                return Err(VisuomotorError::Invalid {
+                    field: "learning.neighbourhood.cutoff".into(),
+                    expected: "a finite number in (0, 1)".into(),
+                    got: cutoff.to_string(),
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -140,6 +193,54 @@ mod tests {
     fn defaults_are_valid() {
         LearningParams::paper_default().validate().unwrap();
         LearningParams::old_rule().validate().unwrap();
+    }
+
+    #[test]
+    fn neighbourhood_defaults_to_exact_and_round_trips() {
+        let p = LearningParams::paper_default();
+        let json = serde_json::to_string(&p).unwrap();
+        assert!(
+            !json.contains("neighbourhood"),
+            "the exact mode is not written: {json}"
+        );
+        let back: LearningParams = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.neighbourhood, Neighbourhood::Exact);
+        let t = LearningParams {
+            neighbourhood: Neighbourhood::Truncated { cutoff: 1e-3 },
+            ..p
+        };
+        let json = serde_json::to_string(&t).unwrap();
+        assert!(
+            json.contains(r#""neighbourhood":{"mode":"truncated","cutoff":0.001}"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<LearningParams>(&json).unwrap(), t);
+        let exact: Neighbourhood = serde_json::from_str(r#"{"mode":"exact"}"#).unwrap();
+        assert_eq!(exact, Neighbourhood::Exact);
+        assert!(serde_json::from_str::<Neighbourhood>(r#"{"mode":"truncated"}"#).is_err());
+        assert!(
+            serde_json::from_str::<Neighbourhood>(r#"{"mode":"truncated","cutoff":0.1,"x":1}"#)
+                .is_err()
+        );
+        assert_eq!(t.neighbourhood.cutoff(), 1e-3);
+        assert_eq!(Neighbourhood::Exact.cutoff(), 0.0);
+    }
+
+    #[test]
+    fn bad_cutoffs_name_the_field() {
+        for cutoff in [0.0, 1.0, -0.5, 2.0, f64::NAN, f64::INFINITY] {
+            let p = LearningParams {
+                neighbourhood: Neighbourhood::Truncated { cutoff },
+                ..LearningParams::paper_default()
+            };
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains("learning.neighbourhood.cutoff"), "{cutoff}: {e}");
+        }
+        let ok = LearningParams {
+            neighbourhood: Neighbourhood::Truncated { cutoff: 1e-6 },
+            ..LearningParams::paper_default()
+        };
+        ok.validate().unwrap();
     }
 
     #[test]
