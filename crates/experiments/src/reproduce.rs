@@ -136,12 +136,12 @@ pub fn variants_of(suites: &[Suite], configs: &Path) -> anyhow::Result<Vec<Varia
     Ok(all)
 }
 
-/// The whole reproduction: runs, files, figures and the claims. `progress` is called once per
-/// trial with the total number of trials known from `total`.
+/// The whole reproduction: runs, files, figures and the claims. `total` is told the number of
+/// trials to run, then `progress(k)` the trials done, in batches ([`crate::run::PROGRESS_EVERY`]).
 pub fn reproduce(
     opts: &Options,
     total: &dyn Fn(u64),
-    progress: &(dyn Fn() + Sync),
+    progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<Summary> {
     if opts.seeds == 0 {
         bail!("--seeds must be at least 1");

@@ -113,13 +113,18 @@ fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64)
     }
 }
 
-/// Trains a fresh network for `trials` trials; `on_trial` is called after every trial (progress).
+/// How many trials a run reports to its progress callback at once: a shared progress bar
+/// updated every trial from every thread would serialise the threads on its lock.
+pub const PROGRESS_EVERY: u64 = 1000;
+
+/// Trains a fresh network for `trials` trials; `progress(k)` is called with the trials done
+/// since its last call, every [`PROGRESS_EVERY`] trials and at the end.
 pub fn train(
     setup: &Setup,
     params: LearningParams,
     seed: u64,
     trials: u64,
-    on_trial: &(dyn Fn() + Sync),
+    progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Run, visuomotor::VisuomotorError> {
     let (mut init_rng, mut target_rng) = rngs(seed);
     let initial = initial_network(setup, params, &mut init_rng)?;
@@ -129,8 +134,13 @@ pub fn train(
     drive(setup, &mut net, &mut target_rng, trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
-        on_trial();
+        if (step.t + 1) % PROGRESS_EVERY == 0 {
+            progress(PROGRESS_EVERY);
+        }
     });
+    if trials % PROGRESS_EVERY != 0 {
+        progress(trials % PROGRESS_EVERY);
+    }
     Ok(Run {
         seed,
         errors,

@@ -97,11 +97,11 @@ pub struct VariantResult {
 pub fn run_seed(
     variant: &Variant,
     seed: u64,
-    on_trial: &(dyn Fn() + Sync),
+    progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<SeedResult> {
     let setup = &variant.setup;
     let trials = setup.config.trials;
-    let run = run::train(setup, variant.params.clone(), seed, trials, on_trial)?;
+    let run = run::train(setup, variant.params.clone(), seed, trials, progress)?;
     let paths = if variant.posture_paths {
         let initial = run::network_path(setup, &run.initial, PATH_POINTS);
         let trained = run::network_path(setup, &run.trained, PATH_POINTS);
@@ -142,14 +142,14 @@ pub fn run_seed(
 pub fn run_all(
     variants: &[Variant],
     seeds: &[u64],
-    on_trial: &(dyn Fn() + Sync),
+    progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<Vec<VariantResult>> {
     let jobs: Vec<(usize, u64)> = (0..variants.len())
         .flat_map(|v| seeds.iter().map(move |&s| (v, s)))
         .collect();
     let results: Vec<SeedResult> = jobs
         .par_iter()
-        .map(|&(v, s)| run_seed(&variants[v], s, on_trial))
+        .map(|&(v, s)| run_seed(&variants[v], s, progress))
         .collect::<anyhow::Result<_>>()?;
     // Jobs are variant-major, so each variant's seeds are one consecutive run of results.
     let mut results = results.into_iter();

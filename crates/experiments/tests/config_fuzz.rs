@@ -190,7 +190,7 @@ fn trains(text: &str) {
         return; // valid but slow to build here
     }
     let params = setup.config.learning.clone();
-    let r = run::train(&setup, params, 1, 20, &|| ()).expect("a valid config builds a map");
+    let r = run::train(&setup, params, 1, 20, &|_| ()).expect("a valid config builds a map");
     assert!(r.trained.is_finite());
 }
 

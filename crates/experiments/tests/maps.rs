@@ -19,7 +19,7 @@ fn setup(name: &str, shape: Option<&[i64]>) -> Setup {
 }
 
 fn trained(setup: &Setup, trials: u64) -> Network {
-    run::train(setup, setup.config.learning.clone(), 3, trials, &|| ())
+    run::train(setup, setup.config.learning.clone(), 3, trials, &|_| ())
         .unwrap()
         .trained
 }

@@ -176,8 +176,8 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             let pb = bar(trials);
-            let r = run::train(&setup, setup.config.learning.clone(), seed, trials, &|| {
-                pb.inc(1)
+            let r = run::train(&setup, setup.config.learning.clone(), seed, trials, &|k| {
+                pb.inc(k)
             })?;
             pb.finish_and_clear();
             // Streamed, as reproduce writes its curves: a long run is never held as text.
@@ -252,7 +252,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 suites: suite.map_or_else(|| Suite::ALL.to_vec(), |s| vec![s]),
             };
             let pb = bar(0);
-            let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|| pb.inc(1))?;
+            let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|k| pb.inc(k))?;
             pb.finish_and_clear();
             println!(
                 "{:<5} {:>12} {:>10}  verdict",
