@@ -134,11 +134,11 @@ pub fn train(
     drive(setup, &mut net, &mut target_rng, trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
-        if (step.t + 1) % PROGRESS_EVERY == 0 {
+        if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
             progress(PROGRESS_EVERY);
         }
     });
-    if trials % PROGRESS_EVERY != 0 {
+    if !trials.is_multiple_of(PROGRESS_EVERY) {
         progress(trials % PROGRESS_EVERY);
     }
     Ok(Run {
