@@ -30,8 +30,12 @@ fn num(x: f64) -> String {
     }
     if x.abs() >= 100.0 {
         format!("{x:.0}")
-    } else {
+    } else if x.abs() >= 1.0 || x == 0.0 {
         format!("{x:.3}")
+    } else {
+        // Three significant digits: 0.0039 must not print as 0.004 next to a median of 0.0038.
+        let digits = (2 - x.abs().log10().floor() as i32) as usize;
+        format!("{x:.digits$}")
     }
 }
 
@@ -65,7 +69,7 @@ pub fn render(
     for c in &summary.claims {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} {} | {} | {} | {} .. {} | {}/{} | **{}** |",
+            "| {} | {} | {} | {} {} | {} | {} | {} .. {} | {} | **{}** |",
             c.id,
             c.statement,
             c.metric,
@@ -75,9 +79,10 @@ pub fn render(
             num(c.mean),
             num(c.p10),
             num(c.p90),
-            c.seeds_passing
-                .map_or_else(|| "n/a".into(), |n| n.to_string()),
-            c.seeds,
+            c.seeds_passing.map_or_else(
+                || format!("one value over {}", c.seeds),
+                |n| format!("{n}/{}", c.seeds)
+            ),
             if c.pass { "pass" } else { "FAIL" }
         );
     }
@@ -199,4 +204,23 @@ pub fn render(
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn claim_numbers_keep_three_significant_digits() {
+        assert_eq!(num(0.0039), "0.00390");
+        assert_eq!(num(0.00380), "0.00380");
+        assert_eq!(num(0.114), "0.114");
+        assert_eq!(num(0.0), "0.000");
+        assert_eq!(num(2.449), "2.449");
+        assert_eq!(num(1141.0), "1141");
+        assert_eq!(num(f64::INFINITY), "inf");
+        assert_eq!(num(f64::NAN), "n/a");
+        assert_eq!(num(-1.878), "-1.878");
+        assert_eq!(num(-0.05), "-0.0500");
+    }
 }
