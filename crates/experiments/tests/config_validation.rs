@@ -84,6 +84,27 @@ fn the_repository_configs_are_valid() {
     }
 }
 
+/// The tool and drift configs are the paper's setup plus their own table: nothing else may drift
+/// apart from `redundant-5dof.toml` when one of them is edited.
+#[test]
+fn the_perturbation_configs_share_the_paper_setup() {
+    let load = |name: &str| Config::parse(&common::config_text(name), Path::new(name)).unwrap();
+    let base = load("redundant-5dof.toml").config;
+    for name in ["tool-pickup.toml", "camera-drift.toml", "base-drift.toml"] {
+        let c = load(name).config;
+        assert_eq!(c.arm, base.arm, "{name}: arm");
+        assert_eq!(c.postures, base.postures, "{name}: postures");
+        assert_eq!(c.cameras, base.cameras, "{name}: cameras");
+        assert_eq!(c.work_space, base.work_space, "{name}: work_space");
+        assert_eq!(c.lattice, base.lattice, "{name}: lattice");
+        assert_eq!(c.learning, base.learning, "{name}: learning");
+        assert!(
+            c.tool.is_some() || c.drift.is_some(),
+            "{name}: no perturbation"
+        );
+    }
+}
+
 #[test]
 fn top_level_values() {
     let b = "redundant-5dof.toml";
