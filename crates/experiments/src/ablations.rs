@@ -17,8 +17,7 @@ use crate::figures::{CurvePanel, SensitivityRow};
 use crate::report::pct;
 use crate::run::mean_over;
 use crate::stats::{median, quantile};
-pub use crate::suites::LEVEL;
-use crate::suites::{Variant, VariantResult, find};
+use crate::suites::{LEVEL, Variant, VariantResult, find};
 
 /// The suite's name in output files.
 pub const SUITE: &str = "ablations";
@@ -144,7 +143,7 @@ fn edited(
         )))
         .with_context(|| format!("ablation {name}: {change}"))?;
     Ok(Variant {
-        suite: SUITE,
+        suites: vec![SUITE],
         name: name.into(),
         params: setup.config.learning.clone(),
         setup,
@@ -227,15 +226,29 @@ pub fn variants(configs: &Path) -> anyhow::Result<Vec<Variant>> {
 }
 
 /// Trials until the error (spec §4 window) is at most 1%, per seed; infinite if never.
-pub fn trials_to_level(v: &VariantResult) -> Vec<f64> {
+pub fn trials_to_level_per_seed(v: &VariantResult) -> Vec<f64> {
     v.seeds
         .iter()
         .map(|s| s.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
         .collect()
 }
 
-/// `a / b`, where two "never"s (infinities) cannot be compared: NaN.
-fn ratio(a: f64, b: f64) -> f64 {
+/// `a / b` of two trial counts of one seed, where both "never" (infinite) is a tie, 1: neither
+/// got there faster. Every seed keeps a value, so a claim's median is over all its seeds.
+fn trials_ratio(a: f64, b: f64) -> f64 {
+    if a.is_infinite() && b.is_infinite() {
+        1.0
+    } else {
+        a / b
+    }
+}
+
+fn paired_ratio(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(&x, &y)| trials_ratio(x, y)).collect()
+}
+
+/// `a / b` of two spreads; two infinite spreads cannot be compared: NaN (not measurable).
+fn spread_ratio(a: f64, b: f64) -> f64 {
     if a.is_infinite() && b.is_infinite() {
         f64::NAN
     } else {
@@ -243,24 +256,27 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
-fn paired_ratio(a: &[f64], b: &[f64]) -> Vec<f64> {
-    a.iter().zip(b).map(|(&x, &y)| ratio(x, y)).collect()
-}
-
-/// The 10-90% spread over seeds (infinite when more than 10% of the seeds never get there).
+/// The 10-90% spread over seeds (infinite when 10% of the seeds or more never get there).
 pub fn spread(xs: &[f64]) -> f64 {
     let (lo, hi) = (quantile(xs, 0.1), quantile(xs, 0.9));
     if hi.is_infinite() { hi } else { hi - lo }
 }
 
-/// C10's measures of one seed: the mean error over the 1000 trials before the drift, and over
-/// the drift's last 1000 trials.
+/// The trials of C10's two windows: 1000, or fewer where the drift or the training before it
+/// is shorter (a window never reaches across the drift's start).
+pub fn drift_window(drift: &Drift) -> u64 {
+    1000.min(drift.over_trials).min(drift.from_trial)
+}
+
+/// C10's measures of one seed: the mean error over the [`drift_window`] trials before the drift,
+/// and over the drift's last ones.
 pub fn drift_errors(errors: &[f64], drift: &Drift) -> (f64, f64) {
     let from = drift.from_trial as usize;
     let end = from + drift.over_trials as usize;
+    let window = drift_window(drift) as usize;
     (
-        mean_over(errors, from.saturating_sub(1000), from),
-        mean_over(errors, end.saturating_sub(1000), end),
+        mean_over(errors, from - window, from),
+        mean_over(errors, end - window, end),
     )
 }
 
@@ -277,18 +293,36 @@ fn drift_ratios(v: &VariantResult) -> Vec<f64> {
 
 /// The suite's claims: C8 (new vs old rule), C9 (sharing A), C10 (slow miscalibration).
 pub fn claims(results: &[VariantResult]) -> anyhow::Result<Vec<Claim>> {
-    let to = |name: &str| find(results, name).map(trials_to_level);
+    let to = |name: &str| find(results, name).map(trials_to_level_per_seed);
     let (new5, old5, old3) = (to("new-5dof")?, to("old-5dof")?, to("old-3dof")?);
     let winner_only = to("new-5dof-a-winner-only")?;
     let seeds = new5.len();
     let drift = |name: &str| find(results, name).map(drift_ratios);
+    let drift_of = |name: &str| -> anyhow::Result<Drift> {
+        find(results, name)?
+            .variant
+            .setup
+            .config
+            .drift
+            .with_context(|| format!("{name} has no drift"))
+    };
+    let (camera, base) = (
+        drift_of("new-5dof-camera-drift")?,
+        drift_of("new-5dof-base-drift")?,
+    );
+    let window = |d: &Drift| {
+        format!(
+            "mean error over the drift's last {n} trials / over the {n} before it",
+            n = drift_window(d)
+        )
+    };
     Ok(vec![
         Claim::new(
             "C8a",
             "the new rule learns faster than the old one",
-            "trials to 1% error (spec §4 window; never = infinite): new rule / old rule, 5 joints (paired by seed)",
+            "trials to 1% error (spec §4 window; never = infinite, both never = 1): new rule / old rule, 5 joints (paired by seed)",
             1.0,
-            Direction::AtMost,
+            Direction::Below,
             paired_ratio(&new5, &old5),
         ),
         Claim::new(
@@ -296,7 +330,7 @@ pub fn claims(results: &[VariantResult]) -> anyhow::Result<Vec<Claim>> {
             "the new rule learns faster even with 5 links vs 3",
             "trials to 1% error: new rule with 5 joints / old rule with 3 joints (paired by seed)",
             1.0,
-            Direction::AtMost,
+            Direction::Below,
             paired_ratio(&new5, &old3),
         ),
         Claim::new(
@@ -313,13 +347,16 @@ pub fn claims(results: &[VariantResult]) -> anyhow::Result<Vec<Claim>> {
             "10-90% spread over seeds of the trials to 1%: A shared / winner alone",
             1.0,
             Direction::AtMost,
-            ratio(spread(&new5), spread(&winner_only)),
+            spread_ratio(spread(&new5), spread(&winner_only)),
             seeds,
         ),
         Claim::new(
             "C10a",
-            "adapts to slowly occurring miscalibrations (one camera turns 5 degrees over 5000 trials)",
-            "mean error over the drift's last 1000 trials / over the 1000 before it, learning on",
+            &format!(
+                "adapts to slowly occurring miscalibrations (one camera turns {} degrees about its vertical axis over {} trials)",
+                camera.camera_turn_deg, camera.over_trials
+            ),
+            &format!("{}, learning on", window(&camera)),
             2.0,
             Direction::AtMost,
             drift("new-5dof-camera-drift")?,
@@ -334,8 +371,12 @@ pub fn claims(results: &[VariantResult]) -> anyhow::Result<Vec<Claim>> {
         ),
         Claim::new(
             "C10c",
-            "adapts to slowly occurring miscalibrations (the base rises by 2% of the arm's length over 5000 trials)",
-            "mean error over the drift's last 1000 trials / over the 1000 before it, learning on",
+            &format!(
+                "adapts to slowly occurring miscalibrations (the base moves by {}% of the arm's length over {} trials)",
+                100.0 * base.base_height_fraction,
+                base.over_trials
+            ),
+            &format!("{}, learning on", window(&base)),
             2.0,
             Direction::AtMost,
             drift("new-5dof-base-drift")?,
@@ -451,17 +492,6 @@ pub fn drift_panels(
         .collect()
 }
 
-/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
-pub fn trials(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.0}")
-    } else if x.is_nan() {
-        "n/a".into()
-    } else {
-        "never".into()
-    }
-}
-
 /// The suite's section of `report.md`: what each variant changes, its final error and trials to
 /// 1%, the sensitivity table and the drift measures.
 pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
@@ -469,8 +499,9 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
     let _ = writeln!(s, "## Ablations\n");
     let _ = writeln!(
         s,
-        "Each variant is `new-5dof` (`redundant-5dof.toml`, new rule) with one change; no verdicts \
-         except the claims above. Final error: the mean over a seed's last 100 trials; median \
+        "Each variant is a config with one change (the ablations: `new-5dof`, that is \
+         `redundant-5dof.toml` with the new rule, and one change); no verdicts except the claims \
+         above. Final error: the mean over a seed's last 100 trials; median \
          [10%, 90%] over seeds. Trials to 1%: the first trial whose spec §4 window is at most 1%.\n"
     );
     let _ = writeln!(
@@ -491,7 +522,7 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
     for name in names {
         let r = find(results, name)?;
         let f = finals(r);
-        let to = trials_to_level(r);
+        let to = trials_to_level_per_seed(r);
         let _ = writeln!(
             s,
             "| {name} | {} | {} [{}, {}] | {} [{}, {}] | {}/{} |",
@@ -503,9 +534,9 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
             pct(median(&f)),
             pct(quantile(&f, 0.1)),
             pct(quantile(&f, 0.9)),
-            trials(median(&to)),
-            trials(quantile(&to, 0.1)),
-            trials(quantile(&to, 0.9)),
+            crate::report::trials(median(&to)),
+            crate::report::trials(quantile(&to, 0.1)),
+            crate::report::trials(quantile(&to, 0.9)),
             to.iter().filter(|t| t.is_finite()).count(),
             to.len()
         );
@@ -547,9 +578,9 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
     let _ = writeln!(s, "\n### Slow miscalibration (C10)\n");
     let _ = writeln!(
         s,
-        "Mean error over the 1000 trials before the drift and over the drift's last 1000 trials, \
-         median [10%, 90%] over seeds. A frozen map only reaches from the drift's start on (its \
-         trial counter stops there).\n"
+        "Mean error over the 1000 trials before the drift and over the drift's last 1000 trials \
+         (fewer where the drift is shorter), median [10%, 90%] over seeds. A frozen map only \
+         reaches from the drift's start on (the counters below do not count those trials).\n"
     );
     let _ = writeln!(s, "| variant | change | before | last 1000 | ratio |");
     let _ = writeln!(s, "|---|---|---|---|---|");
@@ -592,10 +623,16 @@ mod tests {
 
     #[test]
     fn ratios_of_never() {
-        assert!(ratio(f64::INFINITY, f64::INFINITY).is_nan());
-        assert_eq!(ratio(100.0, f64::INFINITY), 0.0);
-        assert_eq!(ratio(f64::INFINITY, 100.0), f64::INFINITY);
-        assert_eq!(ratio(50.0, 100.0), 0.5);
+        let inf = f64::INFINITY;
+        // Both never: a tie, which fails "fewer trials" (< 1) and "half the trials" (<= 0.5).
+        assert_eq!(trials_ratio(inf, inf), 1.0);
+        assert!(!Direction::Below.passes(trials_ratio(inf, inf), 1.0));
+        assert_eq!(trials_ratio(100.0, inf), 0.0);
+        assert_eq!(trials_ratio(inf, 100.0), inf);
+        assert_eq!(trials_ratio(50.0, 100.0), 0.5);
+        // Two infinite spreads cannot be compared.
+        assert!(spread_ratio(inf, inf).is_nan());
+        assert_eq!(spread_ratio(10.0, inf), 0.0);
     }
 
     #[test]

@@ -16,13 +16,18 @@ pub enum Direction {
     /// `measured >= threshold` passes.
     #[serde(rename = ">=")]
     AtLeast,
+    /// `measured < threshold` passes ("fewer", "faster": a tie fails).
+    #[serde(rename = "<")]
+    Below,
 }
 
 impl Direction {
-    fn passes(self, x: f64, threshold: f64) -> bool {
+    /// Whether `x` passes against `threshold`.
+    pub fn passes(self, x: f64, threshold: f64) -> bool {
         match self {
             Direction::AtMost => x <= threshold,
             Direction::AtLeast => x >= threshold,
+            Direction::Below => x < threshold,
         }
     }
     /// `<=` or `>=`.
@@ -30,6 +35,7 @@ impl Direction {
         match self {
             Direction::AtMost => "<=",
             Direction::AtLeast => ">=",
+            Direction::Below => "<",
         }
     }
 }

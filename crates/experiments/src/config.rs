@@ -56,8 +56,9 @@ pub struct ToolPickup {
 }
 
 /// A slow miscalibration (claim C10): from trial `from_trial` on, over `over_trials` trials, one
-/// camera turns linearly about the vertical through its centre and the arm's base moves up or
-/// down; after that the world stays as the drift left it.
+/// camera turns linearly about its own vertical axis (a pan: the rotation axis is the camera's up
+/// direction through its centre) and the arm's base moves up or down; after that the world stays
+/// as the drift left it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Drift {
@@ -68,7 +69,7 @@ pub struct Drift {
     /// The camera that turns.
     #[serde(default)]
     pub camera: Eye,
-    /// Its total turn about the world's vertical through its centre, degrees (right-hand rule).
+    /// Its total turn about its own vertical axis (its up direction), degrees (right-hand rule).
     #[serde(default)]
     pub camera_turn_deg: f64,
     /// The total change of the base height, as a fraction of the arm's total link length.
@@ -89,6 +90,9 @@ pub enum Eye {
     /// `cameras.right`.
     Right,
 }
+
+/// The fractions of a drift at which validation checks reach and views (the end included).
+const DRIFT_CHECKS: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 
 /// The largest `drift.camera_turn_deg` accepted, degrees.
 pub const MAX_CAMERA_TURN_DEG: f64 = 90.0;
@@ -593,22 +597,32 @@ impl Setup {
                 format!("must be a finite number, got {rise:?}"),
             ));
         }
-        let arm = self
-            .drifted_arm(drift, 1.0)
-            .map_err(|e| invalid("drift.base_height_fraction", e.to_string()))?;
-        in_reach(&arm, "drift.base_height_fraction", " after the drift")?;
-        let eyes = self
-            .drifted_eyes(drift, 1.0)
-            .map_err(|e| invalid("drift.camera_turn_deg", e.to_string()))?;
+        // The world at the drift's end and on the way there (with the tool, if any).
         let (lo, hi) = self.work_space_corners();
-        if let Err((point, err)) = eyes.sees_box(lo, hi, VIEW_SAMPLES_PER_AXIS) {
-            return Err(invalid(
-                "drift.camera_turn_deg",
-                format!(
-                    "after the turn, the point {point} of the work space is not seen by both \
-                     cameras: {err}; accepted: a turn that keeps the whole box in view"
-                ),
-            ));
+        for fraction in DRIFT_CHECKS {
+            let mut arm = self
+                .drifted_arm(drift, fraction)
+                .map_err(|e| invalid("drift.base_height_fraction", e.to_string()))?;
+            if let Some(tool) = &self.config.tool {
+                arm = arm
+                    .with_tool(tool.extra_fraction * self.arm.total_length())
+                    .map_err(|e| invalid("drift.base_height_fraction", e.to_string()))?;
+            }
+            in_reach(&arm, "drift.base_height_fraction", " during the drift")?;
+            let eyes = self
+                .drifted_eyes(drift, fraction)
+                .map_err(|e| invalid("drift.camera_turn_deg", e.to_string()))?;
+            if let Err((point, err)) = eyes.sees_box(lo, hi, VIEW_SAMPLES_PER_AXIS) {
+                return Err(invalid(
+                    "drift.camera_turn_deg",
+                    format!(
+                        "after {:.0}% of the turn, the point {point} of the work space is not \
+                         seen by both cameras: {err}; accepted: a turn that keeps the whole box \
+                         in view",
+                        100.0 * fraction
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -629,7 +643,8 @@ impl Setup {
         fraction: f64,
     ) -> Result<StereoPair, stereo_vision::VisionError> {
         let angle = (fraction * drift.camera_turn_deg).to_radians();
-        let turn = |c: &stereo_vision::Camera| c.perturbed(DVec3::Z, angle, DVec3::ZERO);
+        // A pan: about the camera's own up axis, so the camera keeps its up direction and roll.
+        let turn = |c: &stereo_vision::Camera| c.perturbed(c.up(), angle, DVec3::ZERO);
         let (left, right) = match drift.camera {
             Eye::Left => (turn(&self.eyes.left)?, self.eyes.right.clone()),
             Eye::Right => (self.eyes.left.clone(), turn(&self.eyes.right)?),

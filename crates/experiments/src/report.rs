@@ -16,6 +16,17 @@ pub fn pct(x: f64) -> String {
     }
 }
 
+/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
+pub fn trials(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.0}")
+    } else if x.is_nan() {
+        "n/a".into()
+    } else {
+        "never".into()
+    }
+}
+
 /// A claim's number: three decimals, none from 100 on; `inf` (a ratio over 0, a trial count
 /// never reached) and `n/a` (not measurable) where not finite.
 fn num(x: f64) -> String {
@@ -130,17 +141,13 @@ pub fn render(
             );
         }
         let e6: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, 6000)).collect();
-        let to1: Vec<f64> = r
-            .seeds
-            .iter()
-            .map(|x| x.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
-            .collect();
-        let below = e6.iter().filter(|&&e| e < 0.01).count();
+        let to1 = crate::ablations::trials_to_level_per_seed(r);
+        let below = e6.iter().filter(|&&e| e < crate::suites::LEVEL).count();
         let _ = writeln!(
             row,
             " {} | {} | {}/{} |",
             pct(mean(&e6)),
-            crate::ablations::trials(median(&to1)),
+            trials(median(&to1)),
             below,
             r.seeds.len()
         );
@@ -172,7 +179,12 @@ pub fn render(
     let _ = writeln!(s, "\n## Counters (summed over seeds)\n");
     let _ = writeln!(
         s,
-        "| variant | trials | eq. (3) skipped | target unseen | gross move unseen | fine move unseen | eq. (5) non-finite |"
+        "Trials of a frozen drift run after the drift's start only reach (`Network::reach`): they \
+         are neither learning trials nor counted here.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| variant | learning trials | eq. (3) skipped | target unseen | gross move unseen | fine move unseen | eq. (5) non-finite |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for r in results {

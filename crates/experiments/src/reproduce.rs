@@ -60,8 +60,8 @@ pub struct Options {
 /// What a variant is, in `summary.json`.
 #[derive(Serialize)]
 pub struct VariantInfo {
-    /// Its suite.
-    pub suite: &'static str,
+    /// Its suites (one run serves all).
+    pub suites: Vec<&'static str>,
     /// Its name (the `variant` column of `learning_curve.csv`).
     pub name: String,
     /// The config file it comes from.
@@ -122,14 +122,22 @@ pub fn variants(suite: Suite, configs: &Path) -> anyhow::Result<Vec<Variant>> {
     })
 }
 
-/// The variants of `suites`, each once: a variant two suites need (`new-5dof` is in the
-/// redundancy and the ablation suite) runs in the first suite that names it.
+/// The variants of `suites`, each run once: a variant two suites need (`new-5dof` is in the
+/// redundancy and the ablation suite) belongs to both. Two variants of one name must be the same
+/// variant.
 pub fn variants_of(suites: &[Suite], configs: &Path) -> anyhow::Result<Vec<Variant>> {
     let mut all: Vec<Variant> = Vec::new();
     for &suite in suites {
         for v in variants(suite, configs)? {
-            if !all.iter().any(|x| x.name == v.name) {
-                all.push(v);
+            match all.iter_mut().find(|x| x.name == v.name) {
+                None => all.push(v),
+                Some(x) => {
+                    if x.setup.config != v.setup.config || x.params != v.params {
+                        bail!("two different variants are both named {}", v.name);
+                    }
+                    x.suites.extend(v.suites);
+                    x.posture_paths |= v.posture_paths;
+                }
             }
         }
     }
@@ -222,7 +230,7 @@ pub fn reproduce(
         variants: variants_all
             .iter()
             .map(|v| VariantInfo {
-                suite: v.suite,
+                suites: v.suites.clone(),
                 name: v.name.clone(),
                 config: config_file(v),
                 rule: v.params.rule,
@@ -309,7 +317,7 @@ fn curve_panel(
 ) -> CurvePanel {
     let bands = results
         .iter()
-        .filter(|r| r.variant.suite == suite)
+        .filter(|r| r.variant.suites.contains(&suite))
         .map(|r| band(r, 0))
         .collect();
     CurvePanel {
@@ -347,9 +355,15 @@ const CSV_BATCH: usize = 16;
 fn write_learning_curves(path: &Path, results: &[VariantResult]) -> anyhow::Result<()> {
     use rayon::prelude::*;
     use std::io::Write;
-    let runs: Vec<(&VariantResult, &suites::SeedResult)> = results
+    // Variant by variant, suite by suite, seed by seed.
+    let runs: Vec<(&str, &VariantResult, &suites::SeedResult)> = results
         .iter()
-        .flat_map(|r| r.seeds.iter().map(move |s| (r, s)))
+        .flat_map(|r| {
+            r.variant
+                .suites
+                .iter()
+                .flat_map(move |&suite| r.seeds.iter().map(move |s| (suite, r, s)))
+        })
         .collect();
     write_atomic(path, |w| {
         let mut header = csv::Writer::from_writer(Vec::new());
@@ -358,7 +372,7 @@ fn write_learning_curves(path: &Path, results: &[VariantResult]) -> anyhow::Resu
         for batch in runs.chunks(CSV_BATCH) {
             let parts = batch
                 .par_iter()
-                .map(|&(r, s)| learning_curve_rows(r, s))
+                .map(|&(suite, r, s)| learning_curve_rows(suite, r, s))
                 .collect::<anyhow::Result<Vec<_>>>()?;
             for part in parts {
                 w.write_all(&part)?;
@@ -368,15 +382,19 @@ fn write_learning_curves(path: &Path, results: &[VariantResult]) -> anyhow::Resu
     })
 }
 
-/// One seed's rows of `learning_curve.csv`.
-fn learning_curve_rows(r: &VariantResult, s: &suites::SeedResult) -> anyhow::Result<Vec<u8>> {
+/// One seed's rows of `learning_curve.csv`, for `suite`.
+fn learning_curve_rows(
+    suite: &str,
+    r: &VariantResult,
+    s: &suites::SeedResult,
+) -> anyhow::Result<Vec<u8>> {
     let mut csv = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::with_capacity(48 * s.errors.len()));
     let seed = s.seed.to_string();
     for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
         csv.write_record([
-            r.variant.suite,
+            suite,
             &r.variant.name,
             &seed,
             &t.to_string(),

@@ -18,8 +18,9 @@ pub const LEVEL: f64 = 0.01;
 /// A setup learnt with one set of parameters, under a name used in every output file.
 #[derive(Clone, Debug)]
 pub struct Variant {
-    /// The suite the variant belongs to (`redundancy`, `tool_pickup`, ...).
-    pub suite: &'static str,
+    /// The suites the variant belongs to (`redundancy`, `tool_pickup`, ...): one run serves all
+    /// of them, and its rows are written once per suite.
+    pub suites: Vec<&'static str>,
     /// The variant's name (`new-5dof`, `old-5dof`, ...).
     pub name: String,
     /// The world and the map.
@@ -41,7 +42,7 @@ impl Variant {
             ..setup.config.learning.clone()
         };
         Self {
-            suite,
+            suites: vec![suite],
             name: name.into(),
             setup: setup.clone(),
             params,

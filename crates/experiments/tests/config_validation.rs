@@ -530,7 +530,7 @@ fn drift() {
         &[("drift.camera_turn_deg", f(40.0))],
         &[
             "drift.camera_turn_deg",
-            "after the turn",
+            "% of the turn",
             "not seen by both cameras",
         ],
     );
@@ -550,7 +550,7 @@ fn drift() {
         &[("drift.base_height_fraction", f(2.0))],
         &[
             "drift.base_height_fraction",
-            "reach of the arm after the drift",
+            "reach of the arm during the drift",
         ],
     );
     rejected(

@@ -31,9 +31,9 @@ fn the_drift_moves_linearly_between_its_end_points() {
     assert!(!d.frozen_at(9) && d.frozen_at(10) && d.frozen_at(1000));
 }
 
-/// The horizontal angle (degrees) from `a` to `b`.
-fn yaw_between(a: glam::DVec3, b: glam::DVec3) -> f64 {
-    (b.y.atan2(b.x) - a.y.atan2(a.x)).to_degrees()
+/// The angle (degrees) from `a` to `b`, signed by the right-hand rule about `axis`.
+fn turn_about(axis: glam::DVec3, a: glam::DVec3, b: glam::DVec3) -> f64 {
+    a.cross(b).dot(axis).atan2(a.dot(b)).to_degrees()
 }
 
 #[test]
@@ -46,13 +46,25 @@ fn the_camera_turns_about_its_vertical_and_the_base_rises() {
     let end = d.from_trial + d.over_trials - 1;
     let (before, after) = (s.eyes_at(d.from_trial - 1), s.eyes_at(end));
     assert_eq!(before.left.position(), after.left.position());
-    let turned = yaw_between(before.left.forward(), after.left.forward());
+    // A pan about the camera's own up axis: the up axis stays, the view turns by 5 degrees.
+    let up = before.left.up();
+    assert!(
+        (after.left.up() - up).length() < 1e-12,
+        "the camera rolled or tilted"
+    );
+    let turned = turn_about(up, before.left.forward(), after.left.forward());
     assert!((turned - 5.0).abs() < 1e-9, "turned {turned} degrees");
-    // The turn is about the vertical: the forward direction keeps its elevation.
-    assert!((before.left.forward().z - after.left.forward().z).abs() < 1e-12);
+    // The image centre moves sideways by tan(5 degrees) on the retina, not up or down.
+    let centre = before.left.position() + before.left.forward();
+    let seen = after.left.project(centre).unwrap();
+    assert!(
+        (seen.x.abs() - 5f64.to_radians().tan()).abs() < 1e-9,
+        "{seen}"
+    );
+    assert!(seen.y.abs() < 1e-9, "{seen}");
     assert_eq!(before.right.forward(), after.right.forward());
     let halfway = s.eyes_at(d.from_trial + d.over_trials / 2 - 1);
-    let turned = yaw_between(before.left.forward(), halfway.left.forward());
+    let turned = turn_about(up, before.left.forward(), halfway.left.forward());
     assert!((turned - 2.5).abs() < 1e-9, "halfway: {turned} degrees");
 
     let rise = s.arm_at(end).base_height() - s.arm_at(0).base_height();

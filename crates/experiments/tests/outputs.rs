@@ -14,9 +14,9 @@ use rand::{RngExt, SeedableRng};
 
 /// Trials per run in the shortened configs.
 const TRIALS: u64 = 1000;
-/// Variants of `vmc reproduce` (4 redundancy + 2 tool pickup + 22 ablations not already in the
-/// redundancy suite) and seeds of `--quick`.
-const VARIANTS: u64 = 28;
+/// Variant rows of `learning_curve.csv` per seed (4 redundancy + 2 tool pickup + 25 ablation
+/// variants; the 3 that two suites share run once and are written for each) and seeds of `--quick`.
+const VARIANTS: u64 = 31;
 const SEEDS: u64 = 2;
 
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
