@@ -499,9 +499,9 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
     let _ = writeln!(s, "## Ablations\n");
     let _ = writeln!(
         s,
-        "Each variant is a config with one change (the ablations: `new-5dof`, that is \
-         `redundant-5dof.toml` with the new rule, and one change); no verdicts except the claims \
-         above. Final error: the mean over a seed's last 100 trials; median \
+        "The baselines are `new-5dof` and `old-5dof` (`redundant-5dof.toml`, new and old rule) \
+         and `old-3dof` (`three-link.toml`, old rule); every other variant is `new-5dof` with the \
+         one change named. No verdicts except the claims above. Final error: the mean over a seed's last 100 trials; median \
          [10%, 90%] over seeds. Trials to 1%: the first trial whose spec §4 window is at most 1%.\n"
     );
     let _ = writeln!(

@@ -54,16 +54,16 @@ pub struct Claim {
     /// The side of the threshold that passes.
     pub direction: Direction,
     /// The median over seeds of the per-seed measure (the verdict is judged on it).
-    #[serde(serialize_with = "finite_or_null")]
+    #[serde(serialize_with = "number_or_word")]
     pub measured: f64,
     /// The mean over seeds.
-    #[serde(serialize_with = "finite_or_null")]
+    #[serde(serialize_with = "number_or_word")]
     pub mean: f64,
     /// The 10% quantile over seeds.
-    #[serde(serialize_with = "finite_or_null")]
+    #[serde(serialize_with = "number_or_word")]
     pub p10: f64,
     /// The 90% quantile over seeds.
-    #[serde(serialize_with = "finite_or_null")]
+    #[serde(serialize_with = "number_or_word")]
     pub p90: f64,
     /// The number of seeds.
     pub seeds: usize,
@@ -72,28 +72,34 @@ pub struct Claim {
     pub seeds_passing: Option<usize>,
     /// The verdict: the median passes.
     pub pass: bool,
-    /// The per-seed values, in seed order.
-    #[serde(serialize_with = "finite_or_null_vec")]
+    /// The per-seed values, in seed order (in JSON an infinity is `"inf"`, NaN `null`).
+    #[serde(serialize_with = "numbers_or_words")]
     pub per_seed: Vec<f64>,
 }
 
-fn finite_or_null<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+/// JSON has no infinities: a finite value is a number, an infinite one the string `"inf"` or
+/// `"-inf"` (a ratio over 0, a level never reached), NaN (not measurable) `null`.
+fn number_or_word<S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     if x.is_finite() {
         s.serialize_f64(*x)
-    } else {
+    } else if x.is_nan() {
         s.serialize_none()
+    } else {
+        s.serialize_str(if *x > 0.0 { "inf" } else { "-inf" })
     }
 }
 
-fn finite_or_null_vec<S: serde::Serializer>(xs: &[f64], s: S) -> Result<S::Ok, S::Error> {
+fn numbers_or_words<S: serde::Serializer>(xs: &[f64], s: S) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeSeq;
-    let mut seq = s.serialize_seq(Some(xs.len()))?;
-    for x in xs {
-        if x.is_finite() {
-            seq.serialize_element(x)?
-        } else {
-            seq.serialize_element(&None::<f64>)?
+    struct One(f64);
+    impl Serialize for One {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            number_or_word(&self.0, s)
         }
+    }
+    let mut seq = s.serialize_seq(Some(xs.len()))?;
+    for &x in xs {
+        seq.serialize_element(&One(x))?;
     }
     seq.end()
 }
@@ -360,6 +366,22 @@ mod tests {
         let c = Claim::across_seeds("X", "", "", 1.0, Direction::AtMost, f64::NAN, 10);
         assert!(!c.pass && c.seeds_passing.is_none());
         assert!(Claim::across_seeds("X", "", "", 1.0, Direction::AtMost, 0.5, 10).pass);
+    }
+
+    #[test]
+    fn json_keeps_infinities_apart_from_nan() {
+        let c = Claim::new(
+            "X",
+            "",
+            "",
+            1.0,
+            Direction::Below,
+            vec![0.5, f64::INFINITY, f64::NAN, f64::NEG_INFINITY],
+        );
+        let v = serde_json::to_value(&c).unwrap();
+        assert_eq!(v["per_seed"], serde_json::json!([0.5, "inf", null, "-inf"]));
+        assert_eq!(v["direction"], "<");
+        assert_eq!(v["mean"], serde_json::Value::Null, "inf + -inf is NaN");
     }
 
     #[test]
