@@ -84,6 +84,34 @@ fn the_repository_configs_are_valid() {
     }
 }
 
+/// `redundant-5dof.toml` is the libraries' `PaperSetup` and `LearningParams::paper_default()`:
+/// the examples, tests and doc examples of the crates run the configured experiment.
+#[test]
+fn the_paper_config_is_the_libraries_paper_setup() {
+    let name = "redundant-5dof.toml";
+    let c = Config::parse(&common::config_text(name), Path::new(name))
+        .unwrap()
+        .config;
+    let paper = visuomotor::PaperSetup::new();
+    assert_eq!(&c.arm, paper.arm.description());
+    assert_eq!(c.cameras, paper.eyes.description());
+    assert_eq!(c.work_space, paper.work_space);
+    // The config writes +-pi/3 as 1.0471975511965976, one ulp below `FRAC_PI_3`: the examples'
+    // initial postures differ from `vmc`'s in the last bit. Fixing the config changes every
+    // committed result's bits, so it waits for the next regeneration of docs/reproduction.
+    let close =
+        |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15;
+    assert!(
+        close(c.postures.yaw, paper.postures.yaw),
+        "{:?}",
+        c.postures
+    );
+    assert_eq!(c.postures.shoulder, paper.postures.shoulder);
+    assert_eq!(c.postures.bend, paper.postures.bend);
+    assert_eq!(c.lattice.shape, paper.lattice.shape());
+    assert_eq!(c.learning, visuomotor::LearningParams::paper_default());
+}
+
 /// The tool and drift configs are the paper's setup plus their own table: nothing else may drift
 /// apart from `redundant-5dof.toml` when one of them is edited.
 #[test]

@@ -7,7 +7,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use rand::SeedableRng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{LearningParams, PaperSetup, TrialRecord};
 
 fn main() {
     let mut seed = 0u64;
@@ -31,22 +31,15 @@ fn main() {
         }
     }
 
-    let arm = kinematics::Arm::paper_five_joint();
-    let eyes = stereo_vision::StereoPair::paper_default();
-    let work_space = WorkSpace::paper_default();
+    let setup = PaperSetup::new();
+    let (arm, eyes, work_space) = (&setup.arm, &setup.eyes, &setup.work_space);
     let d = work_space.linear_dimension();
-    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
     // Two streams of one seed, as `vmc` uses them: stream 0 the initial map, stream 1 the targets.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut targets = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     targets.set_stream(1);
-    let postures = LearningParams::paper_postures();
-    let init = Init {
-        eyes: &eyes,
-        work_space: &work_space,
-        postures: &postures,
-    };
-    let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
+    let mut net = setup
+        .network(params, &mut rng)
         .expect("the default setup is valid");
 
     let mut errors = Vec::with_capacity(trials);
@@ -54,7 +47,7 @@ fn main() {
     for _ in 0..trials {
         let target = work_space.sample(&mut targets);
         // A skipped trial still counts where the arm moved (as `vmc` counts it).
-        match net.learn(&arm, &eyes, target, &mut rec) {
+        match net.learn(arm, eyes, target, &mut rec) {
             Ok(()) => errors.push(rec.error() / d),
             Err(skip) => {
                 eprintln!("trial {}: skipped ({skip})", rec.trial);

@@ -13,8 +13,7 @@
 use std::time::Instant;
 
 use rand::SeedableRng;
-use visuomotor::Neighbourhood;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{LearningParams, Neighbourhood, PaperSetup, TrialRecord};
 
 const TRIALS: usize = 10_000;
 const CHECKPOINTS: [usize; 4] = [200, 1000, 6000, 10_000];
@@ -22,32 +21,25 @@ const CHECKPOINTS: [usize; 4] = [200, 1000, 6000, 10_000];
 /// One run as `examples/train.rs` does it: the 100-trial mean error at each checkpoint (% of D)
 /// and the run's wall time (seconds, learning only).
 fn run(seed: u64, neighbourhood: Neighbourhood) -> ([f64; 4], f64) {
-    let arm = kinematics::Arm::paper_five_joint();
-    let eyes = stereo_vision::StereoPair::paper_default();
-    let work_space = WorkSpace::paper_default();
+    let setup = PaperSetup::new();
+    let (arm, eyes, work_space) = (&setup.arm, &setup.eyes, &setup.work_space);
     let d = work_space.linear_dimension();
-    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).expect("valid lattice");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut targets = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     targets.set_stream(1);
-    let postures = LearningParams::paper_postures();
-    let init = Init {
-        eyes: &eyes,
-        work_space: &work_space,
-        postures: &postures,
-    };
     let params = LearningParams {
         neighbourhood,
         ..LearningParams::paper_default()
     };
-    let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
+    let mut net = setup
+        .network(params, &mut rng)
         .expect("the default setup is valid");
     let mut errors = Vec::with_capacity(TRIALS);
     let mut rec = TrialRecord::default();
     let start = Instant::now();
     for _ in 0..TRIALS {
         let target = work_space.sample(&mut targets);
-        errors.push(match net.learn(&arm, &eyes, target, &mut rec) {
+        errors.push(match net.learn(arm, eyes, target, &mut rec) {
             Ok(()) => rec.error() / d,
             Err(skip) if skip.arm_moved() => rec.error() / d,
             Err(_) => f64::NAN,

@@ -21,25 +21,21 @@
 //! the [`som_lattice`] lattice are provided. The controller never touches geometry: a tool pickup
 //! or a camera drift is a change to the world between trials.
 //!
+//! [`PaperSetup`] holds the project's setup of the paper's experiment (arm, cameras, work space,
+//! initial postures, lattice); a run of 100 trials:
+//!
 //! ```
 //! use rand::SeedableRng;
-//! use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+//! use visuomotor::{LearningParams, PaperSetup, TrialRecord};
 //!
-//! let arm = kinematics::Arm::paper_five_joint();
-//! let eyes = stereo_vision::StereoPair::paper_default();
-//! let work_space = WorkSpace::paper_default();
-//! let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
+//! let setup = PaperSetup::new();
 //! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-//! let postures = LearningParams::paper_postures();
-//! let init = Init { eyes: &eyes, work_space: &work_space, postures: &postures };
-//! let mut net = Network::random(
-//!     LatticeTopology::new(lattice), 5, LearningParams::paper_default(), init, &mut rng,
-//! ).unwrap();
+//! let mut net = setup.network(LearningParams::paper_default(), &mut rng).unwrap();
 //! let mut rec = TrialRecord::default();
 //! for _ in 0..100 {
-//!     let target = work_space.sample(&mut rng);
+//!     let target = setup.work_space.sample(&mut rng);
 //!     // A move the cameras cannot see (off a retina) skips the trial; it is counted.
-//!     let _ = net.learn(&arm, &eyes, target, &mut rec);
+//!     let _ = net.learn(&setup.arm, &setup.eyes, target, &mut rec);
 //! }
 //! assert_eq!(net.stats().trials, 100);
 //! assert!(net.is_finite());
@@ -51,12 +47,14 @@
 pub mod equations;
 mod map_file;
 mod network;
+mod paper;
 mod params;
 mod topology;
 mod world;
 
 pub use map_file::{FORMAT_VERSION, MapFile};
 pub use network::{Init, Network, Skip, Stats, TrialRecord};
+pub use paper::PaperSetup;
 pub use params::{Eq5Reading, LearningParams, Neighbourhood, Rule};
 pub use topology::{LatticeTopology, Topology};
 pub use world::{Arm, Eyes, WorkSpace};

@@ -1,29 +1,20 @@
 //! Seeded end-to-end runs on the paper's setup (5-joint arm, two cameras, 7 x 12 x 4 lattice).
 
 use rand::SeedableRng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{LearningParams, PaperSetup, TrialRecord};
 
 /// The per-trial errors (fraction of D) of `trials` trials, seed `seed`.
 fn run(params: LearningParams, seed: u64, trials: usize) -> Vec<f64> {
-    let arm = kinematics::Arm::paper_five_joint();
-    let eyes = stereo_vision::StereoPair::paper_default();
-    let ws = WorkSpace::paper_default();
-    let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
+    let setup = PaperSetup::new();
+    let (arm, eyes, ws) = (&setup.arm, &setup.eyes, &setup.work_space);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let postures = LearningParams::paper_postures();
-    let init = Init {
-        eyes: &eyes,
-        work_space: &ws,
-        postures: &postures,
-    };
-    let mut net =
-        Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng).unwrap();
+    let mut net = setup.network(params, &mut rng).unwrap();
     let mut rec = TrialRecord::default();
     let d = ws.linear_dimension();
     (0..trials)
         .map(|_| {
             let x = ws.sample(&mut rng);
-            let _ = net.learn(&arm, &eyes, x, &mut rec);
+            let _ = net.learn(arm, eyes, x, &mut rec);
             (rec.target - rec.x_fine).length() / d
         })
         .collect()
