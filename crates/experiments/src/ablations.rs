@@ -592,7 +592,7 @@ pub fn report(results: &[VariantResult]) -> anyhow::Result<String> {
             .iter()
             .map(|x| drift_errors(&x.errors, &drift))
             .unzip();
-        let ratios = drift_ratios(r);
+        let ratios: Vec<f64> = last.iter().zip(&before).map(|(l, b)| l / b).collect();
         let band = |xs: &[f64], f: &dyn Fn(f64) -> String| {
             format!(
                 "{} [{}, {}]",

@@ -97,9 +97,10 @@ fn a_frozen_map_never_changes_after_the_drift_starts() {
             }
         });
         let at_start = at_start.unwrap();
-        let same = net.ws() == at_start.ws()
-            && (0..net.node_count())
-                .all(|r| net.theta(r) == at_start.theta(r) && net.a(r) == at_start.a(r));
+        let same = net
+            .numbers()
+            .map(f64::to_bits)
+            .eq(at_start.numbers().map(f64::to_bits));
         (errors, same)
     };
     let (e_frozen, unchanged) = errors_of(&frozen);

@@ -25,16 +25,7 @@ fn trained(setup: &Setup, trials: u64) -> Network {
 }
 
 fn all_bits(net: &Network) -> Vec<u64> {
-    let mut bits: Vec<u64> = net
-        .ws()
-        .as_flattened()
-        .iter()
-        .map(|x| x.to_bits())
-        .collect();
-    for s in 0..net.node_count() {
-        bits.extend(net.theta(s).iter().map(|x| x.to_bits()));
-        bits.extend(net.a(s).iter().map(|x| x.to_bits()));
-    }
+    let mut bits: Vec<u64> = net.numbers().map(f64::to_bits).collect();
     let p = net.params();
     for s in [p.eps, p.sigma, p.eps_out, p.sigma_out] {
         bits.extend([s.initial.to_bits(), s.r#final.to_bits()]);

@@ -276,14 +276,19 @@ impl<T: Topology> Network<T> {
         &self.a[s * m..(s + 1) * m]
     }
 
-    /// Whether every number in the network is finite.
-    pub fn is_finite(&self) -> bool {
+    /// Every number of the map, in storage order: all `w`, then all `theta`, then all `A`.
+    pub fn numbers(&self) -> impl Iterator<Item = f64> + '_ {
         self.w
             .as_flattened()
             .iter()
             .chain(&self.theta)
             .chain(&self.a)
-            .all(|x| x.is_finite())
+            .copied()
+    }
+
+    /// Whether every number in the network is finite.
+    pub fn is_finite(&self) -> bool {
+        self.numbers().all(f64::is_finite)
     }
 
     /// The winner `s = argmin_r |u - w_r|`.

@@ -29,16 +29,7 @@ fn network_with(rng: &mut ChaCha8Rng, params: LearningParams) -> Network {
 
 /// Every number of the map, as bits.
 fn bits(net: &Network) -> Vec<u64> {
-    let mut b: Vec<u64> = net
-        .ws()
-        .as_flattened()
-        .iter()
-        .map(|x| x.to_bits())
-        .collect();
-    for s in 0..net.node_count() {
-        b.extend(net.theta(s).iter().chain(net.a(s)).map(|x| x.to_bits()));
-    }
-    b
+    net.numbers().map(f64::to_bits).collect()
 }
 
 fn a_bits(net: &Network) -> Vec<u64> {
