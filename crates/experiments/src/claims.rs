@@ -1,11 +1,10 @@
-//! The claims table (spec §5): each claim of the paper, a per-seed measure, a threshold fixed
-//! before the run (issue "experiments"), and the verdict on the median over seeds.
+//! A row of the claims table (spec §5): a claim of the paper, a per-seed measure, a threshold
+//! fixed before the run (issue "experiments"), and the verdict on the median over seeds. The
+//! claims themselves are made by the suites that measure them.
 
 use serde::Serialize;
 
-use crate::run::{error_at, mean_over};
-use crate::stats::{mean, median, quantile};
-use crate::suites::{SeedResult, VariantResult};
+use crate::stats::Spread;
 
 /// Which side of the threshold passes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -114,19 +113,20 @@ impl Claim {
         direction: Direction,
         per_seed: Vec<f64>,
     ) -> Self {
+        let spread = Spread::of(&per_seed);
         let all = Self::across_seeds(
             id,
             statement,
             metric,
             threshold,
             direction,
-            median(&per_seed),
+            spread.median,
             per_seed.len(),
         );
         Self {
-            mean: mean(&per_seed),
-            p10: quantile(&per_seed, 0.1),
-            p90: quantile(&per_seed, 0.9),
+            mean: spread.mean,
+            p10: spread.p10,
+            p90: spread.p90,
             seeds_passing: Some(
                 per_seed
                     .iter()
@@ -165,173 +165,6 @@ impl Claim {
             per_seed: Vec::new(),
         }
     }
-}
-
-/// The tool-pickup measures of one seed (spec §5, C4).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Pickup {
-    /// Mean error over trials 6500 .. 6999 (the 500 trials before the pickup).
-    pub baseline: f64,
-    /// Mean error over the first 20 trials with the tool.
-    pub jump: f64,
-    /// The largest 20-trial mean over the first 500 trials with the tool.
-    pub peak: f64,
-    /// Trials from the pickup until the 100-trial mean starting there is within 1.2 x baseline
-    /// (infinite if it never is).
-    pub recovery: f64,
-}
-
-/// C4's measures for a run whose tool is picked up at `at`.
-pub fn pickup(errors: &[f64], at: usize) -> Pickup {
-    let baseline = mean_over(errors, at.saturating_sub(500), at);
-    let jump = mean_over(errors, at, at + 20);
-    let peak = (at..at + 481)
-        .map(|k| mean_over(errors, k, k + 20))
-        .filter(|x| x.is_finite())
-        .fold(f64::NAN, f64::max);
-    let recovery = (at..errors.len().saturating_sub(99))
-        .find(|&k| mean_over(errors, k, k + 100) <= 1.2 * baseline)
-        .map_or(f64::INFINITY, |k| (k - at) as f64);
-    Pickup {
-        baseline,
-        jump,
-        peak,
-        recovery,
-    }
-}
-
-fn per_seed(v: &VariantResult, f: impl Fn(&SeedResult) -> f64) -> Vec<f64> {
-    v.seeds.iter().map(f).collect()
-}
-
-fn paired(
-    a: &VariantResult,
-    b: &VariantResult,
-    f: impl Fn(&SeedResult, &SeedResult) -> f64,
-) -> Vec<f64> {
-    a.seeds.iter().zip(&b.seeds).map(|(x, y)| f(x, y)).collect()
-}
-
-/// The redundancy suite's claims: C1, C2, C3, C6, C7, C11, from its variants `new-5dof` (with
-/// posture paths) and `new-3dof`.
-pub fn redundancy(new5: &VariantResult, new3: &VariantResult) -> Vec<Claim> {
-    let e = |t: usize| move |s: &SeedResult| error_at(&s.errors, t);
-    let path = |s: &SeedResult| {
-        s.paths
-            .as_ref()
-            .expect("new-5dof measures posture paths")
-            .clone()
-    };
-    vec![
-        Claim::new(
-            "C1",
-            "about 5% error after 200 trials",
-            "error at t=200 (mean of trials 150..249, fraction of D), new rule, 5 joints",
-            0.065,
-            Direction::AtMost,
-            per_seed(new5, e(200)),
-        ),
-        Claim::new(
-            "C2",
-            "about 0.3% error after 6000 trials",
-            "error at t=6000 (mean of trials 5950..6049, fraction of D), new rule, 5 joints",
-            0.0039,
-            Direction::AtMost,
-            per_seed(new5, e(6000)),
-        ),
-        Claim::new(
-            "C3",
-            "the error decays to below 1% of its initial value",
-            "error at t=6000 / error at t=50, new rule, 5 joints",
-            0.01,
-            Direction::AtMost,
-            per_seed(new5, |s| {
-                error_at(&s.errors, 6000) / error_at(&s.errors, 50)
-            }),
-        ),
-        Claim::new(
-            "C6a",
-            "smooth postures along a diagonal after learning (Fig. 3)",
-            "posture path J = sum |theta_k+1 - theta_k| over 50 diagonal targets: trained / initial",
-            0.3,
-            Direction::AtMost,
-            per_seed(new5, |s| {
-                let p = path(s);
-                p.trained.total_variation() / p.initial.total_variation()
-            }),
-        ),
-        Claim::new(
-            "C6b",
-            "smooth postures along a diagonal after learning (Fig. 3): no jumps",
-            "trained posture path: largest step / mean step",
-            4.0,
-            Direction::AtMost,
-            per_seed(new5, |s| {
-                let p = path(s);
-                p.trained.largest_step() / p.trained.mean_step()
-            }),
-        ),
-        Claim::new(
-            "C7",
-            "the map minimises joint-angle variation over the work space",
-            "lattice smoothness (mean |theta_r - theta_r'| over lattice neighbours): end / start",
-            0.5,
-            Direction::AtMost,
-            per_seed(new5, |s| s.smoothness_end / s.smoothness_start),
-        ),
-        Claim::new(
-            "C11",
-            "redundancy does not hurt learning",
-            "error at t=6000, new rule: 5 joints / 3 joints (paired by seed)",
-            2.0,
-            Direction::AtMost,
-            paired(new5, new3, |a, b| {
-                error_at(&a.errors, 6000) / error_at(&b.errors, 6000)
-            }),
-        ),
-    ]
-}
-
-/// The tool-pickup suite's claims: C4 (jump, recovery) and C5, from the new and the old rule.
-pub fn tool_pickup(new: &VariantResult, old: &VariantResult, at: usize) -> Vec<Claim> {
-    let p = |s: &SeedResult| pickup(&s.errors, at);
-    vec![
-        Claim::new(
-            "C4a",
-            "tool pickup at trial 7000 (+5% of the arm's length): only a small increase in error",
-            "mean error over trials 7000..7019 / mean over 6500..6999, new rule",
-            3.0,
-            Direction::AtMost,
-            per_seed(new, |s| {
-                let q = p(s);
-                q.jump / q.baseline
-            }),
-        ),
-        Claim::new(
-            "C4b",
-            "tool pickup: the error rapidly returns to its baseline",
-            "trials from 7000 until the 100-trial mean starting there is <= 1.2 x baseline, new rule",
-            1000.0,
-            Direction::AtMost,
-            per_seed(new, |s| p(s).recovery),
-        ),
-        Claim::new(
-            "C5",
-            "the new rule compensates the pickup, the old one cannot",
-            "(jump - baseline) of the old rule / (jump - baseline) of the new rule (paired by seed)",
-            2.0,
-            Direction::AtLeast,
-            paired(old, new, |o, n| {
-                let (po, pn) = (p(o), p(n));
-                let (jo, jn) = (po.jump - po.baseline, pn.jump - pn.baseline);
-                if jn <= 0.0 {
-                    if jo > 0.0 { f64::INFINITY } else { f64::NAN }
-                } else {
-                    jo / jn
-                }
-            }),
-        ),
-    ]
 }
 
 #[cfg(test)]
@@ -382,25 +215,5 @@ mod tests {
         assert_eq!(v["per_seed"], serde_json::json!([0.5, "inf", null, "-inf"]));
         assert_eq!(v["direction"], "<");
         assert_eq!(v["mean"], serde_json::Value::Null, "inf + -inf is NaN");
-    }
-
-    #[test]
-    fn pickup_by_hand() {
-        // baseline 1.0 before 1000, a jump to 4.0 for 20 trials, 2.0 for 80 more, then 1.0.
-        let mut e = vec![1.0; 3000];
-        e[1000..1020].fill(4.0);
-        e[1020..1100].fill(2.0);
-        let q = pickup(&e, 1000);
-        assert_eq!(q.baseline, 1.0);
-        assert_eq!(q.jump, 4.0);
-        assert_eq!(q.peak, 4.0);
-        // The 100-trial mean from k has (1100 - k) elevated... first k with mean <= 1.2.
-        let k = (1000..2900)
-            .find(|&k| mean_over(&e, k, k + 100) <= 1.2)
-            .unwrap();
-        assert_eq!(q.recovery, (k - 1000) as f64);
-        assert!(q.recovery > 0.0 && q.recovery < 100.0);
-        let never = pickup(&[vec![1.0; 1000], vec![9.0; 1000]].concat(), 1000);
-        assert!(never.recovery.is_infinite());
     }
 }

@@ -214,7 +214,7 @@ const POSTURE_LAST: RGBColor = RGBColor(10, 35, 110);
 /// per trial; [`FigureError::NonFinite`] for NaN or infinite values (markers included);
 /// [`FigureError::NothingPositive`] for a panel without any positive error;
 /// [`FigureError::Draw`] and [`FigureError::Io`] when drawing or writing fails.
-pub fn learning_curves(path: &Path, panels: &[CurvePanel]) -> Result<(), FigureError> {
+pub fn learning_curves(panels: &[CurvePanel]) -> Result<String, FigureError> {
     if panels.is_empty() {
         return Err(empty("panels"));
     }
@@ -255,7 +255,7 @@ pub fn learning_curves(path: &Path, panels: &[CurvePanel]) -> Result<(), FigureE
         .map(|l| legend_height(l, size.0 / panels.len() as u32))
         .max()
         .unwrap_or(0);
-    render(path, size, |root| {
+    render(size, |root| {
         let cells = root.split_evenly((1, panels.len()));
         for (((panel, range), legend), cell) in panels.iter().zip(&ranges).zip(&legends).zip(&cells)
         {
@@ -277,10 +277,9 @@ pub fn learning_curves(path: &Path, panels: &[CurvePanel]) -> Result<(), FigureE
 /// [`FigureError::NonFinite`] for a NaN or infinite coordinate; [`FigureError::InvertedBox`]
 /// when `work_space` is not (min, max); [`FigureError::Draw`] and [`FigureError::Io`].
 pub fn posture_paths(
-    path: &Path,
     stages: &[PostureStage],
     work_space: (DVec3, DVec3),
-) -> Result<(), FigureError> {
+) -> Result<String, FigureError> {
     if stages.is_empty() {
         return Err(empty("stages"));
     }
@@ -305,7 +304,7 @@ pub fn posture_paths(
         (Glyph::Box(BOX_COLOUR), "work space"),
     ];
     let strip = legend_height(&legend, size.0);
-    render(path, size, |root| {
+    render(size, |root| {
         let (body, strip) = root.split_vertically(size.1 - strip);
         let cells = body.split_evenly((2, n));
         let mut side = Vec::with_capacity(n);
@@ -335,7 +334,7 @@ pub fn posture_paths(
 /// [`FigureError::Empty`] for an arm without points or no cameras; [`FigureError::NonFinite`]
 /// for a NaN or infinite coordinate; [`FigureError::InvertedBox`] when `work_space` is not
 /// (min, max); [`FigureError::Draw`] and [`FigureError::Io`].
-pub fn setup(path: &Path, setup: &Setup) -> Result<(), FigureError> {
+pub fn setup(setup: &Setup) -> Result<String, FigureError> {
     let mut bounds = check_points("setup.arm", &setup.arm)?;
     if setup.cameras.is_empty() {
         return Err(empty("setup.cameras"));
@@ -358,7 +357,7 @@ pub fn setup(path: &Path, setup: &Setup) -> Result<(), FigureError> {
         (Glyph::Box(BOX_COLOUR), "work space"),
     ];
     let strip = legend_height(&legend, size.0);
-    render(path, size, |root| {
+    render(size, |root| {
         let (body, strip) = root.split_vertically(size.1 - strip);
         let cells = body.split_evenly((1, 2));
         let side = cells[0].titled("side view (x-z)", (FONT, TITLE_SIZE))?;
@@ -536,10 +535,10 @@ fn panel_ranges(i: usize, panel: &CurvePanel) -> Result<PanelRanges, FigureError
 
 /// Draws into memory, then writes `path.tmp` and renames it to `path`.
 fn render(
-    path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(&Area<'_>) -> Result<(), DrawError>,
-) -> Result<(), FigureError> {
+) -> Result<String, FigureError> {
+    let path = Path::new("figure");
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -551,7 +550,7 @@ fn render(
                 source,
             })?;
     }
-    write_atomically(path, svg.as_bytes())
+    Ok(svg)
 }
 
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
@@ -760,11 +759,10 @@ fn colour(index: usize) -> RGBColor {
 /// for NaN or infinite values, or a factor that is not > 0; [`FigureError::NothingPositive`]
 /// when no value is positive; [`FigureError::Draw`] and [`FigureError::Io`].
 pub fn sensitivity(
-    path: &Path,
     title: &str,
     y_desc: &str,
     rows: &[SensitivityRow],
-) -> Result<(), FigureError> {
+) -> Result<String, FigureError> {
     if rows.is_empty() {
         return Err(empty("rows"));
     }
@@ -820,7 +818,7 @@ pub fn sensitivity(
     let mut factors: Vec<f64> = rows.iter().flat_map(|r| r.factors.clone()).collect();
     factors.sort_by(f64::total_cmp);
     factors.dedup();
-    render(path, size, |root| {
+    render(size, |root| {
         let (plot, legend_area) = root.split_vertically(size.1 - strip);
         let (bold, light) = log_ticks(y_lo, y_hi);
         let y_spec = (y_lo..y_hi)

@@ -1,10 +1,15 @@
 //! Output files: every file is written under a temporary name beside its final one and renamed
-//! into place, so an interrupted run never leaves a half-written file that looks whole.
+//! into place, so an interrupted run never leaves a half-written file that looks whole. The
+//! CSV files of a study are written here too.
 
-use std::io::Write;
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use rayon::prelude::*;
+
+use crate::Error;
+use crate::study::{Results, SeedResult, VariantResult};
 
 /// The temporary name `path` is written under before it is renamed into place.
 pub fn temporary_path(path: &Path) -> PathBuf {
@@ -16,29 +21,126 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// Writes a file through `write`, atomically (temporary file, flush, rename).
+/// Writes a file through `write`, atomically (temporary file, flush, sync, rename).
 pub fn write_atomic(
     path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
+    write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> Result<(), Error> {
     let tmp = temporary_path(path);
-    let file =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    write(&mut w).with_context(|| format!("cannot write {}", tmp.display()))?;
-    w.flush()
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
+    let io = |action, path: &Path| {
+        let path = path.to_owned();
+        move |source| Error::Io {
+            action,
+            path,
+            source,
+        }
+    };
+    let file = File::create(&tmp).map_err(io("create", &tmp))?;
+    let mut w = BufWriter::new(file);
+    write(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(io("write", &tmp))?;
     w.into_inner()
         .map_err(|e| e.into_error())
         .and_then(|f| f.sync_all())
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", path.display()))
+        .map_err(io("write", &tmp))?;
+    std::fs::rename(&tmp, path).map_err(io("move into place", path))
 }
 
 /// Writes `bytes` to `path` atomically.
-pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    write_atomic(path, |w| Ok(w.write_all(bytes)?))
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    write_atomic(path, |w| w.write_all(bytes))
+}
+
+/// Seeds whose rows are formatted at once, in parallel, before they are written in order:
+/// bounds the memory held (about 0.5 MB per seed of 10 000 trials).
+const CSV_BATCH: usize = 16;
+
+/// `learning_curve.csv`: one row per suite, variant, seed and trial (a variant two suites share
+/// is written under each).
+pub fn write_learning_curves(path: &Path, results: &Results) -> Result<(), Error> {
+    // Variant by variant, suite by suite, seed by seed.
+    let runs: Vec<(&str, &VariantResult, &SeedResult)> = results
+        .iter()
+        .flat_map(|r| {
+            r.variant
+                .suites
+                .iter()
+                .flat_map(move |&suite| r.seeds.iter().map(move |s| (suite, r, s)))
+        })
+        .collect();
+    write_atomic(path, |w| {
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header.write_record(["suite", "variant", "seed", "trial", "error", "error_gross"])?;
+        w.write_all(&header.into_inner().map_err(|e| e.into_error())?)?;
+        for batch in runs.chunks(CSV_BATCH) {
+            let parts = batch
+                .par_iter()
+                .map(|&(suite, r, s)| learning_curve_rows(suite, r, s))
+                .collect::<io::Result<Vec<_>>>()?;
+            for part in parts {
+                w.write_all(&part)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// One seed's rows of `learning_curve.csv`, for `suite`.
+fn learning_curve_rows(suite: &str, r: &VariantResult, s: &SeedResult) -> io::Result<Vec<u8>> {
+    let mut csv = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::with_capacity(48 * s.errors.len()));
+    let seed = s.seed.to_string();
+    for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
+        csv.write_record([
+            suite,
+            r.variant.id.as_str(),
+            &seed,
+            &t.to_string(),
+            &e.to_string(),
+            &g.to_string(),
+        ])?;
+    }
+    csv.into_inner().map_err(|e| e.into_error())
+}
+
+/// `postures.csv`: the posture paths (Fig. 3) of every seed of a variant that measured them.
+pub fn write_postures(path: &Path, v: &VariantResult) -> Result<(), Error> {
+    let n = v.variant.setup.arm.joint_count();
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        let mut header: Vec<String> = ["seed", "stage", "k", "x", "y", "z", "error"]
+            .map(String::from)
+            .to_vec();
+        header.extend((0..n).map(|j| format!("theta_{j}")));
+        csv.write_record(&header)?;
+        for s in &v.seeds {
+            let Some(paths) = &s.paths else { continue };
+            for (stage, p) in [
+                ("initial", &paths.initial),
+                ("trained", &paths.trained),
+                ("pseudo_inverse", &paths.pseudo_inverse),
+            ] {
+                for (k, ((x, e), theta)) in
+                    p.targets.iter().zip(&p.errors).zip(&p.postures).enumerate()
+                {
+                    let mut row = vec![
+                        s.seed.to_string(),
+                        stage.into(),
+                        k.to_string(),
+                        x.x.to_string(),
+                        x.y.to_string(),
+                        x.z.to_string(),
+                        e.to_string(),
+                    ];
+                    row.extend(theta.iter().map(f64::to_string));
+                    csv.write_record(&row)?;
+                }
+            }
+        }
+        csv.flush()
+    })
 }
 
 #[cfg(test)]
@@ -54,8 +156,8 @@ mod tests {
         write_bytes(&p, b"two").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
         assert!(!temporary_path(&p).exists());
-        let failed = write_atomic(&p, |_| anyhow::bail!("interrupted"));
-        assert!(failed.is_err());
+        let failed = write_atomic(&p, |_| Err(io::Error::other("interrupted")));
+        assert!(matches!(failed, Err(Error::Io { action: "write", .. })));
         assert_eq!(
             std::fs::read(&p).unwrap(),
             b"two",

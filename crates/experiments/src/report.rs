@@ -1,62 +1,57 @@
-//! `report.md`: the claims table, the figures, the parameters and the seed statistics.
+//! `report.md` and `summary.json`: the claims table, the figures, the error of every variant,
+//! the suites' own sections, the counters and the parameters.
 
+use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use crate::reproduce::Summary;
-use crate::run::error_at;
-use crate::stats::{mean, median, quantile};
-use crate::suites::VariantResult;
+use serde::Serialize;
+use visuomotor::Rule;
 
-/// A fraction in percent with three decimals, `n/a` if not finite.
-pub fn pct(x: f64) -> String {
-    if x.is_finite() {
-        format!("{:.3}%", 100.0 * x)
-    } else {
-        "n/a".into()
-    }
+use crate::claims::Claim;
+use crate::config::Config;
+use crate::format::{level, num, pct, trials};
+use crate::measure::LEVEL;
+use crate::stats::{Spread, median};
+use crate::study::Results;
+use crate::suites::redundancy::landmarks::{LATE, REPORT};
+
+/// What a variant is, in `summary.json`.
+#[derive(Serialize)]
+pub struct VariantInfo {
+    /// Its suites (one run serves all).
+    pub suites: Vec<&'static str>,
+    /// Its name (the `variant` column of `learning_curve.csv`).
+    pub name: String,
+    /// The config file it comes from.
+    pub config: String,
+    /// The learning rule.
+    pub rule: Rule,
+    /// What differs from the config file (empty: nothing but the rule).
+    pub change: String,
 }
 
-/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
-pub fn trials(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.0}")
-    } else if x.is_nan() {
-        "n/a".into()
-    } else {
-        "never".into()
-    }
-}
-
-/// A claim's number: three decimals, none from 100 on; `inf` (a ratio over 0, a trial count
-/// never reached) and `n/a` (not measurable) where not finite.
-fn num(x: f64) -> String {
-    if !x.is_finite() {
-        return if x.is_nan() {
-            "n/a".into()
-        } else if x > 0.0 {
-            "inf".into()
-        } else {
-            "-inf".into()
-        };
-    }
-    if x.abs() >= 100.0 {
-        format!("{x:.0}")
-    } else if x.abs() >= 1.0 || x == 0.0 {
-        format!("{x:.3}")
-    } else {
-        // Three significant digits: 0.0039 must not print as 0.004 next to a median of 0.0038.
-        let digits = (2 - x.abs().log10().floor() as i32) as usize;
-        format!("{x:.digits$}")
-    }
+/// `summary.json`.
+#[derive(Serialize)]
+pub struct Summary {
+    /// The claims table.
+    pub claims: Vec<Claim>,
+    /// The variants run, in the order of `learning_curve.csv`.
+    pub variants: Vec<VariantInfo>,
+    /// The config files used, by file name, as parsed (variants' changes are in `variants`).
+    pub config: BTreeMap<String, Config>,
+    /// The seeds, `0 .. N`.
+    pub seeds: u64,
+    /// The commit of the code that produced the files (`git rev-parse HEAD`), or `unknown`.
+    pub commit: String,
 }
 
 /// Renders the report: the claims, the `figures` written (file, caption), the error of every
-/// variant, the ablation suite's section if it ran, the counters and the configs.
+/// variant, the suites' `sections`, the counters and the configs.
 pub fn render(
     summary: &Summary,
-    results: &[VariantResult],
-    figures: &[(&str, &str)],
-    ablations: Option<&str>,
+    results: &Results,
+    figures: &[(&str, String)],
+    sections: &[String],
 ) -> String {
     let mut s = String::new();
     let seeds = summary.seeds;
@@ -122,32 +117,29 @@ pub fn render(
         s,
         "Error at trial t: the mean of the per-trial error `|x - x_f| / D` over trials t-50 .. t+49 (spec §4), per seed; then median [10%, 90%] over seeds. `D` is the work space's longest edge.\n"
     );
-    let ts = [50usize, 200, 1000, 6000, 9950];
+    let level = level();
+    let mut header = String::from("| variant |");
+    for t in REPORT {
+        let _ = write!(header, " t={t} |");
+    }
     let _ = writeln!(
         s,
-        "| variant | t=50 | t=200 | t=1000 | t=6000 | t=9950 | mean at 6000 | trials to 1% (median) | seeds below 1% at 6000 |"
+        "{header} mean at {LATE} | trials to {level} (median) | seeds below {level} at {LATE} |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
-    for r in results {
-        let mut row = format!("| {} |", r.variant.name);
-        for &t in &ts {
-            let e: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, t)).collect();
-            let _ = write!(
-                row,
-                " {} [{}, {}] |",
-                pct(median(&e)),
-                pct(quantile(&e, 0.1)),
-                pct(quantile(&e, 0.9))
-            );
+    let _ = writeln!(s, "|---{}|---|---|---|", "|---".repeat(REPORT.len()));
+    for r in results.iter() {
+        let mut row = format!("| {} |", r.variant.id);
+        for &t in &REPORT {
+            let e = Spread::of(&r.errors_at(t));
+            let _ = write!(row, " {} [{}, {}] |", pct(e.median), pct(e.p10), pct(e.p90));
         }
-        let e6: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, 6000)).collect();
-        let to1 = crate::ablations::trials_to_level_per_seed(r);
-        let below = e6.iter().filter(|&&e| e < crate::suites::LEVEL).count();
+        let late = r.errors_at(LATE);
+        let below = late.iter().filter(|&&e| e < LEVEL).count();
         let _ = writeln!(
             row,
             " {} | {} | {}/{} |",
-            pct(mean(&e6)),
-            trials(median(&to1)),
+            pct(Spread::of(&late).mean),
+            trials(median(&r.trials_to_level())),
             below,
             r.seeds.len()
         );
@@ -157,21 +149,21 @@ pub fn render(
         s,
         "\nIn metres, multiply by D; as a fraction of the arm's total link length, multiply by D / L:\n"
     );
-    for r in results {
+    for r in results.iter() {
         let c = &r.variant.setup.config;
         let d = c.work_space.linear_dimension();
         let l = r.variant.setup.arm.total_length();
-        let e6: Vec<f64> = r.seeds.iter().map(|x| error_at(&x.errors, 6000)).collect();
+        let m = median(&r.errors_at(LATE));
         let _ = writeln!(
             s,
-            "- {}: D = {d} m, L = {l} m; median error at 6000 = {:.2} mm = {} of L",
-            r.variant.name,
-            1000.0 * d * median(&e6),
-            pct(median(&e6) * d / l)
+            "- {}: D = {d} m, L = {l} m; median error at {LATE} = {:.2} mm = {} of L",
+            r.variant.id,
+            1000.0 * d * m,
+            pct(m * d / l)
         );
     }
 
-    if let Some(section) = ablations {
+    for section in sections {
         let _ = writeln!(s);
         s.push_str(section);
     }
@@ -187,13 +179,13 @@ pub fn render(
         "| variant | learning trials | eq. (3) skipped | target unseen | gross move unseen | fine move unseen | eq. (5) non-finite |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-    for r in results {
+    for r in results.iter() {
         let sum =
             |f: fn(&visuomotor::Stats) -> u64| r.seeds.iter().map(|x| f(&x.stats)).sum::<u64>();
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} |",
-            r.variant.name,
+            r.variant.id,
             sum(|x| x.trials),
             sum(|x| x.a_updates_skipped),
             sum(|x| x.unseen_target),
@@ -216,23 +208,4 @@ pub fn render(
         );
     }
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::num;
-
-    #[test]
-    fn claim_numbers_keep_three_significant_digits() {
-        assert_eq!(num(0.0039), "0.00390");
-        assert_eq!(num(0.00380), "0.00380");
-        assert_eq!(num(0.114), "0.114");
-        assert_eq!(num(0.0), "0.000");
-        assert_eq!(num(2.449), "2.449");
-        assert_eq!(num(1141.0), "1141");
-        assert_eq!(num(f64::INFINITY), "inf");
-        assert_eq!(num(f64::NAN), "n/a");
-        assert_eq!(num(-1.878), "-1.878");
-        assert_eq!(num(-0.05), "-0.0500");
-    }
 }

@@ -1,10 +1,9 @@
-//! One seeded training run of a setup, and the measurements made on it (spec §4).
+//! One seeded training run of a setup: the random streams, the initial map and the one trial
+//! loop ([`drive`]) that `vmc train`, the suites and `vmc soak` share. The measures made on a
+//! run are in [`crate::measure`].
 
-use glam::DVec3;
-use kinematics::reference::{self, DlsParams};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
 
 use crate::config::Setup;
@@ -105,7 +104,7 @@ pub fn drive(
 
 /// The errors after the fine and the gross move, fractions of `d`. A trial the cameras could
 /// not follow still left the arm somewhere, so its error counts; only an unseen target has none.
-fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64) {
+pub(crate) fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64) {
     if outcome.map_or_else(Skip::arm_moved, |()| true) {
         (rec.error() / d, rec.error_gross() / d)
     } else {
@@ -148,143 +147,4 @@ pub fn train(
         initial,
         trained: net,
     })
-}
-
-/// The mean of the finite values of `xs[lo..hi]` (clipped to `xs`), NaN if there are none.
-pub fn mean_over(xs: &[f64], lo: usize, hi: usize) -> f64 {
-    let hi = hi.min(xs.len());
-    let lo = lo.min(hi);
-    let (sum, n) = xs[lo..hi]
-        .iter()
-        .filter(|x| x.is_finite())
-        .fold((0.0, 0usize), |(s, n), &x| (s + x, n + 1));
-    if n == 0 { f64::NAN } else { sum / n as f64 }
-}
-
-/// The error at trial `t` (spec §4): the mean over trials `t-50 .. t+49`, clipped to the run.
-pub fn error_at(errors: &[f64], t: usize) -> f64 {
-    mean_over(errors, t.saturating_sub(50), t + 50)
-}
-
-/// The first trial `t` whose error (spec §4 window) is at or below `level`, if any.
-pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
-    (0..errors.len()).find(|&t| error_at(errors, t) <= level)
-}
-
-/// A posture path along the work space's diagonal (Fig. 3, spec §4).
-#[derive(Clone, Debug, Serialize)]
-pub struct PosturePath {
-    /// The targets.
-    pub targets: Vec<DVec3>,
-    /// The final posture for each target.
-    pub postures: Vec<Vec<f64>>,
-    /// `|x - x_f| / D` for each target.
-    pub errors: Vec<f64>,
-}
-
-impl PosturePath {
-    /// `J = sum_k |theta_{k+1} - theta_k|`, radians.
-    pub fn total_variation(&self) -> f64 {
-        self.steps().iter().sum()
-    }
-    /// The largest single step `|theta_{k+1} - theta_k|`.
-    pub fn largest_step(&self) -> f64 {
-        self.steps().iter().copied().fold(0.0, f64::max)
-    }
-    /// The mean step.
-    pub fn mean_step(&self) -> f64 {
-        let s = self.steps();
-        if s.is_empty() {
-            0.0
-        } else {
-            s.iter().sum::<f64>() / s.len() as f64
-        }
-    }
-    fn steps(&self) -> Vec<f64> {
-        self.postures
-            .windows(2)
-            .map(|p| {
-                p[0].iter()
-                    .zip(&p[1])
-                    .map(|(a, b)| (a - b) * (a - b))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect()
-    }
-}
-
-/// The network, learning off, reaches each of `count` diagonal targets.
-pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
-    let arm = &setup.arm;
-    let d = setup.config.work_space.linear_dimension();
-    let targets = setup.config.work_space.diagonal(count);
-    let mut postures = Vec::with_capacity(count);
-    let mut errors = Vec::with_capacity(count);
-    let mut rec = TrialRecord::default();
-    for &x in &targets {
-        let outcome = net.reach(arm, &setup.eyes, x, &mut rec);
-        errors.push(errors_of(outcome, &rec, d).0);
-        // An unseen move is still a posture the arm took: it belongs on the path.
-        postures.push(if outcome.map_or_else(Skip::arm_moved, |()| true) {
-            rec.theta_fine.clone()
-        } else {
-            vec![f64::NAN; arm.joint_count()]
-        });
-    }
-    PosturePath {
-        targets,
-        postures,
-        errors,
-    }
-}
-
-/// The model-based reference: resolved-rate (damped least squares) tracking of the same targets,
-/// starting from `start`. It knows the kinematics; the learner does not.
-pub fn pseudo_inverse_path(
-    setup: &Setup,
-    start: &[f64],
-    count: usize,
-) -> Result<PosturePath, kinematics::KinematicsError> {
-    let arm = &setup.arm;
-    let d = setup.config.work_space.linear_dimension();
-    let targets = setup.config.work_space.diagonal(count);
-    let postures = reference::track_path(arm, start, &targets, &DlsParams::default())?;
-    let errors = targets
-        .iter()
-        .zip(&postures)
-        .map(|(x, p)| (*x - arm.end_effector(p)).length() / d)
-        .collect();
-    Ok(PosturePath {
-        targets,
-        postures,
-        errors,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn windows_clip_and_skip_nan() {
-        let xs = [1.0, f64::NAN, 3.0];
-        assert_eq!(mean_over(&xs, 0, 10), 2.0);
-        assert!(mean_over(&xs, 5, 10).is_nan());
-        let ramp: Vec<f64> = (0..200).map(f64::from).collect();
-        // t = 100: mean of 50 ..= 149
-        assert_eq!(error_at(&ramp, 100), 99.5);
-    }
-
-    #[test]
-    fn path_measures() {
-        let p = PosturePath {
-            targets: vec![DVec3::ZERO; 3],
-            postures: vec![vec![0.0, 0.0], vec![3.0, 4.0], vec![3.0, 5.0]],
-            errors: vec![0.0; 3],
-        };
-        assert_eq!(p.total_variation(), 6.0);
-        assert_eq!(p.largest_step(), 5.0);
-        assert_eq!(p.mean_step(), 3.0);
-    }
 }

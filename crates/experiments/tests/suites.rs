@@ -3,19 +3,20 @@
 
 mod common;
 
-use experiments::reproduce::{Suite, variants_of};
+use experiments::Suite;
+use experiments::reproduce::variants_of;
 
 #[test]
 fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let configs = common::root().join("configs");
     let all = variants_of(&Suite::ALL, &configs).unwrap();
-    let mut names: Vec<&str> = all.iter().map(|v| v.name.as_str()).collect();
+    let mut names: Vec<&str> = all.iter().map(|v| v.id.as_str()).collect();
     names.sort_unstable();
     let before = names.len();
     names.dedup();
     assert_eq!(names.len(), before, "a variant runs twice");
     assert_eq!(all.len(), 28);
-    let get = |name: &str| all.iter().find(|v| v.name == name).unwrap();
+    let get = |name: &str| all.iter().find(|v| v.id.as_str() == name).unwrap();
     assert_eq!(get("new-5dof").suites, ["redundancy", "ablations"]);
     assert!(
         get("new-5dof").posture_paths,
@@ -27,13 +28,13 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
 
     let alone = variants_of(&[Suite::Ablations], &configs).unwrap();
     assert_eq!(alone.len(), 25);
-    let new5 = alone.iter().find(|v| v.name == "new-5dof").unwrap();
+    let new5 = alone.iter().find(|v| v.id.as_str() == "new-5dof").unwrap();
     assert_eq!(new5.suites, ["ablations"]);
     assert!(!new5.posture_paths);
     // Every ablation names its change, except the baselines, whose name says the rule.
     for v in &alone {
-        let baseline = ["new-5dof", "old-5dof", "old-3dof"].contains(&v.name.as_str())
+        let baseline = ["new-5dof", "old-5dof", "old-3dof"].contains(&v.id.as_str())
             || v.name.ends_with("-drift");
-        assert_eq!(v.change.is_empty(), baseline, "{}: {:?}", v.name, v.change);
+        assert_eq!(v.change.is_empty(), baseline, "{}: {:?}", v.id, v.change);
     }
 }

@@ -7,9 +7,11 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use experiments::config::Config;
+use experiments::measure;
 use experiments::output::{write_atomic, write_bytes};
-use experiments::reproduce::{self, Suite};
+use experiments::reproduce;
 use experiments::run;
+use experiments::suites::Suite;
 use indicatif::{ProgressBar, ProgressStyle};
 use visuomotor::Network;
 
@@ -66,7 +68,7 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         seeds: u64,
         /// Run only this suite (default: all).
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = suite_parser())]
         suite: Option<Suite>,
         /// A smoke run: 2 seeds.
         #[arg(long)]
@@ -89,6 +91,13 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+}
+
+/// The suites by their command-line names (`--help` lists them).
+fn suite_parser() -> impl clap::builder::TypedValueParser<Value = Suite> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Suite::ALL.map(Suite::cli_name))
+        .map(|name: String| Suite::from_cli_name(&name).expect("one of the possible values"))
 }
 
 fn parse_point(s: &str) -> Result<[f64; 3], String> {
@@ -155,7 +164,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
             Err(e) => {
-                eprintln!("{e}");
+                eprintln!("{:#}", anyhow::Error::from(e));
                 Ok(ExitCode::FAILURE)
             }
         },
@@ -187,12 +196,10 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 for (t, (e, g)) in r.errors.iter().zip(&r.errors_gross).enumerate() {
                     csv.write_record([t.to_string(), e.to_string(), g.to_string()])?;
                 }
-                csv.flush()?;
-                Ok(())
+                csv.flush()
             })?;
             write_bytes(&out.join("map.json"), r.trained.to_json().as_bytes())?;
-            let n = r.errors.len();
-            let last = run::mean_over(&r.errors, n.saturating_sub(100), n);
+            let last = measure::final_error(&r.errors);
             println!(
                 "trained {trials} trials (seed {seed}): mean error of the last 100 trials {:.3}% of D; wrote {}",
                 100.0 * last,
@@ -295,7 +302,7 @@ fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<Exit
     let mut window = vec![f64::NAN; SOAK_WINDOW.min(trials as usize)];
     let mut non_finite_errors = 0u64;
     let started = std::time::Instant::now();
-    let window_mean = |w: &[f64]| run::mean_over(w, 0, w.len());
+    let window_mean = |w: &[f64]| measure::mean_over(w, 0, w.len());
     run::drive(&setup, &mut net, &mut target_rng, trials, |step| {
         if step.target_seen && !step.error.is_finite() {
             non_finite_errors += 1;

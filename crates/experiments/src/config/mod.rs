@@ -9,6 +9,10 @@ use som_lattice::Lattice;
 use stereo_vision::{StereoDescription, StereoPair};
 use visuomotor::{LearningParams, WorkSpace};
 
+mod parse;
+
+pub use parse::{ParseProblem, edit_distance, nearest};
+
 /// A whole experimental setup: the world, the map and how it learns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -123,7 +127,7 @@ impl Drift {
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The file cannot be read.
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read")]
     Read {
         /// The file.
         path: PathBuf,
@@ -135,8 +139,10 @@ pub enum ConfigError {
     Parse {
         /// The file.
         path: PathBuf,
-        /// What the parser said, with the field.
+        /// The line, the field, what is wrong and the nearest accepted name, in one line.
         message: String,
+        /// The parser's error itself.
+        problem: ParseProblem,
     },
     /// A value is out of range or the parts do not fit together.
     #[error("{path}: {field}: {message}")]
@@ -193,9 +199,10 @@ impl Config {
 
     /// Parses and validates a config from text; `path` only names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Setup, ConfigError> {
-        let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let config: Config = parse::parse(text).map_err(|(message, problem)| ConfigError::Parse {
             path: path.to_owned(),
-            message: parse_message(text, &e),
+            message,
+            problem,
         })?;
         config.validate(path)
     }
@@ -439,120 +446,6 @@ fn visuomotor_field(table: &str, e: visuomotor::VisuomotorError) -> (String, Str
     }
 }
 
-/// The parser's message with the line, the field path (e.g. `learning.eps.final`) and, for an
-/// unknown field or variant, the nearest accepted name.
-fn parse_message(text: &str, err: &toml::de::Error) -> String {
-    let mut out = String::new();
-    if let Some(span) = err.span() {
-        let line = text[..span.start.min(text.len())]
-            .bytes()
-            .filter(|&b| b == b'\n')
-            .count()
-            + 1;
-        out.push_str(&format!("line {line}: "));
-        if let Some(path) = field_path(text, span.start) {
-            out.push_str(&path);
-            out.push_str(": ");
-        }
-    }
-    let message = err.message().trim();
-    out.push_str(message);
-    if let Some((given, expected)) = unknown_name(message)
-        && let Some(near) = nearest(&given, &expected)
-    {
-        out.push_str(&format!("; did you mean `{near}`?"));
-    }
-    out
-}
-
-/// The dotted path of the deepest key or value at byte `at` of `text` (None at the top level or
-/// when the text does not parse as TOML).
-fn field_path(text: &str, at: usize) -> Option<String> {
-    use toml::de::{DeTable, DeValue};
-    type Best = Option<(usize, String)>;
-    fn consider(best: &mut Best, at: usize, span: std::ops::Range<usize>, p: &str) {
-        let len = span.end.saturating_sub(span.start);
-        if span.contains(&at) && best.as_ref().is_none_or(|(l, _)| len <= *l) {
-            *best = Some((len, p.to_owned()));
-        }
-    }
-    fn walk(value: &DeValue<'_>, path: &str, at: usize, best: &mut Best) {
-        match value {
-            DeValue::Table(t) => {
-                for (k, v) in t.iter() {
-                    let p = if path.is_empty() {
-                        k.get_ref().to_string()
-                    } else {
-                        format!("{path}.{}", k.get_ref())
-                    };
-                    consider(best, at, k.span(), &p);
-                    consider(best, at, v.span(), &p);
-                    walk(v.get_ref(), &p, at, best);
-                }
-            }
-            DeValue::Array(a) => {
-                for (i, v) in a.iter().enumerate() {
-                    let p = format!("{path}[{i}]");
-                    consider(best, at, v.span(), &p);
-                    walk(v.get_ref(), &p, at, best);
-                }
-            }
-            _ => {}
-        }
-    }
-    let root = DeTable::parse(text).ok()?;
-    let mut best = None;
-    walk(&DeValue::Table(root.into_inner()), "", at, &mut best);
-    best.map(|(_, p)| p).filter(|p| !p.is_empty())
-}
-
-/// From serde's "unknown field `x`, expected one of `a`, `b`" (or "unknown variant ..."), the name
-/// given and the names accepted.
-fn unknown_name(message: &str) -> Option<(String, Vec<String>)> {
-    let rest = message
-        .strip_prefix("unknown field `")
-        .or_else(|| message.strip_prefix("unknown variant `"))?;
-    let (given, rest) = rest.split_once('`')?;
-    let expected = rest
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .map(str::to_owned)
-        .collect();
-    Some((given.to_owned(), expected))
-}
-
-/// The accepted name closest to `given`, if it is close: at most 1 edit for names up to 4
-/// characters, 2 up to 8, 3 beyond (a transposition counts as one edit); failing that, the one
-/// accepted name `given` (2 characters or more) is the start of.
-pub fn nearest(given: &str, accepted: &[String]) -> Option<String> {
-    let prefix_of = || {
-        let mut hits = accepted
-            .iter()
-            .filter(|a| given.chars().count() >= 2 && a.starts_with(given));
-        match (hits.next(), hits.next()) {
-            (Some(a), None) => Some(a.clone()),
-            _ => None,
-        }
-    };
-    let (best, d) = accepted
-        .iter()
-        .map(|a| (a, edit_distance(&given.to_lowercase(), &a.to_lowercase())))
-        .min_by_key(|&(_, d)| d)?;
-    let allowed = match given.chars().count() {
-        0..=4 => 1,
-        5..=8 => 2,
-        _ => 3,
-    };
-    (d <= allowed).then(|| best.clone()).or_else(prefix_of)
-}
-
-/// The optimal-string-alignment distance: insertions, deletions, substitutions and adjacent
-/// transpositions (`lenght` is one edit from `length`).
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    strsim::osa_distance(a, b)
-}
-
 impl Setup {
     fn validate_drift(
         &self,
@@ -696,52 +589,5 @@ impl Setup {
             self.config.work_space.min_corner(),
             self.config.work_space.max_corner(),
         )
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distance_counts_transpositions_once() {
-        assert_eq!(edit_distance("lenght", "length"), 1);
-        assert_eq!(edit_distance("trails", "trials"), 1);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-    }
-
-    #[test]
-    fn nearest_only_when_close() {
-        let names: Vec<String> = ["trials", "name", "arm"].map(String::from).to_vec();
-        assert_eq!(nearest("trails", &names).as_deref(), Some("trials"));
-        assert_eq!(nearest("Name", &names).as_deref(), Some("name"));
-        assert_eq!(nearest("zzzzzz", &names), None);
-        assert_eq!(nearest("x", &[]), None);
-        let tool: Vec<String> = ["at_trial", "extra_fraction"].map(String::from).to_vec();
-        assert_eq!(nearest("at", &tool).as_deref(), Some("at_trial"));
-        assert_eq!(nearest("a", &tool), None);
-    }
-
-    #[test]
-    fn unknown_names_are_read_from_serde_messages() {
-        let (g, e) = unknown_name("unknown field `fnal`, expected `initial` or `final`").unwrap();
-        assert_eq!(g, "fnal");
-        assert_eq!(e, ["initial", "final"]);
-        assert!(unknown_name("missing field `trials`").is_none());
-    }
-
-    #[test]
-    fn field_paths_follow_tables_and_arrays() {
-        let text = "a = 1\n[b]\nc = [1, 2]\nd = { e = 3 }\n";
-        assert_eq!(
-            field_path(text, text.find("2]").unwrap()).as_deref(),
-            Some("b.c[1]")
-        );
-        assert_eq!(
-            field_path(text, text.find("e =").unwrap()).as_deref(),
-            Some("b.d.e")
-        );
-        assert_eq!(field_path(text, 0).as_deref(), Some("a"));
     }
 }

@@ -1,19 +1,46 @@
-//! The suites: named variants (a setup and a learning rule) run over many seeds in parallel.
+//! A study: named variants (a setup and a learning rule) run over many seeds in parallel.
 //!
 //! Jobs are independent and collected in a fixed order, so the results are the same bytes on
 //! any number of threads.
 
+use std::borrow::Cow;
+use std::fmt;
+
 use rayon::prelude::*;
 use visuomotor::{LearningParams, Rule, Stats};
 
+use crate::Error;
 use crate::config::Setup;
-use crate::run::{self, PosturePath};
+use crate::measure::{self, LEVEL, PATH_POINTS, PosturePath};
+use crate::run;
 
-/// The number of targets on the diagonal posture path (spec §4).
-pub const PATH_POINTS: usize = 50;
+/// A variant's name: declared once, as a constant or by one function, by the suite that owns
+/// the variant, and used by every measure that reads its results, so that a misspelt name
+/// cannot compile; a suite that reads another suite's variant is checked before any run
+/// ([`check_needs`]).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VariantId(Cow<'static, str>);
 
-/// The error level of "trials to 1%" (claims C8, C9 and the report).
-pub const LEVEL: f64 = 0.01;
+impl VariantId {
+    /// A fixed name.
+    pub const fn fixed(name: &'static str) -> Self {
+        Self(Cow::Borrowed(name))
+    }
+    /// A name made at run time (e.g. one per sensitivity factor).
+    pub fn made(name: String) -> Self {
+        Self(Cow::Owned(name))
+    }
+    /// The name in output files (the `variant` column of `learning_curve.csv`).
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl fmt::Display for VariantId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
 
 /// A setup learnt with one set of parameters, under a name used in every output file.
 #[derive(Clone, Debug)]
@@ -22,7 +49,7 @@ pub struct Variant {
     /// of them, and its rows are written once per suite.
     pub suites: Vec<&'static str>,
     /// The variant's name (`new-5dof`, `old-5dof`, ...).
-    pub name: String,
+    pub id: VariantId,
     /// The world and the map.
     pub setup: Setup,
     /// How it learns.
@@ -36,14 +63,14 @@ pub struct Variant {
 
 impl Variant {
     /// The variant of `setup` with its config's learning parameters and `rule`.
-    pub fn with_rule(suite: &'static str, name: &str, setup: &Setup, rule: Rule) -> Self {
+    pub fn with_rule(suite: &'static str, id: VariantId, setup: &Setup, rule: Rule) -> Self {
         let params = LearningParams {
             rule,
             ..setup.config.learning.clone()
         };
         Self {
             suites: vec![suite],
-            name: name.into(),
+            id,
             setup: setup.clone(),
             params,
             posture_paths: false,
@@ -94,18 +121,85 @@ pub struct VariantResult {
     pub seeds: Vec<SeedResult>,
 }
 
+impl VariantResult {
+    /// One number per seed, in seed order.
+    pub fn per_seed(&self, f: impl Fn(&SeedResult) -> f64) -> Vec<f64> {
+        self.seeds.iter().map(f).collect()
+    }
+
+    /// The error (spec §4 window) at trial `t`, per seed.
+    pub fn errors_at(&self, t: usize) -> Vec<f64> {
+        self.per_seed(|s| measure::error_at(&s.errors, t))
+    }
+
+    /// The final error (mean of the last 100 trials), per seed.
+    pub fn final_errors(&self) -> Vec<f64> {
+        self.per_seed(|s| measure::final_error(&s.errors))
+    }
+
+    /// Trials until the error (spec §4 window) is at most [`LEVEL`], per seed; infinite if never.
+    pub fn trials_to_level(&self) -> Vec<f64> {
+        self.per_seed(|s| s.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
+    }
+}
+
+/// Every variant's results, in the order the variants were given.
+#[derive(Clone, Debug)]
+pub struct Results(pub Vec<VariantResult>);
+
+impl Results {
+    /// The results of variant `id`.
+    pub fn get(&self, id: &VariantId) -> Result<&VariantResult, Error> {
+        self.0
+            .iter()
+            .find(|r| r.variant.id == *id)
+            .ok_or_else(|| Error::NotRun(id.to_string()))
+    }
+
+    /// The results of every variant of `suite`, in order.
+    pub fn of_suite<'a>(&'a self, suite: &'a str) -> impl Iterator<Item = &'a VariantResult> {
+        self.0.iter().filter(move |r| r.variant.suites.contains(&suite))
+    }
+
+    /// Every variant's results, in order.
+    pub fn iter(&self) -> std::slice::Iter<'_, VariantResult> {
+        self.0.iter()
+    }
+}
+
+/// Checks, before any run, that every variant `suite` reads is among `variants`.
+pub fn check_needs(
+    suite: &'static str,
+    needs: &[VariantId],
+    variants: &[Variant],
+) -> Result<(), Error> {
+    match needs.iter().find(|id| !variants.iter().any(|v| v.id == **id)) {
+        None => Ok(()),
+        Some(id) => Err(Error::MissingVariant {
+            suite,
+            variant: id.to_string(),
+        }),
+    }
+}
+
 /// Runs one seed of a variant.
 pub fn run_seed(
     variant: &Variant,
     seed: u64,
     progress: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<SeedResult> {
+) -> Result<SeedResult, Error> {
     let setup = &variant.setup;
     let trials = setup.config.trials;
-    let run = run::train(setup, variant.params.clone(), seed, trials, progress)?;
+    let context = || format!("{}: seed {seed}", variant.id);
+    let run = run::train(setup, variant.params.clone(), seed, trials, progress).map_err(
+        |source| Error::Learner {
+            context: context(),
+            source,
+        },
+    )?;
     let paths = if variant.posture_paths {
-        let initial = run::network_path(setup, &run.initial, PATH_POINTS);
-        let trained = run::network_path(setup, &run.trained, PATH_POINTS);
+        let initial = measure::network_path(setup, &run.initial, PATH_POINTS);
+        let trained = measure::network_path(setup, &run.trained, PATH_POINTS);
         // The reference starts where the trained map starts (or, if the map cannot reach the
         // first target, where it first can), so that the two paths are comparable.
         let finite = |p: &&Vec<f64>| p.iter().all(|x| x.is_finite());
@@ -116,9 +210,13 @@ pub fn run_seed(
             .find(finite)
             .cloned()
             .unwrap_or_else(|| vec![0.0; setup.arm.joint_count()]);
-        let pseudo_inverse = run::pseudo_inverse_path(setup, &start, PATH_POINTS).map_err(|e| {
-            anyhow::anyhow!("{}: seed {seed}: pseudo-inverse path: {e}", variant.name)
-        })?;
+        let pseudo_inverse =
+            measure::pseudo_inverse_path(setup, &start, PATH_POINTS).map_err(|source| {
+                Error::Reference {
+                    context: context(),
+                    source,
+                }
+            })?;
         Some(Paths {
             initial,
             trained,
@@ -132,7 +230,7 @@ pub fn run_seed(
         smoothness_start: run.initial.lattice_smoothness(),
         smoothness_end: run.trained.lattice_smoothness(),
         stats: *run.trained.stats(),
-        trials_to_level: run::trials_to(&run.errors, LEVEL),
+        trials_to_level: measure::trials_to(&run.errors, LEVEL),
         errors: run.errors,
         errors_gross: run.errors_gross,
         paths,
@@ -144,31 +242,25 @@ pub fn run_all(
     variants: &[Variant],
     seeds: &[u64],
     progress: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<Vec<VariantResult>> {
+) -> Result<Results, Error> {
     let jobs: Vec<(usize, u64)> = (0..variants.len())
         .flat_map(|v| seeds.iter().map(move |&s| (v, s)))
         .collect();
     let results: Vec<SeedResult> = jobs
         .par_iter()
         .map(|&(v, s)| run_seed(&variants[v], s, progress))
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<Result<_, _>>()?;
     // Jobs are variant-major, so each variant's seeds are one consecutive run of results.
     let mut results = results.into_iter();
-    Ok(variants
-        .iter()
-        .map(|variant| VariantResult {
-            variant: variant.clone(),
-            seeds: results.by_ref().take(seeds.len()).collect(),
-        })
-        .collect())
-}
-
-/// The results of the variant named `name`.
-pub fn find<'a>(results: &'a [VariantResult], name: &str) -> anyhow::Result<&'a VariantResult> {
-    results
-        .iter()
-        .find(|r| r.variant.name == name)
-        .ok_or_else(|| anyhow::anyhow!("variant {name} missing"))
+    Ok(Results(
+        variants
+            .iter()
+            .map(|variant| VariantResult {
+                variant: variant.clone(),
+                seeds: results.by_ref().take(seeds.len()).collect(),
+            })
+            .collect(),
+    ))
 }
 
 /// The total number of trials `run_all` will run (for a progress bar).

@@ -1,0 +1,78 @@
+//! The errors of a study. Each names what it was doing; the cause is its `source`, so that a
+//! binary printing the chain (`{:#}` of `anyhow`) shows each part once.
+
+use std::path::PathBuf;
+
+use crate::config::ConfigError;
+
+/// What can go wrong in a study: a config, the learner, the model-based reference, a figure or
+/// an output file, or a suite that reads a variant no suite declares.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A config file cannot be used.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A config file lacks a table its suite needs.
+    #[error("{file} has no [{table}] table")]
+    MissingTable {
+        /// The config file.
+        file: String,
+        /// The table (`tool`, `drift`).
+        table: &'static str,
+    },
+    /// The learner refused a setup.
+    #[error("{context}")]
+    Learner {
+        /// The variant and seed.
+        context: String,
+        /// Why.
+        source: visuomotor::VisuomotorError,
+    },
+    /// The model-based reference path (Fig. 3) failed.
+    #[error("{context}: pseudo-inverse path")]
+    Reference {
+        /// The variant and seed.
+        context: String,
+        /// Why.
+        source: kinematics::KinematicsError,
+    },
+    /// A figure cannot be drawn from its data.
+    #[error("{file}: cannot draw")]
+    Figure {
+        /// The figure's file name.
+        file: &'static str,
+        /// Why.
+        source: crate::figures::FigureError,
+    },
+    /// A file or directory cannot be written.
+    #[error("cannot {action} {}", path.display())]
+    Io {
+        /// `create`, `write`, ...
+        action: &'static str,
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// `summary.json` cannot be serialised.
+    #[error("cannot serialise summary.json")]
+    Json(#[from] serde_json::Error),
+    /// A suite reads a variant that no suite of the run declares (a programming error, caught
+    /// before any trial runs).
+    #[error("the {suite} suite needs the variant {variant}, which no suite of this run declares")]
+    MissingVariant {
+        /// The suite.
+        suite: &'static str,
+        /// The variant's name.
+        variant: String,
+    },
+    /// A measure asked for a variant that did not run.
+    #[error("the variant {0} did not run")]
+    NotRun(String),
+    /// Two suites declare different variants under one name.
+    #[error("two different variants are both named {0}")]
+    DuplicateVariant(String),
+    /// The study's options are out of range.
+    #[error("{0}")]
+    Options(String),
+}

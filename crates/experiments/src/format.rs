@@ -1,0 +1,101 @@
+//! How numbers read in `report.md`: percentages, trial counts, claim values and bands.
+
+use crate::measure::LEVEL;
+use crate::stats::Spread;
+
+/// A fraction in percent with three decimals, `n/a` if not finite.
+pub fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.3}%", 100.0 * x)
+    } else {
+        "n/a".into()
+    }
+}
+
+/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
+pub fn trials(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.0}")
+    } else if x.is_nan() {
+        "n/a".into()
+    } else {
+        "never".into()
+    }
+}
+
+/// A claim's number: three decimals, none from 100 on; `inf` (a ratio over 0, a trial count
+/// never reached) and `n/a` (not measurable) where not finite.
+pub fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "n/a".into()
+        } else if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        };
+    }
+    if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else if x.abs() >= 1.0 || x == 0.0 {
+        format!("{x:.3}")
+    } else {
+        // Three significant digits: 0.0039 must not print as 0.004 next to a median of 0.0038.
+        let digits = (2 - x.abs().log10().floor() as i32) as usize;
+        format!("{x:.digits$}")
+    }
+}
+
+/// `median [p10, p90]`, each number formatted by `f`.
+pub fn band_of(s: &Spread, f: impl Fn(f64) -> String) -> String {
+    format!("{} [{}, {}]", f(s.median), f(s.p10), f(s.p90))
+}
+
+/// The level of "trials to ...", in words: `1%`.
+pub fn level() -> String {
+    format!("{}%", 100.0 * LEVEL)
+}
+
+/// A trial count with a space between thousands: `10 000`.
+pub fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn claim_numbers_keep_three_significant_digits() {
+        assert_eq!(num(0.0039), "0.00390");
+        assert_eq!(num(0.00380), "0.00380");
+        assert_eq!(num(0.114), "0.114");
+        assert_eq!(num(0.0), "0.000");
+        assert_eq!(num(2.449), "2.449");
+        assert_eq!(num(1141.0), "1141");
+        assert_eq!(num(f64::INFINITY), "inf");
+        assert_eq!(num(f64::NAN), "n/a");
+        assert_eq!(num(-1.878), "-1.878");
+        assert_eq!(num(-0.05), "-0.0500");
+    }
+
+    #[test]
+    fn words() {
+        assert_eq!(level(), "1%");
+        assert_eq!(thousands(10_000), "10 000");
+        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(1_234_567), "1 234 567");
+        assert_eq!(trials(f64::INFINITY), "never");
+        assert_eq!(pct(0.0123), "1.230%");
+        let s = Spread::of(&[1.0, 2.0, 3.0]);
+        assert_eq!(band_of(&s, |x| format!("{x:.1}")), "2.0 [1.2, 2.8]");
+    }
+}

@@ -1,0 +1,232 @@
+//! The redundancy suite: the paper's main experiment, the 5-joint arm (two joints redundant)
+//! against a 3-joint arm, each with the new and the old rule. Claims C1, C2, C3, C6, C7 and
+//! C11; Fig. 1 (the setup), Fig. 2's first panel and Fig. 3 (postures along a diagonal).
+
+use std::path::Path;
+
+use visuomotor::Rule;
+
+use super::{Figure, curve_panel, load};
+use crate::Error;
+use crate::claims::{Claim, Direction};
+use crate::figures::{self, CurvePanel, PostureStage};
+use crate::measure::{PATH_POINTS, PosturePath, error_at, window_words};
+use crate::stats::median;
+use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
+
+/// The suite's name in output files.
+pub const NAME: &str = "redundancy";
+
+/// The paper's setup, 5 joints.
+pub const FIVE_JOINT_CONFIG: &str = "redundant-5dof.toml";
+/// The 3-joint arm of the comparison.
+pub const THREE_JOINT_CONFIG: &str = "three-link.toml";
+
+/// 5 joints, new rule (with posture paths: Fig. 3).
+pub const NEW_5DOF: VariantId = VariantId::fixed("new-5dof");
+/// 5 joints, the predecessors' (old) rule.
+pub const OLD_5DOF: VariantId = VariantId::fixed("old-5dof");
+/// 3 joints, new rule.
+pub const NEW_3DOF: VariantId = VariantId::fixed("new-3dof");
+/// 3 joints, old rule.
+pub const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
+
+/// The trials the paper's claims are read at (spec §5).
+pub mod landmarks {
+    /// The first error of a run, for C3's decay ratio.
+    pub const START: usize = 50;
+    /// "about 5% after 200 trials" (C1).
+    pub const EARLY: usize = 200;
+    /// "about 0.3% after 6000 trials" (C2, C3, C11; Fig. 3's seed).
+    pub const LATE: usize = 6000;
+    /// The error table of the report: these trials, then the last window of a 10 000-trial run.
+    pub const REPORT: [usize; 5] = [START, EARLY, 1000, LATE, 9950];
+}
+
+/// The suite's variants.
+pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
+    let five = load(configs, FIVE_JOINT_CONFIG)?;
+    let three = load(configs, THREE_JOINT_CONFIG)?;
+    let mut new5 = Variant::with_rule(NAME, NEW_5DOF, &five, Rule::New);
+    new5.posture_paths = true;
+    Ok(vec![
+        new5,
+        Variant::with_rule(NAME, OLD_5DOF, &five, Rule::Old),
+        Variant::with_rule(NAME, NEW_3DOF, &three, Rule::New),
+        Variant::with_rule(NAME, OLD_3DOF, &three, Rule::Old),
+    ])
+}
+
+/// The variants the suite reads.
+pub fn needs() -> Vec<VariantId> {
+    vec![NEW_5DOF, OLD_5DOF, NEW_3DOF, OLD_3DOF]
+}
+
+fn path(s: &SeedResult) -> &crate::study::Paths {
+    s.paths.as_ref().expect("new-5dof measures posture paths")
+}
+
+/// C1, C2, C3, C6, C7, C11, from `new-5dof` (with posture paths) and `new-3dof`.
+pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
+    use landmarks::{EARLY, LATE, START};
+    let (new5, new3) = (results.get(&NEW_5DOF)?, results.get(&NEW_3DOF)?);
+    let at = |t: usize| format!("error at t={t} ({}, fraction of D)", window_words(t));
+    Ok(vec![
+        Claim::new(
+            "C1",
+            &format!("about 5% error after {EARLY} trials"),
+            &format!("{}, new rule, 5 joints", at(EARLY)),
+            0.065,
+            Direction::AtMost,
+            new5.errors_at(EARLY),
+        ),
+        Claim::new(
+            "C2",
+            &format!("about 0.3% error after {LATE} trials"),
+            &format!("{}, new rule, 5 joints", at(LATE)),
+            0.0039,
+            Direction::AtMost,
+            new5.errors_at(LATE),
+        ),
+        Claim::new(
+            "C3",
+            "the error decays to below 1% of its initial value",
+            &format!("error at t={LATE} / error at t={START}, new rule, 5 joints"),
+            0.01,
+            Direction::AtMost,
+            new5.per_seed(|s| error_at(&s.errors, LATE) / error_at(&s.errors, START)),
+        ),
+        Claim::new(
+            "C6a",
+            "smooth postures along a diagonal after learning (Fig. 3)",
+            &format!(
+                "posture path J = sum |theta_k+1 - theta_k| over {PATH_POINTS} diagonal targets: trained / initial"
+            ),
+            0.3,
+            Direction::AtMost,
+            new5.per_seed(|s| {
+                let p = path(s);
+                p.trained.total_variation() / p.initial.total_variation()
+            }),
+        ),
+        Claim::new(
+            "C6b",
+            "smooth postures along a diagonal after learning (Fig. 3): no jumps",
+            "trained posture path: largest step / mean step",
+            4.0,
+            Direction::AtMost,
+            new5.per_seed(|s| {
+                let p = path(s);
+                p.trained.largest_step() / p.trained.mean_step()
+            }),
+        ),
+        Claim::new(
+            "C7",
+            "the map minimises joint-angle variation over the work space",
+            "lattice smoothness (mean |theta_r - theta_r'| over lattice neighbours): end / start",
+            0.5,
+            Direction::AtMost,
+            new5.per_seed(|s| s.smoothness_end / s.smoothness_start),
+        ),
+        Claim::new(
+            "C11",
+            "redundancy does not hurt learning",
+            &format!("error at t={LATE}, new rule: 5 joints / 3 joints (paired by seed)"),
+            2.0,
+            Direction::AtMost,
+            new5.errors_at(LATE)
+                .iter()
+                .zip(new3.errors_at(LATE))
+                .map(|(a, b)| a / b)
+                .collect(),
+        ),
+    ])
+}
+
+/// Fig. 2's panel: 5 vs 3 joints, new vs old rule.
+pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
+    curve_panel(
+        "5 vs 3 joints, new vs old rule",
+        results,
+        &needs(),
+        0,
+        Vec::new(),
+    )
+}
+
+/// Fig. 1 (the setup) and Fig. 3 (the postures), both of the representative seed.
+pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
+    let new5 = results.get(&NEW_5DOF)?;
+    let draw = |file, svg: Result<String, figures::FigureError>| {
+        svg.map_err(|source| Error::Figure { file, source })
+    };
+    Ok(vec![
+        Figure {
+            file: "fig1_setup.svg",
+            caption: "Fig. 1: the arm, the cameras and the work space (side and top view)."
+                .into(),
+            svg: draw("fig1_setup.svg", setup_figure(new5))?,
+        },
+        Figure {
+            file: "fig3_postures.svg",
+            caption: format!(
+                "Fig. 3: postures along the work-space diagonal, initial, trained and \
+                 pseudo-inverse reference (the median seed by error at t={}).",
+                landmarks::LATE
+            ),
+            svg: draw("fig3_postures.svg", postures_figure(new5))?,
+        },
+    ])
+}
+
+/// The seed whose error at [`landmarks::LATE`] is the median one (ties to the lower seed): the
+/// run the posture figures show, so that they are neither the best nor the worst case.
+pub fn representative_seed(v: &VariantResult) -> usize {
+    let e = v.errors_at(landmarks::LATE);
+    let m = median(&e);
+    (0..e.len())
+        .min_by(|&a, &b| (e[a] - m).abs().total_cmp(&(e[b] - m).abs()))
+        .unwrap_or(0)
+}
+
+fn postures_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
+    let s = &v.seeds[representative_seed(v)];
+    let paths = path(s);
+    let arm = &v.variant.setup.arm;
+    let stage = |title: String, p: &PosturePath| PostureStage {
+        title,
+        // A target the map could not reach (unseen) has no posture to draw.
+        postures: p
+            .postures
+            .iter()
+            .filter(|t| t.iter().all(|x| x.is_finite()))
+            .map(|t| arm.joint_positions(t))
+            .collect(),
+    };
+    let stages = [
+        stage(format!("initial (seed {})", s.seed), &paths.initial),
+        stage(
+            format!("trained, {} trials", v.variant.setup.config.trials),
+            &paths.trained,
+        ),
+        stage("pseudo-inverse reference".into(), &paths.pseudo_inverse),
+    ];
+    figures::posture_paths(&stages, v.variant.setup.work_space_corners())
+}
+
+fn setup_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
+    let setup = &v.variant.setup;
+    let paths = path(&v.seeds[representative_seed(v)]);
+    let mid = paths.trained.postures.len() / 2;
+    let eyes = &setup.eyes;
+    let look = |d: &stereo_vision::CameraDescription| glam::DVec3::from_array(d.look_at);
+    let desc = eyes.description();
+    figures::setup(&figures::Setup {
+        arm: setup.arm.joint_positions(&paths.trained.postures[mid]),
+        cameras: vec![
+            ("camera 1".into(), eyes.left.position(), look(&desc.left)),
+            ("camera 2".into(), eyes.right.position(), look(&desc.right)),
+        ],
+        work_space: setup.work_space_corners(),
+    })
+}

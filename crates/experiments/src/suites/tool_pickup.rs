@@ -1,0 +1,122 @@
+//! The tool-pickup suite: the 5-joint arm's last link grows at the config's `tool.at_trial`
+//! (the paper's trial 7000), new vs old rule. Claims C4 and C5; Fig. 2's second panel.
+
+use std::path::Path;
+
+use visuomotor::Rule;
+
+use super::{curve_panel, load};
+use crate::Error;
+use crate::claims::{Claim, Direction};
+use crate::config::ToolPickup;
+use crate::figures::CurvePanel;
+use crate::measure::{Pickup, pickup, pickup_windows};
+use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
+
+/// The suite's name in output files.
+pub const NAME: &str = "tool_pickup";
+
+/// The setup with a `[tool]` table.
+pub const CONFIG: &str = "tool-pickup.toml";
+
+/// New rule, with the tool.
+pub const NEW_TOOL: VariantId = VariantId::fixed("new-5dof-tool");
+/// Old rule, with the tool.
+pub const OLD_TOOL: VariantId = VariantId::fixed("old-5dof-tool");
+
+/// The suite's variants.
+pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
+    let tool = load(configs, CONFIG)?;
+    if tool.config.tool.is_none() {
+        return Err(Error::MissingTable {
+            file: CONFIG.into(),
+            table: "tool",
+        });
+    }
+    Ok(vec![
+        Variant::with_rule(NAME, NEW_TOOL, &tool, Rule::New),
+        Variant::with_rule(NAME, OLD_TOOL, &tool, Rule::Old),
+    ])
+}
+
+/// The variants the suite reads.
+pub fn needs() -> Vec<VariantId> {
+    vec![NEW_TOOL, OLD_TOOL]
+}
+
+/// The pickup of a variant of this suite (checked when the variants are made).
+fn tool_of(v: &VariantResult) -> ToolPickup {
+    v.variant.setup.config.tool.expect("checked by variants()")
+}
+
+/// C4 (jump, recovery) and C5, from the new and the old rule.
+pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
+    use pickup_windows::{BASELINE, JUMP, RECOVERED, RECOVERY};
+    let (new, old) = (results.get(&NEW_TOOL)?, results.get(&OLD_TOOL)?);
+    let tool = tool_of(new);
+    let at = tool.at_trial as usize;
+    let p = |s: &SeedResult| -> Pickup { pickup(&s.errors, at) };
+    Ok(vec![
+        Claim::new(
+            "C4a",
+            &format!(
+                "tool pickup at trial {at} (+{}% of the arm's length): only a small increase in error",
+                100.0 * tool.extra_fraction
+            ),
+            &format!(
+                "mean error over trials {at}..{} / mean over {}..{}, new rule",
+                at + JUMP - 1,
+                at.saturating_sub(BASELINE),
+                at - 1
+            ),
+            3.0,
+            Direction::AtMost,
+            new.per_seed(|s| {
+                let q = p(s);
+                q.jump / q.baseline
+            }),
+        ),
+        Claim::new(
+            "C4b",
+            "tool pickup: the error rapidly returns to its baseline",
+            &format!(
+                "trials from {at} until the {RECOVERY}-trial mean starting there is <= {RECOVERED} x baseline, new rule"
+            ),
+            1000.0,
+            Direction::AtMost,
+            new.per_seed(|s| p(s).recovery),
+        ),
+        Claim::new(
+            "C5",
+            "the new rule compensates the pickup, the old one cannot",
+            "(jump - baseline) of the old rule / (jump - baseline) of the new rule (paired by seed)",
+            2.0,
+            Direction::AtLeast,
+            old.seeds
+                .iter()
+                .zip(&new.seeds)
+                .map(|(o, n)| {
+                    let (po, pn) = (p(o), p(n));
+                    let (jo, jn) = (po.jump - po.baseline, pn.jump - pn.baseline);
+                    if jn <= 0.0 {
+                        if jo > 0.0 { f64::INFINITY } else { f64::NAN }
+                    } else {
+                        jo / jn
+                    }
+                })
+                .collect(),
+        ),
+    ])
+}
+
+/// Fig. 2's panel: the learning curves through the pickup, marked.
+pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
+    let at = tool_of(results.get(&NEW_TOOL)?).at_trial;
+    curve_panel(
+        "tool pickup",
+        results,
+        &needs(),
+        0,
+        vec![(at as f64, "tool pickup".into())],
+    )
+}
