@@ -1,5 +1,6 @@
 //! Project automation: `cargo xtask --help` lists the tasks. xtask only orchestrates: the work
-//! itself is done by the `vmc` binary of the experiments crate, built in release mode.
+//! itself is done by the `vmc` binary of the experiments crate, built in release mode, to which
+//! each task forwards its arguments (`cargo xtask reproduce --help` is `vmc reproduce --help`).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -17,34 +18,21 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Reproduce the paper: run the suites (seeds in parallel) and write learning_curve.csv,
-    /// postures.csv, summary.json, report.md and the figures to DIR.
+    /// Reproduce the paper: `vmc reproduce` in release mode (every suite, 20 seeds, into
+    /// target/reproduce unless told otherwise; `--help` lists its options).
+    #[command(disable_help_flag = true)]
     Reproduce {
-        /// The output directory.
-        #[arg(long, default_value = "target/reproduce")]
-        out: PathBuf,
-        /// Run seeds 0 .. N (at least 10 for the claims; the default is 20).
-        #[arg(long, default_value_t = 20)]
-        seeds: u64,
-        /// Run one suite only: redundancy, tool-pickup or ablations.
-        #[arg(long)]
-        suite: Option<String>,
-        /// A smoke run of every suite with 2 seeds (a few seconds).
-        #[arg(long)]
-        quick: bool,
+        /// Arguments for `vmc reproduce`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
     },
-    /// A long run of one map: every number stays finite and the error bounded (see
-    /// docs/reliability.md). Exits non-zero when it does not.
+    /// A long run of one map: `vmc soak` in release mode (1 000 000 trials by default; see
+    /// docs/reliability.md). Exits non-zero when a number goes non-finite or the error grows.
+    #[command(disable_help_flag = true)]
     Soak {
-        /// The setup.
-        #[arg(long, default_value = "configs/redundant-5dof.toml")]
-        config: PathBuf,
-        /// Trials to run.
-        #[arg(long, default_value_t = 1_000_000)]
-        trials: u64,
-        /// The seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// Arguments for `vmc soak`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
     },
 }
 
@@ -80,40 +68,9 @@ fn vmc(args: &[String]) -> anyhow::Result<()> {
 }
 
 fn main() -> anyhow::Result<()> {
-    match Cli::parse().task {
-        Task::Reproduce {
-            out,
-            seeds,
-            suite,
-            quick,
-        } => {
-            let mut args = vec![
-                "reproduce".to_owned(),
-                "--out".into(),
-                out.display().to_string(),
-                "--seeds".into(),
-                seeds.to_string(),
-            ];
-            if let Some(s) = suite {
-                args.extend(["--suite".into(), s]);
-            }
-            if quick {
-                args.push("--quick".into());
-            }
-            vmc(&args)
-        }
-        Task::Soak {
-            config,
-            trials,
-            seed,
-        } => vmc(&[
-            "soak".into(),
-            "--config".into(),
-            config.display().to_string(),
-            "--trials".into(),
-            trials.to_string(),
-            "--seed".into(),
-            seed.to_string(),
-        ]),
-    }
+    let (task, args) = match Cli::parse().task {
+        Task::Reproduce { args } => ("reproduce", args),
+        Task::Soak { args } => ("soak", args),
+    };
+    vmc(&[vec![task.to_owned()], args].concat())
 }

@@ -157,7 +157,13 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
         assert!(!temporary_path(&p).exists());
         let failed = write_atomic(&p, |_| Err(io::Error::other("interrupted")));
-        assert!(matches!(failed, Err(Error::Io { action: "write", .. })));
+        assert!(matches!(
+            failed,
+            Err(Error::Io {
+                action: "write",
+                ..
+            })
+        ));
         assert_eq!(
             std::fs::read(&p).unwrap(),
             b"two",

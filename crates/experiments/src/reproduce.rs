@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::Error;
+use crate::figures;
 use crate::output::{write_bytes, write_learning_curves, write_postures};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Variant};
-use crate::figures;
 use crate::suites::{Figure, Suite, redundancy};
 
 /// What to reproduce and where.
@@ -129,10 +129,7 @@ pub fn reproduce(
         &opts.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let captions: Vec<(&str, String)> = figures
-        .into_iter()
-        .map(|f| (f.file, f.caption))
-        .collect();
+    let captions: Vec<(&str, String)> = figures.into_iter().map(|f| (f.file, f.caption)).collect();
     write_bytes(
         &opts.out.join("report.md"),
         report::render(&summary, &results, &captions, &sections).as_bytes(),

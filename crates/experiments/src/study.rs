@@ -158,7 +158,9 @@ impl Results {
 
     /// The results of every variant of `suite`, in order.
     pub fn of_suite<'a>(&'a self, suite: &'a str) -> impl Iterator<Item = &'a VariantResult> {
-        self.0.iter().filter(move |r| r.variant.suites.contains(&suite))
+        self.0
+            .iter()
+            .filter(move |r| r.variant.suites.contains(&suite))
     }
 
     /// Every variant's results, in order.
@@ -173,7 +175,10 @@ pub fn check_needs(
     needs: &[VariantId],
     variants: &[Variant],
 ) -> Result<(), Error> {
-    match needs.iter().find(|id| !variants.iter().any(|v| v.id == **id)) {
+    match needs
+        .iter()
+        .find(|id| !variants.iter().any(|v| v.id == **id))
+    {
         None => Ok(()),
         Some(id) => Err(Error::MissingVariant {
             suite,
@@ -191,12 +196,13 @@ pub fn run_seed(
     let setup = &variant.setup;
     let trials = setup.config.trials;
     let context = || format!("{}: seed {seed}", variant.id);
-    let run = run::train(setup, variant.params.clone(), seed, trials, progress).map_err(
-        |source| Error::Learner {
-            context: context(),
-            source,
-        },
-    )?;
+    let run =
+        run::train(setup, variant.params.clone(), seed, trials, progress).map_err(|source| {
+            Error::Learner {
+                context: context(),
+                source,
+            }
+        })?;
     let paths = if variant.posture_paths {
         let initial = measure::network_path(setup, &run.initial, PATH_POINTS);
         let trained = measure::network_path(setup, &run.trained, PATH_POINTS);

@@ -34,7 +34,7 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     // Every ablation names its change, except the baselines, whose name says the rule.
     for v in &alone {
         let baseline = ["new-5dof", "old-5dof", "old-3dof"].contains(&v.id.as_str())
-            || v.name.ends_with("-drift");
+            || v.id.as_str().ends_with("-drift");
         assert_eq!(v.change.is_empty(), baseline, "{}: {:?}", v.id, v.change);
     }
 }

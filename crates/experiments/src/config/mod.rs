@@ -142,7 +142,7 @@ pub enum ConfigError {
         /// The line, the field, what is wrong and the nearest accepted name, in one line.
         message: String,
         /// The parser's error itself.
-        problem: ParseProblem,
+        problem: Box<ParseProblem>,
     },
     /// A value is out of range or the parts do not fit together.
     #[error("{path}: {field}: {message}")]
@@ -199,11 +199,12 @@ impl Config {
 
     /// Parses and validates a config from text; `path` only names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Setup, ConfigError> {
-        let config: Config = parse::parse(text).map_err(|(message, problem)| ConfigError::Parse {
-            path: path.to_owned(),
-            message,
-            problem,
-        })?;
+        let config: Config =
+            parse::parse(text).map_err(|(message, problem)| ConfigError::Parse {
+                path: path.to_owned(),
+                message,
+                problem: Box::new(problem),
+            })?;
         config.validate(path)
     }
 

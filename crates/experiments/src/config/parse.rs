@@ -89,7 +89,7 @@ fn line_of_path(text: &str, path: &[Segment]) -> Option<usize> {
                 .find(|(k, _)| k.get_ref() == key)
                 .map(|(k, v)| (k.span(), v.get_ref())),
             (Segment::Seq { index }, DeValue::Array(a)) => {
-                a.iter().nth(*index).map(|v| (v.span(), v.get_ref()))
+                a.get(*index).map(|v| (v.span(), v.get_ref()))
             }
             _ => None,
         };
@@ -180,7 +180,10 @@ mod tests {
         );
         assert!(matches!(p, ParseProblem::Field { path, .. } if path == "b.c[1]"));
         let (m, p) = parse::<Outer>("a = 1\n[b]\nc = []\nlenght = 2.0\n").unwrap_err();
-        assert!(m.starts_with("line 4: b.lenght: unknown field `lenght`"), "{m}");
+        assert!(
+            m.starts_with("line 4: b.lenght: unknown field `lenght`"),
+            "{m}"
+        );
         assert!(m.ends_with("; did you mean `length`?"), "{m}");
         assert!(matches!(
             p,

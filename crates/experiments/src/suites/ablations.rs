@@ -38,13 +38,22 @@ pub const SHARED_RATES: VariantId = VariantId::fixed("new-5dof-shared-rates");
 /// The multiples of each default in the sensitivity study (1x is `new-5dof` itself).
 pub const FACTORS: [f64; 2] = [0.5, 2.0];
 
-/// A parameter of the sensitivity study: its name and how to scale it.
+/// A parameter of the sensitivity study: its name and the field it scales.
 pub struct Knob {
     /// The name used in variant names and the figure (`eps_f`, ...).
     pub name: &'static str,
     /// The config field it scales.
     pub field: &'static str,
-    scale: fn(&mut LearningParams, f64) -> f64,
+    value: fn(&mut LearningParams) -> &mut f64,
+}
+
+impl Knob {
+    /// Scales the knob's field of `p` by `k`; returns the new value.
+    pub fn scale(&self, p: &mut LearningParams, k: f64) -> f64 {
+        let x = (self.value)(p);
+        *x *= k;
+        *x
+    }
 }
 
 /// The five parameters of the sensitivity study: each scaled by [`FACTORS`], the rest kept.
@@ -52,42 +61,27 @@ pub const KNOBS: [Knob; 5] = [
     Knob {
         name: "eps_f",
         field: "learning.eps.final",
-        scale: |p, k| {
-            p.eps.r#final *= k;
-            p.eps.r#final
-        },
+        value: |p| &mut p.eps.r#final,
     },
     Knob {
         name: "sigma_i",
         field: "learning.sigma.initial",
-        scale: |p, k| {
-            p.sigma.initial *= k;
-            p.sigma.initial
-        },
+        value: |p| &mut p.sigma.initial,
     },
     Knob {
         name: "sigma_f",
         field: "learning.sigma.final",
-        scale: |p, k| {
-            p.sigma.r#final *= k;
-            p.sigma.r#final
-        },
+        value: |p| &mut p.sigma.r#final,
     },
     Knob {
         name: "sigma_out_f",
         field: "learning.sigma_out.final",
-        scale: |p, k| {
-            p.sigma_out.r#final *= k;
-            p.sigma_out.r#final
-        },
+        value: |p| &mut p.sigma_out.r#final,
     },
     Knob {
         name: "a_init",
         field: "learning.a_init_scale",
-        scale: |p, k| {
-            p.a_init_scale *= k;
-            p.a_init_scale
-        },
+        value: |p| &mut p.a_init_scale,
     },
 ];
 
@@ -216,7 +210,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     for knob in &KNOBS {
         for k in FACTORS {
             let mut scaled = five.config.learning.clone();
-            let value = (knob.scale)(&mut scaled, k);
+            let value = knob.scale(&mut scaled, k);
             v.push(edited(
                 &five,
                 knob_variant(knob, k),
@@ -341,10 +335,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             &format!("10-90% spread over seeds of the trials to {level}: A shared / winner alone"),
             1.0,
             Direction::AtMost,
-            spread_ratio(
-                Spread::of(&new5).width(),
-                Spread::of(&winner_only).width(),
-            ),
+            spread_ratio(Spread::of(&new5).width(), Spread::of(&winner_only).width()),
             seeds,
         ),
         Claim::new(
@@ -633,10 +624,10 @@ mod tests {
         let base = LearningParams::paper_default();
         for knob in &KNOBS {
             let mut p = base.clone();
-            let v = (knob.scale)(&mut p, 2.0);
+            let v = knob.scale(&mut p, 2.0);
             assert_ne!(p, base, "{}", knob.name);
             let mut back = p.clone();
-            assert_eq!((knob.scale)(&mut back, 0.5) * 2.0, v);
+            assert_eq!(knob.scale(&mut back, 0.5) * 2.0, v);
             assert_eq!(back, base, "{} scales exactly one field", knob.name);
         }
     }

@@ -163,8 +163,7 @@ pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
     Ok(vec![
         Figure {
             file: "fig1_setup.svg",
-            caption: "Fig. 1: the arm, the cameras and the work space (side and top view)."
-                .into(),
+            caption: "Fig. 1: the arm, the cameras and the work space (side and top view).".into(),
             svg: draw("fig1_setup.svg", setup_figure(new5))?,
         },
         Figure {
