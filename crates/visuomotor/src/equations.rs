@@ -1,15 +1,25 @@
 //! The paper's equations as plain functions on slices, each named by its number.
 //!
+//! A trial calls them in this order (spec §1): [`fine_move`] (eq. 1), [`jacobian_residual`] and
+//! [`jacobian_update`] (eq. 3), [`step_toward`] (eq. 4 for the winner), [`posture_error`] and
+//! [`posture_target`] (eq. 5), then [`step_toward`] (eqs. 4 and 6) and [`kohonen_move`] (the
+//! Kohonen step) for every neuron. [`share_output`] is eqs. (4) and (6) over the whole lattice at
+//! once, the plain form the fused pass of `Network::learn` is tested against. Eq. (2) is the
+//! quadratic error whose optimal-step descent eq. (3) is; it needs no function.
+//!
 //! Layout: a Jacobian estimate `A` (n joints x 4 retina coordinates) is stored row-major,
 //! `a[j * 4 + k]`; postures are `n` contiguous angles.
 
-/// `x - y` for retina vectors.
+use crate::params::{Eq5Reading, Rule};
+
+/// `x - y` for retina vectors: the retinal errors of eqs. (1), (3) and (5).
 #[inline]
 pub fn sub4(x: &[f64; 4], y: &[f64; 4]) -> [f64; 4] {
     [x[0] - y[0], x[1] - y[1], x[2] - y[2], x[3] - y[3]]
 }
 
-/// `A e` for a row-major `n x 4` matrix, written into `out` (`out.len() == n`).
+/// `A e` for a row-major `n x 4` matrix, written into `out` (`out.len() == n`): the products of
+/// eqs. (1) and (5).
 #[inline]
 pub fn mat_vec(a: &[f64], e: &[f64; 4], out: &mut [f64]) {
     debug_assert_eq!(a.len(), out.len() * 4);
@@ -18,10 +28,27 @@ pub fn mat_vec(a: &[f64], e: &[f64; 4], out: &mut [f64]) {
     }
 }
 
-/// Eq. (1), the fine move: `dtheta = A_s (u - v_i)`.
+/// Eq. (1), the fine move: `dtheta = A_s (u - v_i)` (the old rule passes `w_s` for `v_i`).
 #[inline]
 pub fn fine_move(a_s: &[f64], u: &[f64; 4], v_i: &[f64; 4], dtheta: &mut [f64]) {
     mat_vec(a_s, &sub4(u, v_i), dtheta);
+}
+
+/// Eq. (3)'s residual `r`, the retinal error the executed fine move left, given `dv = v_f - v_i`:
+/// `u - v_f` for the new rule. The old rule moved by `dtheta = A_s (u - w_s)`, so
+/// `dtheta - A_s dv = A_s (u - w_s - dv)` (spec §2, the old rule).
+#[inline]
+pub fn jacobian_residual(
+    rule: Rule,
+    u: &[f64; 4],
+    v_f: &[f64; 4],
+    w_s: &[f64; 4],
+    dv: &[f64; 4],
+) -> [f64; 4] {
+    match rule {
+        Rule::New => sub4(u, v_f),
+        Rule::Old => sub4(&sub4(u, w_s), dv),
+    }
 }
 
 /// Eq. (3), the optimal-step Widrow-Hoff estimate of the winner's Jacobian:
@@ -61,25 +88,77 @@ pub fn jacobian_update(
     ok
 }
 
-/// Eqs. (4) and (6), the shared output step: `y_r += eps' h'_rs (y* - y_r)` for every neuron `r`,
-/// where neuron `r`'s output is `outputs[r * m .. (r + 1) * m]` and `m = target.len()`.
+/// Eq. (4) or (6) for one neuron with factor `g = eps' h'_rs` (`eps'` alone for the winner
+/// without sharing): `y += g (y* - y)`.
+#[inline]
+pub fn step_toward(y: &mut [f64], target: &[f64], g: f64) {
+    for (yk, &tk) in y.iter_mut().zip(target) {
+        *yk += g * (tk - *yk);
+    }
+}
+
+/// Eqs. (4) and (6) for every neuron `r`: `y_r += eps' h'_rs (y* - y_r)`, where neuron `r`'s
+/// output is `outputs[r * m .. (r + 1) * m]` and `m = target.len()`.
 #[inline]
 pub fn share_output(outputs: &mut [f64], target: &[f64], eps: f64, h: &[f64]) {
     let m = target.len();
     debug_assert_eq!(outputs.len(), h.len() * m);
     for (y, &hr) in outputs.chunks_exact_mut(m).zip(h) {
-        let g = eps * hr;
-        for (yk, &tk) in y.iter_mut().zip(target) {
-            *yk += g * (tk - *yk);
+        step_toward(y, target, eps * hr);
+    }
+}
+
+/// Eq. (5)'s retinal error `e`, so that `theta* = theta_s + A_s_new e` (spec §2; the paper's
+/// eq. (5) is misprinted). New rule, by [`Eq5Reading`]: `w_s - v_i` (derived, the default),
+/// `w_s - u` (as printed), `(u - v_i) + (w_s - v_f)` (full). Old rule: `u - v_f`.
+#[inline]
+pub fn posture_error(
+    rule: Rule,
+    reading: Eq5Reading,
+    u: &[f64; 4],
+    v_i: &[f64; 4],
+    v_f: &[f64; 4],
+    w_s: &[f64; 4],
+) -> [f64; 4] {
+    match (rule, reading) {
+        (Rule::Old, _) => sub4(u, v_f),
+        (Rule::New, Eq5Reading::Derived) => sub4(w_s, v_i),
+        (Rule::New, Eq5Reading::Printed) => sub4(w_s, u),
+        // A (u - v_i) + A (w_s - v_f) = A (u - v_i + w_s - v_f)
+        (Rule::New, Eq5Reading::Full) => {
+            let a = sub4(u, v_i);
+            let b = sub4(w_s, v_f);
+            [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
         }
     }
 }
 
-/// Eq. (4) or (6) for the winner alone (`h_ss = 1`): `y_s += eps' (y* - y_s)`.
+/// Eq. (5), the posture target: `theta* = theta_s + A_s_new e`, `e` from [`posture_error`].
+/// Returns whether every angle is finite (eq. (6) is skipped otherwise).
 #[inline]
-pub fn step_toward(y: &mut [f64], target: &[f64], eps: f64) {
-    for (yk, &tk) in y.iter_mut().zip(target) {
-        *yk += eps * (tk - *yk);
+pub fn posture_target(
+    theta_s: &[f64],
+    a_new: &[f64],
+    e: &[f64; 4],
+    theta_star: &mut [f64],
+) -> bool {
+    mat_vec(a_new, e, theta_star);
+    let mut finite = true;
+    for (ts, &th) in theta_star.iter_mut().zip(theta_s) {
+        *ts += th;
+        finite &= ts.is_finite();
+    }
+    finite
+}
+
+/// The Kohonen step for one neuron with factor `a = eps h_rs` (unnumbered in the paper, which
+/// takes it from [9,10]; spec §1): `w_r = (1 - a) w_r + a u`, the expression of
+/// [`som_lattice::kohonen_step`].
+#[inline]
+pub fn kohonen_move(w: &mut [f64; 4], u: &[f64; 4], a: f64) {
+    let b = 1.0 - a;
+    for k in 0..4 {
+        w[k] = b * w[k] + a * u[k];
     }
 }
 

@@ -124,6 +124,17 @@ impl LearningParams {
         .expect("valid intervals")
     }
 
+    /// The rates of trial `t`: `(eps, sigma, eps', sigma')`.
+    pub(crate) fn rates(&self, t: u64) -> (f64, f64, f64, f64) {
+        let (t, t_max) = (t as f64, self.t_max);
+        (
+            self.eps.at(t, t_max),
+            self.sigma.at(t, t_max),
+            self.eps_out.at(t, t_max),
+            self.sigma_out.at(t, t_max),
+        )
+    }
+
     /// The predecessors' rule with the same schedules.
     pub fn old_rule() -> Self {
         Self {

@@ -1,0 +1,498 @@
+//! The network of the paper: one neuron per lattice node holding `w_s`, `theta_s` and `A_s`,
+//! and the learning trial that adapts them, [`Network::learn`]: eqs. (1) and (3)-(6) and the
+//! Kohonen step, each a call into [`crate::equations`]. Its last step, eqs. (4) and (6) and the
+//! Kohonen step over every neuron, runs as one fused pass (`fused`); `reference` is the same
+//! trial written plainly, which the tests hold it to, bit for bit.
+
+use glam::DVec3;
+use kinematics::PostureSampler;
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+use crate::VisuomotorError;
+use crate::equations::{self, sub4};
+use crate::params::{LearningParams, Rule};
+use crate::topology::{LatticeTopology, Topology};
+use crate::world::{Arm, Eyes, WorkSpace};
+
+/// Why a trial was skipped. A skipped trial leaves the network untouched (but for its counters).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Skip {
+    /// The cameras cannot see the target.
+    #[error("the cameras cannot see the target")]
+    TargetUnseen,
+    /// The cameras cannot see the end effector after the gross move.
+    #[error("the cameras cannot see the end effector after the gross move")]
+    GrossUnseen,
+    /// The cameras cannot see the end effector after the fine move.
+    #[error("the cameras cannot see the end effector after the fine move")]
+    FineUnseen,
+}
+
+impl Skip {
+    /// Whether the arm moved before the trial was skipped. Then the record's `theta_fine` and
+    /// `x_fine` say where it ended (after an unseen gross move, where the gross move put it).
+    pub fn arm_moved(self) -> bool {
+        !matches!(self, Skip::TargetUnseen)
+    }
+}
+
+/// Counts kept by the network over its life (saved with the map).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stats {
+    /// Learning trials attempted, skipped ones included: the schedules' position `t`.
+    pub trials: u64,
+    /// Trials whose eq. (3) update was skipped (`|dv|` too small, or a non-finite result).
+    pub a_updates_skipped: u64,
+    /// Trials skipped because the target was not seen.
+    pub unseen_target: u64,
+    /// Trials skipped because the end effector was not seen after the gross move.
+    pub unseen_gross: u64,
+    /// Trials skipped because the end effector was not seen after the fine move.
+    pub unseen_fine: u64,
+    /// Trials whose `theta*` (eq. 5) was not finite, so that eq. (6) was skipped.
+    pub theta_updates_skipped: u64,
+}
+
+impl Stats {
+    /// Counts a skipped trial.
+    fn count(&mut self, skip: Skip) {
+        match skip {
+            Skip::TargetUnseen => self.unseen_target += 1,
+            Skip::GrossUnseen => self.unseen_gross += 1,
+            Skip::FineUnseen => self.unseen_fine += 1,
+        }
+    }
+}
+
+/// Everything one trial did, for the experiments. The true positions are the world's; the
+/// learner itself only used `u`, `v_i` and `v_f`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrialRecord {
+    /// The trial's index `t` (the schedules' position when it ran).
+    pub trial: u64,
+    /// The 3-D target.
+    pub target: DVec3,
+    /// The target's retinal image.
+    pub u: [f64; 4],
+    /// The winner `s`.
+    pub winner: usize,
+    /// The gross posture `theta_s`.
+    pub theta_gross: Vec<f64>,
+    /// The end effector seen after the gross move.
+    pub v_i: [f64; 4],
+    /// The end effector after the gross move (true position).
+    pub x_gross: DVec3,
+    /// The posture after the fine move, `theta_s + dtheta`.
+    pub theta_fine: Vec<f64>,
+    /// The end effector seen after the fine move.
+    pub v_f: [f64; 4],
+    /// The end effector after the fine move (true position).
+    pub x_fine: DVec3,
+    /// Whether eq. (3) was skipped on this trial.
+    pub a_update_skipped: bool,
+}
+
+impl TrialRecord {
+    /// `|x - x_f|`: the error after the fine move, metres.
+    pub fn error(&self) -> f64 {
+        (self.target - self.x_fine).length()
+    }
+    /// `|x - x_i|`: the error after the gross move, metres.
+    pub fn error_gross(&self) -> f64 {
+        (self.target - self.x_gross).length()
+    }
+}
+
+/// The self-organising visuomotor network: per-neuron state stored as contiguous arrays indexed
+/// by neuron (`w[s]`, `theta[s * n ..]`, `a[s * 4n ..]`), the learning parameters and the counters.
+#[derive(Clone, Debug)]
+pub struct Network<T: Topology = LatticeTopology> {
+    pub(crate) topology: T,
+    pub(crate) joints: usize,
+    pub(crate) w: Vec<[f64; 4]>,
+    pub(crate) theta: Vec<f64>,
+    pub(crate) a: Vec<f64>,
+    pub(crate) params: LearningParams,
+    pub(crate) stats: Stats,
+    scratch: Scratch,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    h: Vec<f64>,
+    h_out: Vec<f64>,
+    a_star: Vec<f64>,
+    /// The winner's `A_s` after eq. (4), for eq. (5).
+    a_new: Vec<f64>,
+    theta_star: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(nodes: usize, joints: usize) -> Self {
+        Self {
+            h: vec![0.0; nodes],
+            h_out: vec![0.0; nodes],
+            a_star: vec![0.0; joints * 4],
+            a_new: vec![0.0; joints * 4],
+            theta_star: vec![0.0; joints],
+        }
+    }
+}
+
+impl<T: Topology> Network<T> {
+    /// A network from its parts; checks the lengths, that every number is finite, and the params.
+    ///
+    /// `theta` holds `n` angles per neuron and `a` holds `4 n` entries per neuron (row-major `n x 4`).
+    pub fn from_parts(
+        topology: T,
+        joints: usize,
+        w: Vec<[f64; 4]>,
+        theta: Vec<f64>,
+        a: Vec<f64>,
+        params: LearningParams,
+    ) -> Result<Self, VisuomotorError> {
+        params.validate()?;
+        let nodes = topology.node_count();
+        if joints < 2 {
+            return Err(VisuomotorError::Invalid {
+                field: "joints".into(),
+                expected: "at least 2".into(),
+                got: joints.to_string(),
+            });
+        }
+        for (field, len, want) in [
+            ("w", w.len(), nodes),
+            ("theta", theta.len(), nodes * joints),
+            ("a", a.len(), nodes * joints * 4),
+        ] {
+            if len != want {
+                return Err(VisuomotorError::Invalid {
+                    field: field.into(),
+                    expected: format!("{want} numbers ({nodes} neurons, {joints} joints)"),
+                    got: len.to_string(),
+                });
+            }
+        }
+        let finite = |field: &str, xs: &[f64], per: usize| -> Result<(), VisuomotorError> {
+            match xs.iter().position(|x| !x.is_finite()) {
+                None => Ok(()),
+                Some(i) => Err(VisuomotorError::Invalid {
+                    field: format!("{field}[{}][{}]", i / per, i % per),
+                    expected: "a finite number".into(),
+                    got: xs[i].to_string(),
+                }),
+            }
+        };
+        finite("w", w.as_flattened(), 4)?;
+        finite("theta", &theta, joints)?;
+        finite("a", &a, joints * 4)?;
+        Ok(Self {
+            scratch: Scratch::new(nodes, joints),
+            topology,
+            joints,
+            w,
+            theta,
+            a,
+            params,
+            stats: Stats::default(),
+        })
+    }
+
+    /// The paper's initialisation (spec §2): `w_s` the images of targets drawn uniformly from the
+    /// work space, `theta_s` random convex postures, `A_s` uniform in `[-a, a]` with
+    /// `a = params.a_init_scale` (never zero: with `A = 0` nothing is ever learnt).
+    ///
+    /// The draws come from `rng` in a fixed order (all `w`, then all `theta`, then all `A`).
+    pub fn random<R: Rng + ?Sized>(
+        topology: T,
+        joints: usize,
+        params: LearningParams,
+        init: Init<'_>,
+        rng: &mut R,
+    ) -> Result<Self, VisuomotorError> {
+        let nodes = topology.node_count();
+        let mut w = Vec::with_capacity(nodes);
+        while w.len() < nodes {
+            let mut tries = 0;
+            let u = loop {
+                if let Some(u) = init.eyes.see(init.work_space.sample(rng)) {
+                    break u;
+                }
+                tries += 1;
+                if tries == 1000 {
+                    return Err(VisuomotorError::Invalid {
+                        field: "work_space".into(),
+                        expected: "a box the cameras see".into(),
+                        got: "1000 targets in a row unseen".into(),
+                    });
+                }
+            };
+            w.push(u);
+        }
+        let mut theta = Vec::with_capacity(nodes * joints);
+        for _ in 0..nodes {
+            let posture = init.postures.sample(joints, rng);
+            debug_assert!(kinematics::is_convex(&posture));
+            theta.extend_from_slice(&posture);
+        }
+        let s = params.a_init_scale;
+        let a = (0..nodes * joints * 4)
+            .map(|_| rng.random_range(-s..=s))
+            .collect();
+        Self::from_parts(topology, joints, w, theta, a, params)
+    }
+
+    /// The number of joints `n`.
+    pub fn joints(&self) -> usize {
+        self.joints
+    }
+    /// The number of neurons.
+    pub fn node_count(&self) -> usize {
+        self.w.len()
+    }
+    /// The topology.
+    pub fn topology(&self) -> &T {
+        &self.topology
+    }
+    /// The learning parameters.
+    pub fn params(&self) -> &LearningParams {
+        &self.params
+    }
+    /// Replaces the learning parameters (e.g. to switch the rule of a trained map).
+    pub fn set_params(&mut self, params: LearningParams) -> Result<(), VisuomotorError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+    /// The counters.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+    /// `w_s`: neuron `s`'s point in the 4-D input space.
+    pub fn w(&self, s: usize) -> &[f64; 4] {
+        &self.w[s]
+    }
+    /// All `w`, indexed by neuron.
+    pub fn ws(&self) -> &[[f64; 4]] {
+        &self.w
+    }
+    /// `theta_s`: neuron `s`'s posture.
+    pub fn theta(&self, s: usize) -> &[f64] {
+        &self.theta[s * self.joints..(s + 1) * self.joints]
+    }
+    /// `A_s`: neuron `s`'s Jacobian estimate, row-major `n x 4`.
+    pub fn a(&self, s: usize) -> &[f64] {
+        let m = self.joints * 4;
+        &self.a[s * m..(s + 1) * m]
+    }
+
+    /// Every number of the map, in storage order: all `w`, then all `theta`, then all `A`.
+    pub fn numbers(&self) -> impl Iterator<Item = f64> + '_ {
+        self.w
+            .as_flattened()
+            .iter()
+            .chain(&self.theta)
+            .chain(&self.a)
+            .copied()
+    }
+
+    /// Whether every number in the network is finite.
+    pub fn is_finite(&self) -> bool {
+        self.numbers().all(f64::is_finite)
+    }
+
+    /// The winner `s = argmin_r |u - w_r|`.
+    pub fn winner(&self, u: &[f64; 4]) -> usize {
+        som_lattice::winner(&self.w, u)
+    }
+
+    /// Lattice smoothness (spec §4): the mean `|theta_r - theta_r'|` over adjacent neurons.
+    pub fn lattice_smoothness(&self) -> f64 {
+        let pairs = self.topology.adjacent_pairs();
+        if pairs.is_empty() {
+            return 0.0;
+        }
+        let sum: f64 = pairs
+            .iter()
+            .map(|&(r, q)| {
+                self.theta(r)
+                    .iter()
+                    .zip(self.theta(q))
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .sum();
+        sum / pairs.len() as f64
+    }
+
+    /// The gross move: the target seen at `u`, the winner `s`, its posture `theta_s` seen at `v_i`.
+    ///
+    /// When `v_i` is unseen the arm stays there (no fine move without `v_i`): `rec.theta_fine`
+    /// and `rec.x_fine` say so.
+    fn gross_move<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &self,
+        arm: &A,
+        eyes: &E,
+        target: DVec3,
+        rec: &mut TrialRecord,
+    ) -> Result<(), Skip> {
+        assert_eq!(
+            arm.joint_count(),
+            self.joints,
+            "the arm's joint count differs from the network's"
+        );
+        rec.trial = self.stats.trials;
+        rec.target = target;
+        rec.a_update_skipped = false;
+        rec.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
+        rec.winner = self.winner(&rec.u);
+        rec.theta_gross.clear();
+        rec.theta_gross.extend_from_slice(self.theta(rec.winner));
+        rec.x_gross = arm.end_effector(&rec.theta_gross);
+        let Some(v_i) = eyes.see(rec.x_gross) else {
+            rec.theta_fine.clone_from(&rec.theta_gross);
+            rec.x_fine = rec.x_gross;
+            return Err(Skip::GrossUnseen);
+        };
+        rec.v_i = v_i;
+        Ok(())
+    }
+
+    /// The fine move after a seen gross move, eq. (1): `theta_s + A_s (u - v_i)`, seen at `v_f`
+    /// (the old rule: `A_s (u - w_s)`).
+    fn fine_move<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &self,
+        arm: &A,
+        eyes: &E,
+        rec: &mut TrialRecord,
+    ) -> Result<(), Skip> {
+        let s = rec.winner;
+        let from = match self.params.rule {
+            Rule::New => rec.v_i,
+            Rule::Old => self.w[s],
+        };
+        rec.theta_fine.resize(self.joints, 0.0);
+        equations::fine_move(self.a(s), &rec.u, &from, &mut rec.theta_fine);
+        for (t, g) in rec.theta_fine.iter_mut().zip(&rec.theta_gross) {
+            *t += g;
+        }
+        rec.x_fine = arm.end_effector(&rec.theta_fine);
+        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
+        Ok(())
+    }
+
+    /// Reaches `target` with learning off: the same gross and fine moves, the network untouched.
+    /// The final posture is `rec.theta_fine` (Fig. 3's posture paths, using a trained map).
+    ///
+    /// When a move is not seen, `rec` still holds the posture the arm took (after an unseen
+    /// gross move, the gross posture: there is no fine move without `v_i`).
+    pub fn reach<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &self,
+        arm: &A,
+        eyes: &E,
+        target: DVec3,
+        rec: &mut TrialRecord,
+    ) -> Result<(), Skip> {
+        self.gross_move(arm, eyes, target, rec)?;
+        self.fine_move(arm, eyes, rec)
+    }
+
+    /// One learning trial (spec §1): see the target, gross and fine move (eq. 1), then eq. (3),
+    /// eq. (4), eq. (5), eq. (6) and the Kohonen step `w_r += eps h_rs (u - w_r)`.
+    ///
+    /// `rec` is filled as far as the trial got (its buffers are reused: no allocation once warm).
+    /// A skipped trial advances the trial counter and leaves the neurons untouched.
+    pub fn learn<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &mut self,
+        arm: &A,
+        eyes: &E,
+        target: DVec3,
+        rec: &mut TrialRecord,
+    ) -> Result<(), Skip> {
+        let moved = self
+            .gross_move(arm, eyes, target, rec)
+            .and_then(|()| self.fine_move(arm, eyes, rec));
+        self.stats.trials += 1;
+        if let Err(skip) = moved {
+            self.stats.count(skip);
+            return Err(skip);
+        }
+
+        let p = &self.params;
+        let (eps, sigma, eps_out, sigma_out) = p.rates(rec.trial);
+        let (s, n, m) = (rec.winner, self.joints, 4 * self.joints);
+        let sc = &mut self.scratch;
+        self.topology.neighbourhood(s, sigma_out, &mut sc.h_out);
+        self.topology.neighbourhood(s, sigma, &mut sc.h);
+        let w_s = self.w[s];
+        let dv = sub4(&rec.v_f, &rec.v_i);
+
+        // Eq. (3): A*, the winner's improved Jacobian estimate.
+        let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
+        let a_s = &mut self.a[s * m..(s + 1) * m];
+        let has_a_star = equations::jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star);
+
+        // Eq. (4) for the winner: the new A_s that eq. (5) needs. With sharing, the pass below
+        // applies eq. (4) to every neuron, the winner by this same expression.
+        sc.a_new.copy_from_slice(a_s);
+        if has_a_star {
+            let g = if p.share_a {
+                eps_out * sc.h_out[s]
+            } else {
+                eps_out
+            };
+            equations::step_toward(&mut sc.a_new, &sc.a_star, g);
+            if !p.share_a {
+                a_s.copy_from_slice(&sc.a_new);
+            }
+        } else {
+            rec.a_update_skipped = true;
+            self.stats.a_updates_skipped += 1;
+        }
+
+        // Eq. (5): theta*, with the new A_s.
+        let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
+        let theta_s = &self.theta[s * n..(s + 1) * n];
+        let has_theta_star = equations::posture_target(theta_s, &sc.a_new, &e, &mut sc.theta_star);
+        if !has_theta_star {
+            self.stats.theta_updates_skipped += 1;
+        }
+
+        // Eq. (4) (when shared) and eq. (6) for every neuron, and the Kohonen step: one pass,
+        // `equations::step_toward` and `equations::kohonen_move` on each neuron that can change.
+        fused::Pass {
+            a_star: (has_a_star && p.share_a).then_some(&sc.a_star[..]),
+            theta_star: has_theta_star.then_some(&sc.theta_star[..]),
+            eps_out,
+            h_out: &sc.h_out,
+            eps,
+            h: &sc.h,
+            u: &rec.u,
+            cut_out: p.neighbourhood.cutoff(),
+            cut: p.neighbourhood.cutoff(),
+        }
+        .run(n, &mut self.a, &mut self.theta, &mut self.w);
+        debug_assert!(self.is_finite(), "a non-finite number entered the network");
+        Ok(())
+    }
+}
+
+/// What [`Network::random`] draws its initial state from.
+#[derive(Clone, Copy)]
+pub struct Init<'a> {
+    /// The eyes that see the work space (for `w`).
+    pub eyes: &'a dyn Eyes,
+    /// The work space whose image `w` is spread over.
+    pub work_space: &'a WorkSpace,
+    /// The sampler of convex postures (for `theta`).
+    pub postures: &'a PostureSampler,
+}
+
+mod fused;
+#[cfg(test)]
+mod reference;
+#[cfg(test)]
+mod tests;
