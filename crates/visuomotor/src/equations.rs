@@ -152,7 +152,7 @@ pub fn posture_target(
 }
 
 /// The Kohonen step for one neuron with factor `a = eps h_rs` (unnumbered in the paper, which
-/// takes it from [9,10]; spec §1): `w_r = (1 - a) w_r + a u`, the expression of
+/// takes it from \[9,10\]; spec §1): `w_r = (1 - a) w_r + a u`, the expression of
 /// [`som_lattice::kohonen_step`].
 #[inline]
 pub fn kohonen_move(w: &mut [f64; 4], u: &[f64; 4], a: f64) {

@@ -11,7 +11,7 @@ use crate::VisuomotorError;
 pub enum Rule {
     /// The paper's improved rule: fine move `A_s (u - v_i)` (eq. 1), eqs. (3)-(6).
     New,
-    /// The predecessors' rule ([9,10,13]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
+    /// The predecessors' rule (\[9,10,13\]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
     Old,
 }
 
