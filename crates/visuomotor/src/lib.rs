@@ -7,12 +7,20 @@
 //! 1. the cameras see the target at `u`; the winner is `s = argmin_r |u - w_r|`;
 //! 2. **gross move** to `theta_s`, seen at `v_i`;
 //! 3. **fine move** `dtheta = A_s (u - v_i)` (**eq. 1**, [`equations::fine_move`]), seen at `v_f`;
-//! 4. **eq. (3)** `A* = A_s + |dv|^-2 A_s (u - v_f) dv^T` ([`equations::jacobian_update`]);
-//! 5. **eq. (4)** `A_r += eps' h'_rs (A* - A_r)` and **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`
-//!    ([`equations::share_output`]), with **eq. (5)** `theta* = theta_s + A_s_new (w_s - v_i)` in
-//!    between ([`Eq5Reading`]: the spec's reading of the misprinted equation, the printed one, and a third);
-//! 6. the Kohonen step `w_r += eps h_rs (u - w_r)`.
+//! 4. **eq. (3)** `A* = A_s + |dv|^-2 A_s (u - v_f) dv^T` ([`equations::jacobian_residual`],
+//!    [`equations::jacobian_update`]);
+//! 5. **eq. (4)** `A_r += eps' h'_rs (A* - A_r)` ([`equations::step_toward`]), first for the
+//!    winner, whose new `A_s` **eq. (5)** needs: `theta* = theta_s + A_s_new (w_s - v_i)`
+//!    ([`equations::posture_error`], [`equations::posture_target`]; [`Eq5Reading`]: the spec's
+//!    reading of the misprinted equation, the printed one, and a third);
+//! 6. **eq. (4)** for every neuron (with [`LearningParams::share_a`]; else only the winner's
+//!    step above), **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`
+//!    ([`equations::step_toward`]) and the **Kohonen step** `w_r += eps h_rs (u - w_r)`
+//!    ([`equations::kohonen_move`]), in one fused pass over the neurons (`network/fused.rs`) that
+//!    skips those whose update changes no bit. The tests hold it to the plain update, [`equations::share_output`] and
+//!    [`som_lattice::kohonen_step`] for every neuron, bit for bit.
 //!
+//! [`Network::learn`] is that trial, top to bottom, and [`Network::reach`] its two moves alone.
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
 //! whose optimal-step descent eq. (3) is.
 //!
