@@ -17,8 +17,8 @@
 //!    step above), **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`
 //!    ([`equations::step_toward`]) and the **Kohonen step** `w_r += eps h_rs (u - w_r)`
 //!    ([`equations::kohonen_move`]), in one fused pass over the neurons (`network/fused.rs`) that
-//!    skips those whose update changes no bit. The tests hold it to the plain update, [`equations::share_output`] and
-//!    [`som_lattice::kohonen_step`] for every neuron, bit for bit.
+//!    skips those whose update changes no bit. The tests hold it to the plain update,
+//!    [`equations::share_output`] and [`som_lattice::kohonen_step`] for every neuron, bit for bit.
 //!
 //! [`Network::learn`] is that trial, top to bottom, and [`Network::reach`] its two moves alone.
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
