@@ -11,7 +11,7 @@ use crate::VisuomotorError;
 pub enum Rule {
     /// The paper's improved rule: fine move `A_s (u - v_i)` (eq. 1), eqs. (3)-(6).
     New,
-    /// The predecessors' rule ([9,10,13]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
+    /// The predecessors' rule (\[9,10,13\]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
     Old,
 }
 
@@ -122,6 +122,17 @@ impl LearningParams {
             [-0.3, 0.0],
         )
         .expect("valid intervals")
+    }
+
+    /// The rates of trial `t`: `(eps, sigma, eps', sigma')`.
+    pub(crate) fn rates(&self, t: u64) -> (f64, f64, f64, f64) {
+        let (t, t_max) = (t as f64, self.t_max);
+        (
+            self.eps.at(t, t_max),
+            self.sigma.at(t, t_max),
+            self.eps_out.at(t, t_max),
+            self.sigma_out.at(t, t_max),
+        )
     }
 
     /// The predecessors' rule with the same schedules.
