@@ -1,0 +1,78 @@
+//! The figures of the reproduction, drawn as SVG text from plain data.
+//!
+//! * Fig. 1, [`setup`]: the arm, the two cameras and the work space, side and top view.
+//! * Fig. 2, [`learning_curves`]: positioning error versus trial, median over seeds with a
+//!   shaded 10-90% band, logarithmic error axis, one panel per [`CurvePanel`].
+//! * Fig. 3, [`posture_paths`]: stroboscopic postures along a work-space diagonal, one column
+//!   per [`PostureStage`].
+//! * [`sensitivity()`]: a summary over seeds against multiples of parameters' defaults, one line
+//!   per [`SensitivityRow`] (the ablation suite's sensitivity study).
+//!
+//! The crate knows nothing about how the data was made (no learner, no arm model): it draws
+//! numbers. It does no I/O either: every figure is returned as the SVG document's text, and the
+//! caller decides where, and how safely, to write it.
+//!
+//! Text is written as SVG `<text>` elements (plotters' SVG backend without its `ttf` or
+//! `ab_glyph` feature), so neither building nor drawing needs a font file or a system font
+//! library; whoever views the SVG supplies a sans-serif font. Label sizes are laid out from a
+//! character-count estimate, with room to spare.
+//!
+//! ```
+//! use figures::{Band, CurvePanel, learning_curves};
+//!
+//! let trials = vec![0.0, 1000.0, 2000.0];
+//! let median = vec![0.3, 0.02, 0.005];
+//! let panel = CurvePanel {
+//!     title: "new rule".into(),
+//!     bands: vec![Band {
+//!         label: "5 joints".into(),
+//!         p10: median.iter().map(|m| 0.7 * m).collect(),
+//!         p90: median.iter().map(|m| 1.5 * m).collect(),
+//!         trials,
+//!         median,
+//!     }],
+//!     markers: vec![],
+//! };
+//! let svg = learning_curves(&[panel])?;
+//! assert!(svg.starts_with("<svg") && svg.contains("5 joints"));
+//! # Ok::<(), figures::FigureError>(())
+//! ```
+
+mod axes;
+mod curves;
+mod error;
+mod geometry;
+mod legend;
+mod sensitivity;
+mod style;
+#[cfg(test)]
+mod test_data;
+mod views;
+
+pub use curves::{Band, CurvePanel, learning_curves};
+pub use error::FigureError;
+pub use geometry::{PostureStage, Setup, posture_paths, setup};
+pub use sensitivity::{SensitivityRow, sensitivity};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type DrawError = DrawingAreaErrorKind<std::io::Error>;
+
+/// Draws a `size` figure on white and returns the SVG text; `figure` names it in errors.
+fn render(
+    figure: &'static str,
+    size: (u32, u32),
+    draw: impl FnOnce(&Area<'_>) -> Result<(), DrawError>,
+) -> Result<String, FigureError> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE)
+            .and_then(|()| draw(&root))
+            .and_then(|()| root.present())
+            .map_err(|source| FigureError::Draw { figure, source })?;
+    }
+    Ok(svg)
+}

@@ -1,0 +1,76 @@
+//! The one chart style of every figure: font, text sizes and colours.
+
+use plotters::style::{Color, HSLColor, RGBColor};
+
+pub(crate) const FONT: &str = "sans-serif";
+// Plotters writes `font-size` as these sizes / 1.24, so 17 is about 13.7 px in the SVG.
+pub(crate) const TITLE_SIZE: u32 = 24;
+pub(crate) const DESC_SIZE: u32 = 19;
+pub(crate) const TICK_SIZE: u32 = 17;
+pub(crate) const LEGEND_SIZE: u32 = 17;
+
+/// Okabe-Ito colours (distinguishable with the common colour-vision deficiencies), yellow left out.
+pub(crate) const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+pub(crate) const ARM_COLOUR: RGBColor = RGBColor(0, 114, 178);
+pub(crate) const CAMERA_COLOUR: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const BOX_COLOUR: RGBColor = RGBColor(0, 158, 115);
+pub(crate) const TRAIL_COLOUR: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const GRID_BOLD: RGBColor = RGBColor(205, 205, 205);
+pub(crate) const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
+pub(crate) const NOTE_GREY: RGBColor = RGBColor(110, 110, 110);
+/// Posture colours run from light (first target) to dark (last target).
+pub(crate) const POSTURE_FIRST: RGBColor = RGBColor(160, 190, 235);
+pub(crate) const POSTURE_LAST: RGBColor = RGBColor(10, 35, 110);
+
+/// The colour of the `index`th curve: the palette, then hues spread around the wheel.
+pub(crate) fn colour(index: usize) -> RGBColor {
+    if let Some(c) = PALETTE.get(index) {
+        return *c;
+    }
+    // Beyond the palette: spread hues by the golden angle.
+    let hue = (index as f64 * 0.618_033_988_75).fract();
+    let (r, g, b) = HSLColor(hue, 0.7, 0.42).rgb();
+    RGBColor(r, g, b)
+}
+
+/// `a` at `t = 0` to `b` at `t = 1` (clamped), channel by channel.
+pub(crate) fn mix(a: RGBColor, b: RGBColor, t: f64) -> RGBColor {
+    let lerp = |x: u8, y: u8| {
+        (f64::from(x) + t.clamp(0.0, 1.0) * (f64::from(y) - f64::from(x))).round() as u8
+    };
+    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bands_keep_their_colour_and_colours_stay_distinct() {
+        let colours: Vec<_> = (0..12).map(colour).collect();
+        for (i, a) in colours.iter().enumerate() {
+            for b in &colours[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+    }
+
+    #[test]
+    fn mix_runs_from_one_colour_to_the_other_and_clamps() {
+        let (a, b) = (RGBColor(0, 100, 200), RGBColor(100, 200, 0));
+        assert_eq!(mix(a, b, 0.0), a);
+        assert_eq!(mix(a, b, 1.0), b);
+        assert_eq!(mix(a, b, 0.5), RGBColor(50, 150, 100));
+        assert_eq!(mix(a, b, -1.0), a);
+        assert_eq!(mix(a, b, 2.0), b);
+        assert_eq!(colour(0), PALETTE[0]);
+    }
+}
