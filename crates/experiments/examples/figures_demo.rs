@@ -11,7 +11,8 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use experiments::figures::{self, Band, CurvePanel, PostureStage, Setup};
+use experiments::output::write_bytes;
+use figures::{Band, CurvePanel, PostureStage, Setup};
 use glam::DVec3;
 
 /// Height of the shoulder above the base, and the four link lengths (metres).
@@ -30,38 +31,34 @@ fn main() -> anyhow::Result<()> {
     let path = dir.join("fig1_setup.svg");
     let arm = forward_angles(solve(DVec3::new(0.6, 0.1, 0.15), [0.2, 0.8, 0.5, 0.4, 0.3]));
     let centre = 0.5 * (work_space.0 + work_space.1);
-    figures::setup(
-        &path,
-        &Setup {
-            arm,
-            cameras: vec![
-                ("left camera".into(), DVec3::new(0.1, 0.9, 1.0), centre),
-                ("right camera".into(), DVec3::new(0.1, -0.9, 1.0), centre),
-            ],
-            work_space,
-        },
-    )?;
+    let svg = figures::setup(&Setup {
+        arm,
+        cameras: vec![
+            ("left camera".into(), DVec3::new(0.1, 0.9, 1.0), centre),
+            ("right camera".into(), DVec3::new(0.1, -0.9, 1.0), centre),
+        ],
+        work_space,
+    })?;
+    write_bytes(&path, svg.as_bytes())?;
     println!("{}", path.display());
 
     let path = dir.join("fig2_learning_curves.svg");
     let new_rule = band("new rule, 5 links", 0.004, 150.0, 0.3);
     let old_rule = band("old rule, 5 links", 0.015, 600.0, 3.0);
     let three = band("old rule, 3 links", 0.01, 400.0, 0.0);
-    figures::learning_curves(
-        &path,
-        &[
-            CurvePanel {
-                title: "Positioning error, tool pickup at trial 7000".into(),
-                bands: vec![new_rule.clone(), old_rule],
-                markers: vec![(7000.0, "tool pickup".into())],
-            },
-            CurvePanel {
-                title: "Redundancy: 5 links vs 3 links".into(),
-                bands: vec![new_rule, three],
-                markers: vec![],
-            },
-        ],
-    )?;
+    let svg = figures::learning_curves(&[
+        CurvePanel {
+            title: "Positioning error, tool pickup at trial 7000".into(),
+            bands: vec![new_rule.clone(), old_rule],
+            markers: vec![(7000.0, "tool pickup".into())],
+        },
+        CurvePanel {
+            title: "Redundancy: 5 links vs 3 links".into(),
+            bands: vec![new_rule, three],
+            markers: vec![],
+        },
+    ])?;
+    write_bytes(&path, svg.as_bytes())?;
     println!("{}", path.display());
 
     let path = dir.join("fig3_posture_paths.svg");
@@ -97,8 +94,7 @@ fn main() -> anyhow::Result<()> {
             forward_angles(q)
         })
         .collect();
-    figures::posture_paths(
-        &path,
+    let svg = figures::posture_paths(
         &[
             PostureStage {
                 title: "initial".into(),
@@ -115,6 +111,7 @@ fn main() -> anyhow::Result<()> {
         ],
         work_space,
     )?;
+    write_bytes(&path, svg.as_bytes())?;
     println!("{}", path.display());
     Ok(())
 }

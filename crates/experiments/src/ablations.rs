@@ -9,11 +9,11 @@ use std::fmt::Write;
 use std::path::Path;
 
 use anyhow::Context;
+use figures::{CurvePanel, SensitivityRow};
 use visuomotor::{Eq5Reading, LearningParams, Rule};
 
 use crate::claims::{Claim, Direction};
 use crate::config::{Config, Drift, Setup};
-use crate::figures::{CurvePanel, SensitivityRow};
 use crate::report::pct;
 use crate::run::mean_over;
 use crate::stats::{median, quantile};
@@ -428,7 +428,7 @@ pub fn sensitivity_rows(results: &[VariantResult]) -> anyhow::Result<Vec<Sensiti
 /// rates, other bodies. `band` makes one curve of a variant.
 pub fn curve_panels(
     results: &[VariantResult],
-    band: &dyn Fn(&VariantResult) -> crate::figures::Band,
+    band: &dyn Fn(&VariantResult) -> figures::Band,
 ) -> anyhow::Result<Vec<CurvePanel>> {
     let panel = |title: &str, names: &[&str]| -> anyhow::Result<CurvePanel> {
         Ok(CurvePanel {
@@ -464,7 +464,7 @@ pub fn curve_panels(
 /// variant from a trial on.
 pub fn drift_panels(
     results: &[VariantResult],
-    band: &dyn Fn(&VariantResult, usize) -> crate::figures::Band,
+    band: &dyn Fn(&VariantResult, usize) -> figures::Band,
 ) -> anyhow::Result<Vec<CurvePanel>> {
     DRIFTS
         .chunks(2)

@@ -8,7 +8,6 @@
 pub mod ablations;
 pub mod claims;
 pub mod config;
-pub mod figures;
 pub mod output;
 pub mod report;
 pub mod reproduce;

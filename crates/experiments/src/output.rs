@@ -63,4 +63,12 @@ mod tests {
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }
+
+    #[test]
+    fn an_unwritable_path_is_an_error_naming_the_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("vmc-output-missing-{}", std::process::id()));
+        let e = write_bytes(&dir.join("fig1.svg"), b"<svg/>").unwrap_err();
+        assert!(e.to_string().contains("fig1.svg.tmp"), "{e}");
+        assert!(!dir.exists());
+    }
 }

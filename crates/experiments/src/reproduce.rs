@@ -8,12 +8,12 @@ use serde::Serialize;
 use crate::ablations;
 use crate::claims::{self, Claim};
 use crate::config::{Config, Setup};
-use crate::figures::{self, Band, CurvePanel, PostureStage};
 use crate::output::{write_atomic, write_bytes};
 use crate::report;
 use crate::run::error_at;
 use crate::stats::{median, quantile};
 use crate::suites::{self, Variant, VariantResult, find};
+use figures::{Band, CurvePanel, PostureStage};
 use visuomotor::Rule;
 
 /// A suite of the reproduction.
@@ -194,7 +194,8 @@ pub fn reproduce(
         ));
     }
     if !panels.is_empty() {
-        figures::learning_curves(&opts.out.join("fig2_learning_curve.svg"), &panels)?;
+        let svg = figures::learning_curves(&panels)?;
+        write_bytes(&opts.out.join("fig2_learning_curve.svg"), svg.as_bytes())?;
         figures_written.push(FIG2);
     }
     if opts.suites.contains(&Suite::Redundancy) {
@@ -204,15 +205,17 @@ pub fn reproduce(
     if opts.suites.contains(&Suite::Ablations) {
         claims.extend(ablations::claims(&results)?);
         let panels = ablations::curve_panels(&results, &|r| band(r, 0))?;
-        figures::learning_curves(&opts.out.join("fig4_ablations.svg"), &panels)?;
+        let svg = figures::learning_curves(&panels)?;
+        write_bytes(&opts.out.join("fig4_ablations.svg"), svg.as_bytes())?;
         let panels = ablations::drift_panels(&results, &band)?;
-        figures::learning_curves(&opts.out.join("fig5_drift.svg"), &panels)?;
-        figures::sensitivity(
-            &opts.out.join("fig6_sensitivity.svg"),
+        let svg = figures::learning_curves(&panels)?;
+        write_bytes(&opts.out.join("fig5_drift.svg"), svg.as_bytes())?;
+        let svg = figures::sensitivity(
             "sensitivity: final error of the 5-joint arm, new rule",
             "final error (% of work-space size)",
             &ablations::sensitivity_rows(&results)?,
         )?;
+        write_bytes(&opts.out.join("fig6_sensitivity.svg"), svg.as_bytes())?;
         figures_written.extend([FIG4, FIG5, FIG6]);
         ablation_report = Some(ablations::report(&results)?);
     }
@@ -475,7 +478,8 @@ fn draw_postures(path: &Path, v: &VariantResult) -> anyhow::Result<()> {
         ),
         stage("pseudo-inverse reference".into(), &paths.pseudo_inverse),
     ];
-    figures::posture_paths(path, &stages, v.variant.setup.work_space_corners())?;
+    let svg = figures::posture_paths(&stages, v.variant.setup.work_space_corners())?;
+    write_bytes(path, svg.as_bytes())?;
     Ok(())
 }
 
@@ -495,6 +499,6 @@ fn draw_setup(path: &Path, v: &VariantResult) -> anyhow::Result<()> {
         ],
         work_space: setup.work_space_corners(),
     };
-    figures::setup(path, &fig)?;
+    write_bytes(path, figures::setup(&fig)?.as_bytes())?;
     Ok(())
 }
