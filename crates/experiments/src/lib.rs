@@ -3,7 +3,7 @@
 //! `cargo xtask reproduce` runs `vmc reproduce`.
 //!
 //! This is the only crate of the workspace that does I/O: below it, `visuomotor`, `kinematics`,
-//! `stereo-vision` and `som-lattice` compute and return values.
+//! `stereo-vision`, `som-lattice` and `figures` compute and return values.
 
 pub mod ablations;
 pub mod claims;
