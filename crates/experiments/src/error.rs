@@ -42,7 +42,7 @@ pub enum Error {
         /// The figure's file name.
         file: &'static str,
         /// Why.
-        source: crate::figures::FigureError,
+        source: figures::FigureError,
     },
     /// A file or directory cannot be written.
     #[error("cannot {action} {}", path.display())]

@@ -3,7 +3,7 @@
 //! command line; `cargo xtask reproduce` runs `vmc reproduce`.
 //!
 //! This is the only crate of the workspace that does I/O: below it, `visuomotor`, `kinematics`,
-//! `stereo-vision` and `som-lattice` compute and return values.
+//! `stereo-vision`, `som-lattice` and `figures` compute and return values.
 //!
 //! Its modules depend one way: [`config`] and [`run`] (one seeded run, the trial loop), then
 //! [`measure`] and [`stats`] (error measures, spreads over seeds), [`study`] (variants over
@@ -14,7 +14,6 @@
 pub mod claims;
 pub mod config;
 mod error;
-pub mod figures;
 pub mod format;
 pub mod measure;
 pub mod output;

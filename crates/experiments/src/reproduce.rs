@@ -6,7 +6,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::Error;
-use crate::figures;
 use crate::output::{write_bytes, write_learning_curves, write_postures};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Variant};

@@ -15,13 +15,13 @@ use super::{Figure, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::config::{Config, Drift, Setup};
-use crate::figures::{self, CurvePanel, SensitivityRow};
 use crate::format::{band_of, level, pct, thousands, trials};
 use crate::measure::{
     DRIFT_WINDOW, FINAL_WINDOW, LEVEL, drift_errors, drift_window, spread_ratio, trials_ratio,
 };
 use crate::stats::Spread;
 use crate::study::{Results, Variant, VariantId, VariantResult};
+use figures::{self, CurvePanel, SensitivityRow};
 
 /// The suite's name in output files.
 pub const NAME: &str = "ablations";

@@ -7,10 +7,10 @@ use std::path::Path;
 use crate::Error;
 use crate::claims::Claim;
 use crate::config::{Config, Setup};
-use crate::figures::{Band, CurvePanel};
 use crate::measure::error_at;
 use crate::stats::quantile;
 use crate::study::{Results, Variant, VariantId, VariantResult};
+use figures::{Band, CurvePanel};
 
 pub mod ablations;
 pub mod redundancy;

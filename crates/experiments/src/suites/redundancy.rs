@@ -9,10 +9,10 @@ use visuomotor::Rule;
 use super::{Figure, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
-use crate::figures::{self, CurvePanel, PostureStage};
 use crate::measure::{PATH_POINTS, PosturePath, error_at, window_words};
 use crate::stats::median;
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
+use figures::{self, CurvePanel, PostureStage};
 
 /// The suite's name in output files.
 pub const NAME: &str = "redundancy";

@@ -9,9 +9,9 @@ use super::{curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::config::ToolPickup;
-use crate::figures::CurvePanel;
 use crate::measure::{Pickup, pickup, pickup_windows};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
+use figures::CurvePanel;
 
 /// The suite's name in output files.
 pub const NAME: &str = "tool_pickup";
