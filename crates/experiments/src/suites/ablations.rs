@@ -243,17 +243,21 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     Ok(v)
 }
 
+/// The baselines and the single-change variants of the rule, in the report's table (the other
+/// bodies follow them there).
+const TABLED: [VariantId; 7] = [
+    NEW_5DOF,
+    OLD_5DOF,
+    OLD_3DOF,
+    WINNER_ONLY,
+    EQ5_PRINTED,
+    EQ5_FULL,
+    SHARED_RATES,
+];
+
 /// The variants the suite reads: all of its own.
 pub fn needs() -> Vec<VariantId> {
-    let mut ids = vec![
-        NEW_5DOF,
-        OLD_5DOF,
-        OLD_3DOF,
-        WINNER_ONLY,
-        EQ5_PRINTED,
-        EQ5_FULL,
-        SHARED_RATES,
-    ];
+    let mut ids = TABLED.to_vec();
     for knob in &KNOBS {
         ids.extend(FACTORS.map(|k| knob_variant(knob, k)));
     }
@@ -525,15 +529,7 @@ pub fn report(results: &Results) -> Result<String, Error> {
         "| variant | change | final error | trials to {level}: median [10%, 90%] | seeds reaching {level} |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|");
-    let mut ids = vec![
-        NEW_5DOF,
-        OLD_5DOF,
-        OLD_3DOF,
-        WINNER_ONLY,
-        EQ5_PRINTED,
-        EQ5_FULL,
-        SHARED_RATES,
-    ];
+    let mut ids = TABLED.to_vec();
     ids.extend(BODIES.map(|b| b.0));
     for id in ids {
         let r = results.get(&id)?;
