@@ -13,6 +13,7 @@
 
 pub mod claims;
 pub mod config;
+pub mod diagnose;
 mod error;
 pub mod format;
 pub mod measure;

@@ -7,11 +7,11 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use experiments::config::Config;
-use experiments::measure;
 use experiments::output::{write_atomic, write_bytes};
 use experiments::reproduce;
 use experiments::run;
 use experiments::suites::Suite;
+use experiments::{diagnose, measure};
 use indicatif::{ProgressBar, ProgressStyle};
 use visuomotor::Network;
 
@@ -40,6 +40,10 @@ enum Command {
         /// The output directory.
         #[arg(long, default_value = "target/vmc-train")]
         out: PathBuf,
+        /// Also write DIR/diagnostics.csv: every 100 trials, the map's order and how many
+        /// neurons' A_s have lost a direction (the same run again, diagnosed against the model).
+        #[arg(long)]
+        diagnostics: bool,
     },
     /// Reach a target with a trained map (learning off); print the posture and the error.
     Reach {
@@ -140,6 +144,7 @@ fn main() -> ExitCode {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     match run_cli(Cli::parse()) {
         Ok(code) => code,
@@ -173,6 +178,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             seed,
             trials,
             out,
+            diagnostics,
         } => {
             let setup = Config::load(&config)?;
             let trials = trials.unwrap_or(setup.config.trials);
@@ -205,6 +211,31 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 100.0 * last,
                 out.display()
             );
+            let t = trials - 1;
+            let (arm, eyes) = (setup.arm_at(t), setup.eyes_at(t));
+            if last <= measure::LEVEL {
+                println!(
+                    "converged: the final error is at most {:.0}% of D",
+                    100.0 * measure::LEVEL
+                );
+            } else {
+                let samples = diagnose::order_samples(&setup, seed, &eyes);
+                let (order, sigma3) =
+                    diagnose::diagnose(&arm, &eyes, &setup.lattice, &r.trained, &samples);
+                let d = diagnose::summarise(trials, order, &sigma3, &r.errors, &r.errors_gross);
+                tracing::warn!(
+                    "not converged: the final error {:.3}% of D is above {:.0}%; {}",
+                    100.0 * last,
+                    100.0 * measure::LEVEL,
+                    diagnose::cause(&d)
+                );
+            }
+            if diagnostics {
+                let trace = diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
+                write_atomic(&out.join("diagnostics.csv"), |w| {
+                    diagnose::write_csv(w, &trace)
+                })?;
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Reach {
