@@ -69,6 +69,9 @@ pub struct Diagnosis {
     pub trial: u64,
     /// The share of sample inputs whose best and second-best neurons are not lattice neighbours.
     pub topographic_error: f64,
+    /// The medians over neurons of the first and second singular values of `J_v(theta_s) A_s`
+    /// (ideally 1).
+    pub sigma12_median: [f64; 2],
     /// The median over neurons of the third singular value of `J_v(theta_s) A_s` (ideally 1).
     pub sigma3_median: f64,
     /// The 10% quantile of the same.
@@ -82,22 +85,23 @@ pub struct Diagnosis {
     pub error_gross: f64,
 }
 
-/// The map's order and the conditioning of its `A_s`, against `arm` and `eyes`.
+/// The map's order (topographic error on `samples`) and, per neuron, the singular values of
+/// `J_v(theta_s) A_s` against `arm` and `eyes` (all 0 where `theta_s` is not seen).
 pub fn diagnose(
     arm: &Arm,
     eyes: &StereoPair,
     lattice: &som_lattice::Lattice,
     net: &Network,
     samples: &[[f64; 4]],
-) -> (f64, Vec<f64>) {
+) -> (f64, Vec<[f64; 4]>) {
     let order = som_lattice::order::topographic_error(lattice, net.ws(), samples);
-    let sigma3 = (0..net.node_count())
+    let sv = (0..net.node_count())
         .map(|s| {
             visuomotor_jacobian(arm, eyes, net.theta(s))
-                .map_or(0.0, |j| singular_values(&j, net.a(s))[2])
+                .map_or([0.0; 4], |j| singular_values(&j, net.a(s)))
         })
         .collect();
-    (order, sigma3)
+    (order, sv)
 }
 
 /// The images of [`ORDER_SAMPLES`] targets, the same for every diagnosis of a seed's run: a
@@ -115,14 +119,18 @@ pub fn order_samples(setup: &Setup, seed: u64, eyes: &StereoPair) -> Vec<[f64; 4
 pub fn summarise(
     trial: u64,
     order: f64,
-    sigma3: &[f64],
+    sv: &[[f64; 4]],
     errors: &[f64],
     errors_gross: &[f64],
 ) -> Diagnosis {
     let lo = errors.len().saturating_sub(EVERY as usize);
+    let nth = |k: usize| sv.iter().map(|s| s[k]).collect::<Vec<f64>>();
+    let sigma3 = nth(2);
+    let sigma3 = &sigma3[..];
     Diagnosis {
         trial,
         topographic_error: order,
+        sigma12_median: [quantile(&nth(0), 0.5), quantile(&nth(1), 0.5)],
         sigma3_median: quantile(sigma3, 0.5),
         sigma3_p10: quantile(sigma3, 0.1),
         collapsed: sigma3.iter().filter(|&&x| x < COLLAPSED).count() as f64 / sigma3.len() as f64,
@@ -154,8 +162,8 @@ pub fn trace(
         let done = step.t + 1;
         if done.is_multiple_of(EVERY) || done == trials {
             let (arm, eyes) = (setup.arm_at(step.t), setup.eyes_at(step.t));
-            let (order, sigma3) = diagnose(&arm, &eyes, &setup.lattice, step.net, &samples);
-            out.push(summarise(done, order, &sigma3, &errors, &gross));
+            let (order, sv) = diagnose(&arm, &eyes, &setup.lattice, step.net, &samples);
+            out.push(summarise(done, order, &sv, &errors, &gross));
         }
     });
     Ok(out)
@@ -167,6 +175,8 @@ pub fn write_csv(w: impl std::io::Write, trace: &[Diagnosis]) -> std::io::Result
     csv.write_record([
         "trial",
         "topographic_error",
+        "sigma1_median",
+        "sigma2_median",
         "sigma3_median",
         "sigma3_p10",
         "collapsed",
@@ -177,6 +187,8 @@ pub fn write_csv(w: impl std::io::Write, trace: &[Diagnosis]) -> std::io::Result
         csv.write_record([
             d.trial.to_string(),
             d.topographic_error.to_string(),
+            d.sigma12_median[0].to_string(),
+            d.sigma12_median[1].to_string(),
             d.sigma3_median.to_string(),
             d.sigma3_p10.to_string(),
             d.collapsed.to_string(),

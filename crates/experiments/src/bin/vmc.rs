@@ -220,9 +220,9 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
             } else {
                 let samples = diagnose::order_samples(&setup, seed, &eyes);
-                let (order, sigma3) =
+                let (order, sv) =
                     diagnose::diagnose(&arm, &eyes, &setup.lattice, &r.trained, &samples);
-                let d = diagnose::summarise(trials, order, &sigma3, &r.errors, &r.errors_gross);
+                let d = diagnose::summarise(trials, order, &sv, &r.errors, &r.errors_gross);
                 tracing::warn!(
                     "not converged: the final error {:.3}% of D is above {:.0}%; {}",
                     100.0 * last,
