@@ -16,7 +16,7 @@ use stereo_vision::StereoPair;
 use visuomotor::{LearningParams, Network};
 
 use crate::config::Setup;
-use crate::measure::mean_over;
+use crate::measure::{LEVEL, mean_over};
 use crate::run;
 use crate::stats::quantile;
 
@@ -169,10 +169,14 @@ pub fn trace(
     Ok(out)
 }
 
-/// `diagnostics.csv`: one row per [`Diagnosis`].
-pub fn write_csv(w: impl std::io::Write, trace: &[Diagnosis]) -> std::io::Result<()> {
+/// `diagnostics.csv`: one row per seed and [`Diagnosis`].
+pub fn write_csv<'a>(
+    w: impl std::io::Write,
+    rows: impl IntoIterator<Item = (u64, &'a Diagnosis)>,
+) -> std::io::Result<()> {
     let mut csv = csv::Writer::from_writer(w);
     csv.write_record([
+        "seed",
         "trial",
         "topographic_error",
         "sigma1_median",
@@ -183,8 +187,9 @@ pub fn write_csv(w: impl std::io::Write, trace: &[Diagnosis]) -> std::io::Result
         "error",
         "error_gross",
     ])?;
-    for d in trace {
+    for (seed, d) in rows {
         csv.write_record([
+            seed.to_string(),
             d.trial.to_string(),
             d.topographic_error.to_string(),
             d.sigma12_median[0].to_string(),
@@ -197,6 +202,16 @@ pub fn write_csv(w: impl std::io::Write, trace: &[Diagnosis]) -> std::io::Result
         ])?;
     }
     csv.flush()
+}
+
+/// [`write_csv`] for every seed of a study.
+pub fn write_study_csv(w: impl std::io::Write, verdicts: &[SeedVerdict]) -> std::io::Result<()> {
+    write_csv(
+        w,
+        verdicts
+            .iter()
+            .flat_map(|v| v.trace.iter().map(move |d| (v.seed, d))),
+    )
 }
 
 /// What the last diagnosis of a run that did not converge points at, in words.
@@ -221,6 +236,112 @@ pub fn cause(d: &Diagnosis) -> String {
             100.0 * d.error_gross
         )
     }
+}
+
+/// One seed of a diagnosis study: its trace, whether it converged and why not.
+#[derive(Clone, Debug)]
+pub struct SeedVerdict {
+    /// The seed.
+    pub seed: u64,
+    /// Whether the final error (the mean of the last 100 trials) is at most [`LEVEL`].
+    pub converged: bool,
+    /// The first diagnosed trial at which the median neuron's third singular value reached
+    /// [`COLLAPSED`]: when the map gained its third direction (None: never).
+    pub acquired: Option<u64>,
+    /// The diagnoses, every [`EVERY`] trials.
+    pub trace: Vec<Diagnosis>,
+}
+
+impl SeedVerdict {
+    /// The last diagnosis.
+    pub fn last(&self) -> &Diagnosis {
+        self.trace.last().expect("at least one trial")
+    }
+
+    /// Why the seed did not converge, in a few words (None if it did).
+    pub fn mechanism(&self) -> Option<&'static str> {
+        match (self.converged, self.acquired) {
+            (true, _) => None,
+            (false, None) => Some("never gains a third direction"),
+            (false, Some(_)) if self.last().collapsed >= 0.1 => {
+                Some("loses the third direction on part of the lattice")
+            }
+            (false, Some(_)) => Some("other (no collapse)"),
+        }
+    }
+}
+
+/// Diagnoses every seed of `seeds` ([`trace`], in parallel, in seed order).
+pub fn study(
+    setup: &Setup,
+    seeds: &[u64],
+) -> Result<Vec<SeedVerdict>, visuomotor::VisuomotorError> {
+    use rayon::prelude::*;
+    seeds
+        .par_iter()
+        .map(|&seed| {
+            let trace = trace(
+                setup,
+                setup.config.learning.clone(),
+                seed,
+                setup.config.trials,
+            )?;
+            let last = trace
+                .last()
+                .copied()
+                .expect("a config has at least one trial");
+            Ok(SeedVerdict {
+                seed,
+                converged: last.error <= LEVEL,
+                acquired: trace
+                    .iter()
+                    .find(|d| d.sigma3_median >= COLLAPSED)
+                    .map(|d| d.trial),
+                trace,
+            })
+        })
+        .collect()
+}
+
+/// The study as a Markdown table, a row per seed, then a count per mechanism.
+pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from(
+        "| seed | final error | converged | third direction from trial | collapsed neurons | median sigma3 | topographic error | why not |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for v in verdicts {
+        let d = v.last();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.0}% | {:.3} | {:.3} | {} |",
+            v.seed,
+            crate::format::pct(d.error),
+            if v.converged { "yes" } else { "**no**" },
+            v.acquired.map_or("never".into(), |t| t.to_string()),
+            100.0 * d.collapsed,
+            d.sigma3_median,
+            d.topographic_error,
+            v.mechanism().unwrap_or("")
+        );
+    }
+    let converged = verdicts.iter().filter(|v| v.converged).count();
+    let _ = writeln!(s, "\n{converged} of {} seeds converge.", verdicts.len());
+    for m in [
+        "never gains a third direction",
+        "loses the third direction on part of the lattice",
+        "other (no collapse)",
+    ] {
+        let n = verdicts.iter().filter(|v| v.mechanism() == Some(m)).count();
+        if n > 0 {
+            let seeds: Vec<String> = verdicts
+                .iter()
+                .filter(|v| v.mechanism() == Some(m))
+                .map(|v| v.seed.to_string())
+                .collect();
+            let _ = writeln!(s, "- {m}: {n} (seeds {})", seeds.join(", "));
+        }
+    }
+    s
 }
 
 #[cfg(test)]

@@ -57,5 +57,6 @@ fn train_says_whether_the_map_converged() {
     );
     let csv = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3, "{csv}");
+    assert!(csv.starts_with("seed,trial,"), "{csv}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

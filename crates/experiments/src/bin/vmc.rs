@@ -81,6 +81,20 @@ enum Command {
         #[arg(long, default_value = "configs")]
         configs: PathBuf,
     },
+    /// Diagnose many seeds of a setup: every 100 trials, the map's order and the singular values
+    /// of J_v A_s (the true visuomotor Jacobian times the learnt one); write DIR/diagnostics.csv
+    /// and DIR/verdicts.md (per seed: converged or not, and why) and print the verdicts.
+    Diagnose {
+        /// The setup (a TOML file).
+        #[arg(long)]
+        config: PathBuf,
+        /// The seeds, A..B (B excluded).
+        #[arg(long, value_parser = parse_seeds, default_value = "0..20")]
+        seeds: std::ops::Range<u64>,
+        /// The output directory.
+        #[arg(long, default_value = "target/vmc-diagnose")]
+        out: PathBuf,
+    },
     /// A long run of one map (nothing kept per trial): log progress every 100 000 trials, then
     /// check that every number of the map is finite and the error of the last 10 000 trials is
     /// below 50% of D; exit 1 otherwise.
@@ -102,6 +116,22 @@ fn suite_parser() -> impl clap::builder::TypedValueParser<Value = Suite> {
     use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(Suite::ALL.map(Suite::cli_name))
         .map(|name: String| Suite::from_cli_name(&name).expect("one of the possible values"))
+}
+
+fn parse_seeds(s: &str) -> Result<std::ops::Range<u64>, String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("expected A..B (e.g. 0..50), got {s:?}"))?;
+    let num = |x: &str| {
+        x.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("{x:?} is not a seed (a whole number)"))
+    };
+    let (a, b) = (num(a)?, num(b)?);
+    if a >= b {
+        return Err(format!("{s:?} holds no seed: A must be below B"));
+    }
+    Ok(a..b)
 }
 
 fn parse_point(s: &str) -> Result<[f64; 3], String> {
@@ -233,7 +263,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             if diagnostics {
                 let trace = diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
                 write_atomic(&out.join("diagnostics.csv"), |w| {
-                    diagnose::write_csv(w, &trace)
+                    diagnose::write_csv(w, trace.iter().map(|d| (seed, d)))
                 })?;
             }
             Ok(ExitCode::SUCCESS)
@@ -276,6 +306,21 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             trials,
             seed,
         } => soak(&config, trials, seed),
+        Command::Diagnose { config, seeds, out } => {
+            let setup = Config::load(&config)?;
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            let seeds: Vec<u64> = seeds.collect();
+            let verdicts = diagnose::study(&setup, &seeds)?;
+            write_atomic(&out.join("diagnostics.csv"), |w| {
+                diagnose::write_study_csv(w, &verdicts)
+            })?;
+            let table = diagnose::verdict_table(&verdicts);
+            write_bytes(&out.join("verdicts.md"), table.as_bytes())?;
+            println!("{table}");
+            println!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Reproduce {
             out,
             seeds,
