@@ -11,6 +11,7 @@ use crate::error::{FigureError, check_curve, check_value, empty};
 use crate::legend::{Glyph, draw_legend, legend_height};
 use crate::style::{
     DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_SIZE, NOTE_GREY, TICK_SIZE, TITLE_SIZE, colour,
+    label_colours,
 };
 use crate::{Area, DrawError, render};
 
@@ -108,27 +109,13 @@ pub fn learning_curves(panels: &[CurvePanel]) -> Result<String, FigureError> {
     })
 }
 
-/// A colour index per label: one curve keeps its colour from panel to panel, and a label takes
-/// the first colour none of the labels it shares a panel with has (greedy graph colouring, in
-/// order of first appearance), so a panel's curves always differ.
+/// A colour index per label, by [`label_colours`] over the panels' bands.
 fn colour_indices(panels: &[CurvePanel]) -> Vec<(&str, usize)> {
-    let mut assigned: Vec<(&str, usize)> = Vec::new();
-    for band in panels.iter().flat_map(|p| &p.bands) {
-        let label = band.label.as_str();
-        if assigned.iter().any(|(l, _)| *l == label) {
-            continue;
-        }
-        let taken: Vec<usize> = panels
-            .iter()
-            .filter(|p| p.bands.iter().any(|b| b.label == label))
-            .flat_map(|p| &p.bands)
-            .filter_map(|b| assigned.iter().find(|(l, _)| *l == b.label))
-            .map(|&(_, c)| c)
-            .collect();
-        let free = (0..).find(|c| !taken.contains(c)).expect("unbounded");
-        assigned.push((label, free));
-    }
-    assigned
+    let labels: Vec<Vec<&str>> = panels
+        .iter()
+        .map(|p| p.bands.iter().map(|b| b.label.as_str()).collect())
+        .collect();
+    label_colours(&labels)
 }
 
 /// Axis ranges of one learning-curve panel: trials, and error in percent (positive values only).

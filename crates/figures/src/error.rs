@@ -19,6 +19,16 @@ pub enum FigureError {
         /// The offending value.
         value: f64,
     },
+    /// A number lies outside what the input allows.
+    #[error("{what} is {value}; expected {expected}")]
+    OutOfRange {
+        /// The input, e.g. `panels[0].references[1].0`.
+        what: String,
+        /// The offending value.
+        value: f64,
+        /// What was expected, e.g. `within 0..1`.
+        expected: String,
+    },
     /// A per-trial series does not have one value per trial.
     #[error("{what} has {found} values; expected {expected}, one per trial")]
     LengthMismatch {

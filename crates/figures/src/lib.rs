@@ -7,6 +7,9 @@
 //!   per [`PostureStage`].
 //! * [`sensitivity()`]: a summary over seeds against multiples of parameters' defaults, one line
 //!   per [`SensitivityRow`] (the ablation suite's sensitivity study).
+//! * [`traces()`]: quantities against trial (e.g. a run's diagnostics), one [`Line`] per series,
+//!   solid or dashed, on a fixed linear or a fitted logarithmic [`Scale`], with reference lines;
+//!   one panel per [`TracePanel`].
 //!
 //! The crate knows nothing about how the data was made (no learner, no arm model): it draws
 //! numbers. It does no I/O either: every figure is returned as the SVG document's text, and the
@@ -47,12 +50,14 @@ mod sensitivity;
 mod style;
 #[cfg(test)]
 mod test_data;
+mod traces;
 mod views;
 
 pub use curves::{Band, CurvePanel, learning_curves};
 pub use error::FigureError;
 pub use geometry::{PostureStage, Setup, posture_paths, setup};
 pub use sensitivity::{SensitivityRow, sensitivity};
+pub use traces::{Line, Scale, TracePanel, traces};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -41,6 +41,28 @@ pub(crate) fn colour(index: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
+/// A colour index per label, given each panel's labels: one curve keeps its colour from panel to
+/// panel, and a label takes the first colour none of the labels it shares a panel with has
+/// (greedy graph colouring, in order of first appearance), so a panel's labels always differ.
+pub(crate) fn label_colours<'a>(panels: &[Vec<&'a str>]) -> Vec<(&'a str, usize)> {
+    let mut assigned: Vec<(&str, usize)> = Vec::new();
+    for &label in panels.iter().flatten() {
+        if assigned.iter().any(|(l, _)| *l == label) {
+            continue;
+        }
+        let taken: Vec<usize> = panels
+            .iter()
+            .filter(|p| p.contains(&label))
+            .flatten()
+            .filter_map(|b| assigned.iter().find(|(l, _)| l == b))
+            .map(|&(_, c)| c)
+            .collect();
+        let free = (0..).find(|c| !taken.contains(c)).expect("unbounded");
+        assigned.push((label, free));
+    }
+    assigned
+}
+
 /// `a` at `t = 0` to `b` at `t = 1` (clamped), channel by channel.
 pub(crate) fn mix(a: RGBColor, b: RGBColor, t: f64) -> RGBColor {
     let lerp = |x: u8, y: u8| {
