@@ -344,6 +344,63 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
     s
 }
 
+/// The diagnosis figure: the lowest converging and the lowest failing seed of a study (solid
+/// and dashed), their singular values of `J_v A_s`, collapsed share and errors over trials.
+/// None when the study has no seed of one kind.
+pub fn figure(verdicts: &[SeedVerdict]) -> Option<Result<String, figures::FigureError>> {
+    use figures::{Line, Scale, TracePanel};
+    let good = verdicts.iter().find(|v| v.converged)?;
+    let bad = verdicts.iter().find(|v| !v.converged)?;
+    let lines = |label: &str, f: &dyn Fn(&Diagnosis) -> f64| {
+        [(good, false), (bad, true)].map(|(v, dashed)| Line {
+            label: label.into(),
+            trials: v.trace.iter().map(|d| d.trial as f64).collect(),
+            values: v.trace.iter().map(f).collect(),
+            dashed,
+        })
+    };
+    let kinds = Some((
+        format!("seed {} (converges)", good.seed),
+        format!("seed {} (fails)", bad.seed),
+    ));
+    let panels = [
+        TracePanel {
+            title: "singular values of J_v A_s (median neuron)".into(),
+            y_desc: "singular value (ideally 1, 1, 1)".into(),
+            scale: Scale::Linear { lo: 0.0, hi: 1.3 },
+            lines: [
+                lines("sigma1", &|d| d.sigma12_median[0]),
+                lines("sigma2", &|d| d.sigma12_median[1]),
+                lines("sigma3", &|d| d.sigma3_median),
+            ]
+            .concat(),
+            references: vec![(COLLAPSED, "collapsed below".into())],
+            kinds: kinds.clone(),
+        },
+        TracePanel {
+            title: "neurons that lost a direction".into(),
+            y_desc: format!("share with sigma3 < {COLLAPSED}"),
+            scale: Scale::Linear { lo: 0.0, hi: 1.0 },
+            lines: lines("collapsed", &|d| d.collapsed).to_vec(),
+            references: Vec::new(),
+            kinds: kinds.clone(),
+        },
+        TracePanel {
+            title: "error over the last 100 trials".into(),
+            y_desc: "error (% of D)".into(),
+            scale: Scale::Log,
+            lines: [
+                lines("fine move", &|d| 100.0 * d.error),
+                lines("gross move", &|d| 100.0 * d.error_gross),
+            ]
+            .concat(),
+            references: vec![(100.0 * LEVEL, format!("{} of D", crate::format::level()))],
+            kinds,
+        },
+    ];
+    Some(figures::traces(&panels))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,5 +447,40 @@ mod tests {
         // Scaling A by 0.1 scales every singular value.
         let small: Vec<f64> = a.iter().map(|x| 0.1 * x).collect();
         assert!((singular_values(&j, &small)[2] - 0.1).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_figure_shows_one_converging_and_one_failing_seed() {
+        let d = |trial, s3: f64, error| Diagnosis {
+            trial,
+            topographic_error: 0.3,
+            sigma12_median: [1.0, 1.0],
+            sigma3_median: s3,
+            sigma3_p10: s3 / 2.0,
+            collapsed: if s3 < COLLAPSED { 1.0 } else { 0.0 },
+            error,
+            error_gross: 2.0 * error,
+        };
+        let v = |seed, converged, s3| SeedVerdict {
+            seed,
+            converged,
+            acquired: None,
+            trace: vec![
+                d(100, s3, 0.2),
+                d(200, s3, if converged { 0.005 } else { 0.1 }),
+            ],
+        };
+        assert!(figure(&[v(0, true, 0.9)]).is_none(), "no failing seed");
+        let svg = figure(&[v(3, false, 0.05), v(4, true, 0.9)])
+            .unwrap()
+            .unwrap();
+        assert!(svg.contains("seed 4 (converges)") && svg.contains("seed 3 (fails)"));
+        assert!(svg.trim_end().ends_with("</svg>"));
+        let table = verdict_table(&[v(3, false, 0.05), v(4, true, 0.9)]);
+        assert!(table.contains("1 of 2 seeds converge."), "{table}");
+        assert!(
+            table.contains("never gains a third direction: 1 (seeds 3)"),
+            "{table}"
+        );
     }
 }

@@ -83,7 +83,8 @@ enum Command {
     },
     /// Diagnose many seeds of a setup: every 100 trials, the map's order and the singular values
     /// of J_v A_s (the true visuomotor Jacobian times the learnt one); write DIR/diagnostics.csv
-    /// and DIR/verdicts.md (per seed: converged or not, and why) and print the verdicts.
+    /// and DIR/verdicts.md (per seed: converged or not, and why), draw DIR/fig_diagnosis.svg (the
+    /// lowest converging and the lowest failing seed) and print the verdicts.
     Diagnose {
         /// The setup (a TOML file).
         #[arg(long)]
@@ -317,6 +318,9 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             })?;
             let table = diagnose::verdict_table(&verdicts);
             write_bytes(&out.join("verdicts.md"), table.as_bytes())?;
+            if let Some(svg) = diagnose::figure(&verdicts) {
+                write_bytes(&out.join("fig_diagnosis.svg"), svg?.as_bytes())?;
+            }
             println!("{table}");
             println!("wrote {}", out.display());
             Ok(ExitCode::SUCCESS)
