@@ -43,7 +43,8 @@ fn workspace_root() -> PathBuf {
         .to_owned()
 }
 
-/// Runs `vmc ARGS` from the workspace root, built in release mode.
+/// Runs `vmc ARGS` from the workspace root, built in release mode (cargo's progress shows: the
+/// first build takes minutes).
 fn vmc(args: &[String]) -> anyhow::Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
@@ -51,7 +52,6 @@ fn vmc(args: &[String]) -> anyhow::Result<()> {
         .args([
             "run",
             "--release",
-            "--quiet",
             "--package",
             "experiments",
             "--bin",

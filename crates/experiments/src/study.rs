@@ -156,13 +156,6 @@ impl Results {
             .ok_or_else(|| Error::NotRun(id.to_string()))
     }
 
-    /// The results of every variant of `suite`, in order.
-    pub fn of_suite<'a>(&'a self, suite: &'a str) -> impl Iterator<Item = &'a VariantResult> {
-        self.0
-            .iter()
-            .filter(move |r| r.variant.suites.contains(&suite))
-    }
-
     /// Every variant's results, in order.
     pub fn iter(&self) -> std::slice::Iter<'_, VariantResult> {
         self.0.iter()
