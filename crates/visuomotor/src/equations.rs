@@ -88,6 +88,61 @@ pub fn jacobian_update(
     ok
 }
 
+/// Eq. (3) written for an executed move `dtheta` that need not be `A_s (u - v_i)` (remedies:
+/// exploration noise, a probe, a trust region; spec §2's form of the old rule), with a
+/// Widrow-Hoff `step` in `(0, 1]`: `A* = A_s + step (dtheta - A_s dv) dv^T / |dv|^2`, so that
+/// with `step = 1`, `A* dv = dtheta`.
+///
+/// Writes `A*` into `a_star` and returns `false`, leaving `a_star` untouched, when
+/// `|dv| < dv_min` or the result is not finite, as [`jacobian_update`].
+#[inline]
+pub fn jacobian_update_executed(
+    a_s: &[f64],
+    dtheta: &[f64],
+    dv: &[f64; 4],
+    step: f64,
+    dv_min: f64,
+    a_star: &mut [f64],
+) -> bool {
+    let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
+    // NaN fails this test too: a non-finite observation never divides.
+    let large_enough = dv2.sqrt() >= dv_min;
+    if !large_enough {
+        return false;
+    }
+    let g = step / dv2;
+    let mut ok = true;
+    for ((row, out), &dt) in a_s
+        .chunks_exact(4)
+        .zip(a_star.chunks_exact_mut(4))
+        .zip(dtheta)
+    {
+        let ar = (dt - (row[0] * dv[0] + row[1] * dv[1] + row[2] * dv[2] + row[3] * dv[3])) * g;
+        for k in 0..4 {
+            let x = row[k] + ar * dv[k];
+            ok &= x.is_finite();
+            out[k] = x;
+        }
+    }
+    ok
+}
+
+/// A trust region on eq. (1)'s fine move (a remedy, not the paper's): `dtheta` scaled down to
+/// length `max` (radians) when longer. Returns whether it was scaled.
+#[inline]
+pub fn trust_region(dtheta: &mut [f64], max: f64) -> bool {
+    let len = dtheta.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if len > max {
+        let k = max / len;
+        for x in dtheta.iter_mut() {
+            *x *= k;
+        }
+        true
+    } else {
+        false
+    }
+}
+
 /// Eq. (4) or (6) for one neuron with factor `g = eps' h'_rs` (`eps'` alone for the winner
 /// without sharing): `y += g (y* - y)`.
 #[inline]
@@ -194,6 +249,68 @@ mod tests {
                 dtheta[j]
             );
         }
+    }
+
+    #[test]
+    fn executed_eq3_maps_dv_onto_the_executed_move_and_agrees_with_eq3() {
+        let a: Vec<f64> = (0..20).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let (u, v_i, v_f) = (
+            [0.1, -0.2, 0.3, 0.05],
+            [0.4, 0.1, -0.1, 0.2],
+            [0.12, -0.15, 0.25, 0.07],
+        );
+        let dv = sub4(&v_f, &v_i);
+        let dtheta = [0.3, -0.1, 0.05, 0.2, -0.4];
+        let mut a_star = vec![0.0; 20];
+        assert!(jacobian_update_executed(
+            &a,
+            &dtheta,
+            &dv,
+            1.0,
+            1e-12,
+            &mut a_star
+        ));
+        let mut back = [0.0; 5];
+        mat_vec(&a_star, &dv, &mut back);
+        for j in 0..5 {
+            assert!((back[j] - dtheta[j]).abs() < 1e-12, "{j}");
+        }
+        // With dtheta = A_s (u - v_i) it is eq. (3) (up to rounding); a half step goes half way.
+        let mut planned = [0.0; 5];
+        fine_move(&a, &u, &v_i, &mut planned);
+        let mut paper = vec![0.0; 20];
+        assert!(jacobian_update(&a, &sub4(&u, &v_f), &dv, 1e-12, &mut paper));
+        let mut half = vec![0.0; 20];
+        assert!(jacobian_update_executed(
+            &a,
+            &planned,
+            &dv,
+            0.5,
+            1e-12,
+            &mut a_star
+        ));
+        assert!(jacobian_update_executed(
+            &a, &planned, &dv, 0.5, 1e-12, &mut half
+        ));
+        for k in 0..20 {
+            assert!(
+                (a_star[k] - a[k] - 0.5 * (paper[k] - a[k])).abs() < 1e-12,
+                "{k}"
+            );
+        }
+        assert!(!jacobian_update_executed(
+            &a, &dtheta, &[0.0; 4], 1.0, 1e-9, &mut half
+        ));
+    }
+
+    #[test]
+    fn trust_region_clamps_only_long_moves() {
+        let mut d = [3.0, 4.0];
+        assert!(trust_region(&mut d, 1.0));
+        assert!((d[0] - 0.6).abs() < 1e-15 && (d[1] - 0.8).abs() < 1e-15);
+        let mut d = [0.3, 0.4];
+        assert!(!trust_region(&mut d, 1.0));
+        assert_eq!(d, [0.3, 0.4]);
     }
 
     #[test]

@@ -63,7 +63,7 @@ mod world;
 pub use map_file::{FORMAT_VERSION, MapFile};
 pub use network::{Init, Network, Skip, Stats, TrialRecord};
 pub use paper::PaperSetup;
-pub use params::{Eq5Reading, LearningParams, Neighbourhood, Rule};
+pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};
 pub use world::{Arm, Eyes, WorkSpace};
 

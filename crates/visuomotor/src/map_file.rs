@@ -104,6 +104,8 @@ impl Network<LatticeTopology> {
             ("unseen_target + unseen_gross + unseen_fine", skipped),
             ("a_updates_skipped", Some(st.a_updates_skipped)),
             ("theta_updates_skipped", Some(st.theta_updates_skipped)),
+            ("probe_moves", Some(st.probe_moves)),
+            ("unseen_probe", Some(st.unseen_probe)),
         ] {
             if count.is_none_or(|c| c > st.trials) {
                 return Err(VisuomotorError::MapFormat(format!(

@@ -92,6 +92,156 @@ pub struct LearningParams {
     /// exact, and the exact mode is not written, so older files and outputs keep their bytes.
     #[serde(default, skip_serializing_if = "Neighbourhood::is_exact")]
     pub neighbourhood: Neighbourhood,
+    /// Remedies for seeds that stay unconverged under the paper's rule ([`Remedies`]); none by
+    /// default. Absent from a file means none, and none is not written, so older files and
+    /// outputs keep their bytes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remedies: Option<Remedies>,
+}
+
+/// Remedies for the seeds the paper's rule leaves unconverged (issue "Every seed learns"): each
+/// a named switch, off when absent. None of them is the paper's; with all of them off (or the
+/// table absent) a trial is the paper's trial to the bit.
+///
+/// In a config, `[learning.remedies]` with `seed` and any of `step`, `max_fine_move`,
+/// `[learning.remedies.exploration]` and `[learning.remedies.probe]`.
+///
+/// **Randomness.** Exploration and probe noise of trial `t` come from ChaCha8 keyed by
+/// `seed` ([`rand::SeedableRng::seed_from_u64`]) on stream `t`: no RNG state besides `seed` and
+/// the trial counter, so a saved map resumes with exactly the noise it would have drawn, and the
+/// caller's RNG (targets, initial map) is never touched. Per trial, the exploration noise is
+/// drawn first (n normals), then the probe's (n normals), each normal by Box-Muller from two
+/// uniform draws.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Remedies {
+    /// The key of the noise streams.
+    #[serde(default)]
+    pub seed: u64,
+    /// (a) Gaussian joint-space noise added to the executed fine move; eq. (3) is then written
+    /// for the executed move ([`crate::equations::jacobian_update_executed`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exploration: Option<Exploration>,
+    /// (b) A second, learning-only arm movement after the fine move, whose observation feeds
+    /// eq. (3) in place of the fine move's; its error is not the trial's error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub probe: Option<Probe>,
+    /// (c) The Widrow-Hoff step of eq. (3), in `(0, 1]` (the paper's optimal step is 1):
+    /// `A* = A_s + step (dtheta - A_s dv) dv^T / |dv|^2`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+    /// (d) A trust region on the fine move (radians): `dtheta` is scaled down to this length
+    /// when longer (Jägersand-style), and eq. (3) is written for the executed move.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_fine_move: Option<f64>,
+}
+
+/// Exploration noise on the fine move: `N(0, sigma(t)^2)` per joint for trials `t < until`,
+/// none from `until` on. `sigma(t) = sigma` or, with `sigma_final`, the geometric decay
+/// `sigma (sigma_final / sigma)^(t / until)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exploration {
+    /// The noise's standard deviation, radians per joint.
+    pub sigma: f64,
+    /// The first trial without noise.
+    pub until: u64,
+    /// The standard deviation reached at `until` when the noise decays.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma_final: Option<f64>,
+}
+
+/// The probe: after the fine move (seen at `v_f`), a second correction
+/// `dtheta_p = A_s (u - v_f) + xi`, `xi ~ N(0, sigma^2)` per joint, seen at `v_p`; eq. (3) learns
+/// from `(dtheta_p, v_p - v_f)`. Counted in [`crate::Stats::probe_moves`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// The probe's noise, radians per joint (0: the plain second correction).
+    pub sigma: f64,
+    /// The first trial without a probe (absent: probe forever).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<u64>,
+}
+
+/// What the remedies do on one trial (`None` from [`Remedies::at`]: nothing, the paper's trial).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ActiveRemedies {
+    pub(crate) seed: u64,
+    /// Exploration noise of this trial (`> 0`).
+    pub(crate) explore: Option<f64>,
+    /// The probe's noise (`>= 0`), when it probes.
+    pub(crate) probe: Option<f64>,
+    /// Eq. (3)'s step (1 when absent).
+    pub(crate) step: f64,
+    pub(crate) max_fine_move: Option<f64>,
+}
+
+impl Remedies {
+    /// The remedies in force on trial `t`, or `None` when none is (then the trial is the paper's).
+    pub(crate) fn at(&self, t: u64) -> Option<ActiveRemedies> {
+        let explore = self.exploration.and_then(|e| {
+            (t < e.until).then(|| match e.sigma_final {
+                None => e.sigma,
+                Some(f) => e.sigma * (f / e.sigma).powf(t as f64 / e.until as f64),
+            })
+        });
+        let probe = self
+            .probe
+            .and_then(|p| p.until.is_none_or(|u| t < u).then_some(p.sigma));
+        let active = ActiveRemedies {
+            seed: self.seed,
+            explore,
+            probe,
+            step: self.step.unwrap_or(1.0),
+            max_fine_move: self.max_fine_move,
+        };
+        (explore.is_some()
+            || probe.is_some()
+            || self.step.is_some()
+            || self.max_fine_move.is_some())
+        .then_some(active)
+    }
+
+    /// Checks every switch's values, naming the field (`learning.remedies.exploration.sigma`).
+    pub fn validate(&self) -> Result<(), VisuomotorError> {
+        let f = |name: &str| format!("learning.remedies.{name}");
+        if let Some(e) = &self.exploration {
+            positive(&f("exploration.sigma"), e.sigma)?;
+            if e.until == 0 {
+                return Err(VisuomotorError::Invalid {
+                    field: f("exploration.until"),
+                    expected: "a trial > 0".into(),
+                    got: "0".into(),
+                });
+            }
+            if let Some(s) = e.sigma_final {
+                positive(&f("exploration.sigma_final"), s)?;
+            }
+        }
+        if let Some(p) = &self.probe
+            && !(p.sigma.is_finite() && p.sigma >= 0.0)
+        {
+            return Err(VisuomotorError::Invalid {
+                field: f("probe.sigma"),
+                expected: "a finite number >= 0".into(),
+                got: p.sigma.to_string(),
+            });
+        }
+        if let Some(step) = self.step
+            && !(step > 0.0 && step <= 1.0)
+        {
+            return Err(VisuomotorError::Invalid {
+                field: f("step"),
+                expected: "a number in (0, 1]".into(),
+                got: step.to_string(),
+            });
+        }
+        if let Some(m) = self.max_fine_move {
+            positive(&f("max_fine_move"), m)?;
+        }
+        Ok(())
+    }
 }
 
 impl LearningParams {
@@ -110,6 +260,7 @@ impl LearningParams {
             a_init_scale: 0.3,
             dv_min: 1e-9,
             neighbourhood: Neighbourhood::Exact,
+            remedies: None,
         }
     }
 
@@ -144,7 +295,7 @@ impl LearningParams {
     }
 
     /// Checks every value: schedules positive and finite, `t_max > 0`, scales finite and positive,
-    /// a truncation cutoff in `(0, 1)`.
+    /// a truncation cutoff in `(0, 1)`, the remedies' values ([`Remedies::validate`]).
     pub fn validate(&self) -> Result<(), VisuomotorError> {
         for (name, s) in [
             ("eps", &self.eps),
@@ -179,6 +330,9 @@ impl LearningParams {
                     got: cutoff.to_string(),
                 });
             }
+        }
+        if let Some(r) = &self.remedies {
+            r.validate()?;
         }
         Ok(())
     }
@@ -249,6 +403,171 @@ mod tests {
         }
         let ok = LearningParams {
             neighbourhood: Neighbourhood::Truncated { cutoff: 1e-6 },
+            ..LearningParams::paper_default()
+        };
+        ok.validate().unwrap();
+    }
+
+    #[test]
+    fn remedies_default_to_none_and_round_trip() {
+        let p = LearningParams::paper_default();
+        let json = serde_json::to_string(&p).unwrap();
+        assert!(!json.contains("remedies"), "none is not written: {json}");
+        assert_eq!(
+            serde_json::from_str::<LearningParams>(&json)
+                .unwrap()
+                .remedies,
+            None
+        );
+        let r = Remedies {
+            seed: 3,
+            exploration: Some(Exploration {
+                sigma: 0.03,
+                until: 5000,
+                sigma_final: None,
+            }),
+            ..Remedies::default()
+        };
+        let with = LearningParams {
+            remedies: Some(r.clone()),
+            ..p
+        };
+        let json = serde_json::to_string(&with).unwrap();
+        assert!(
+            json.ends_with(r#""remedies":{"seed":3,"exploration":{"sigma":0.03,"until":5000}}}"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<LearningParams>(&json).unwrap(), with);
+        let probe: Remedies = serde_json::from_str(r#"{"probe":{"sigma":0.03}}"#).unwrap();
+        assert_eq!(probe.seed, 0);
+        assert_eq!(probe.probe.unwrap().until, None);
+        assert!(serde_json::from_str::<Remedies>(r#"{"noise":1}"#).is_err());
+        // The schedule: noise until `until`, then the paper's trial (`at` is None).
+        assert_eq!(r.at(4999).unwrap().explore, Some(0.03));
+        assert_eq!(r.at(5000), None);
+        assert_eq!(Remedies::default().at(0), None);
+        let decaying = Remedies {
+            exploration: Some(Exploration {
+                sigma_final: Some(0.003),
+                ..r.exploration.unwrap()
+            }),
+            ..r
+        };
+        let mid = decaying.at(2500).unwrap().explore.unwrap();
+        assert!((mid - 0.03 * 0.1f64.sqrt()).abs() < 1e-12, "{mid}");
+    }
+
+    #[test]
+    fn bad_remedies_name_the_field() {
+        let e = Exploration {
+            sigma: 0.03,
+            until: 10,
+            sigma_final: None,
+        };
+        let bad = [
+            (
+                "exploration.sigma",
+                Remedies {
+                    exploration: Some(Exploration {
+                        sigma: f64::NAN,
+                        ..e
+                    }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "exploration.sigma",
+                Remedies {
+                    exploration: Some(Exploration { sigma: 0.0, ..e }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "exploration.until",
+                Remedies {
+                    exploration: Some(Exploration { until: 0, ..e }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "exploration.sigma_final",
+                Remedies {
+                    exploration: Some(Exploration {
+                        sigma_final: Some(-1.0),
+                        ..e
+                    }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "probe.sigma",
+                Remedies {
+                    probe: Some(Probe {
+                        sigma: -0.1,
+                        until: None,
+                    }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "probe.sigma",
+                Remedies {
+                    probe: Some(Probe {
+                        sigma: f64::INFINITY,
+                        until: None,
+                    }),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "step",
+                Remedies {
+                    step: Some(0.0),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "step",
+                Remedies {
+                    step: Some(1.5),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "step",
+                Remedies {
+                    step: Some(f64::NAN),
+                    ..Remedies::default()
+                },
+            ),
+            (
+                "max_fine_move",
+                Remedies {
+                    max_fine_move: Some(0.0),
+                    ..Remedies::default()
+                },
+            ),
+        ];
+        for (field, r) in bad {
+            let p = LearningParams {
+                remedies: Some(r),
+                ..LearningParams::paper_default()
+            };
+            let msg = p.validate().unwrap_err().to_string();
+            assert!(
+                msg.contains(&format!("learning.remedies.{field}")),
+                "{field}: {msg}"
+            );
+        }
+        let ok = LearningParams {
+            remedies: Some(Remedies {
+                probe: Some(Probe {
+                    sigma: 0.0,
+                    until: Some(1),
+                }),
+                step: Some(1.0),
+                ..Remedies::default()
+            }),
             ..LearningParams::paper_default()
         };
         ok.validate().unwrap();

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::VisuomotorError;
 use crate::equations::{self, sub4};
-use crate::params::{LearningParams, Rule};
+use crate::params::{ActiveRemedies, LearningParams, Rule};
 use crate::topology::{LatticeTopology, Topology};
 use crate::world::{Arm, Eyes, WorkSpace};
 
@@ -53,6 +53,37 @@ pub struct Stats {
     pub unseen_fine: u64,
     /// Trials whose `theta*` (eq. 5) was not finite, so that eq. (6) was skipped.
     pub theta_updates_skipped: u64,
+    /// Probe moves made (the remedy [`crate::Probe`]): learning-only arm movements. Not written
+    /// when 0, so files without remedies keep their bytes.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub probe_moves: u64,
+    /// Probe moves whose end effector the cameras did not see (eq. (3) skipped; also counted in
+    /// `a_updates_skipped`). Not written when 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unseen_probe: u64,
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
+}
+
+/// The noise stream of trial `t` for the remedies: ChaCha8 keyed by `seed`, stream `t`
+/// (see [`crate::Remedies`]).
+pub(crate) fn remedy_rng(seed: u64, trial: u64) -> rand_chacha::ChaCha8Rng {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(trial);
+    rng
+}
+
+/// Adds `N(0, sigma^2)` to every entry of `x`, each normal by Box-Muller from two uniform draws
+/// (`sqrt(-2 ln u1) cos(2 pi u2)`, `u1` in `(0, 1]`).
+pub(crate) fn add_normals<R: Rng>(rng: &mut R, sigma: f64, x: &mut [f64]) {
+    for xk in x {
+        let u1 = 1.0 - rng.random::<f64>();
+        let u2: f64 = rng.random();
+        *xk += sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+    }
 }
 
 impl Stats {
@@ -92,6 +123,14 @@ pub struct TrialRecord {
     pub x_fine: DVec3,
     /// Whether eq. (3) was skipped on this trial.
     pub a_update_skipped: bool,
+    /// Whether a probe move (the remedy [`crate::Probe`]) was made after the fine move.
+    pub probed: bool,
+    /// The posture after the probe, `theta_fine + A_s (u - v_f) + xi` (when `probed`).
+    pub theta_probe: Vec<f64>,
+    /// The end effector after the probe (true position; when `probed`).
+    pub x_probe: DVec3,
+    /// The end effector seen after the probe (`None` when unseen or no probe).
+    pub v_probe: Option<[f64; 4]>,
 }
 
 impl TrialRecord {
@@ -127,6 +166,10 @@ struct Scratch {
     /// The winner's `A_s` after eq. (4), for eq. (5).
     a_new: Vec<f64>,
     theta_star: Vec<f64>,
+    /// The executed fine move (remedies only).
+    dtheta: Vec<f64>,
+    /// The executed probe move (remedies only).
+    dtheta_probe: Vec<f64>,
 }
 
 impl Scratch {
@@ -137,6 +180,8 @@ impl Scratch {
             a_star: vec![0.0; joints * 4],
             a_new: vec![0.0; joints * 4],
             theta_star: vec![0.0; joints],
+            dtheta: vec![0.0; joints],
+            dtheta_probe: vec![0.0; joints],
         }
     }
 }
@@ -347,6 +392,8 @@ impl<T: Topology> Network<T> {
         rec.trial = self.stats.trials;
         rec.target = target;
         rec.a_update_skipped = false;
+        rec.probed = false;
+        rec.v_probe = None;
         rec.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
         rec.winner = self.winner(&rec.u);
         rec.theta_gross.clear();
@@ -384,6 +431,60 @@ impl<T: Topology> Network<T> {
         Ok(())
     }
 
+    /// The fine move of a trial with remedies in force (`act`), after a seen gross move: eq. (1)'s
+    /// `dtheta`, scaled into the trust region ([`equations::trust_region`]), plus exploration
+    /// noise; then, with a probe, the learning-only second move `A_s (u - v_f) + xi`. The
+    /// executed moves are kept in the scratch for eq. (3).
+    fn fine_move_remedied<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &mut self,
+        arm: &A,
+        eyes: &E,
+        rec: &mut TrialRecord,
+        act: &ActiveRemedies,
+    ) -> Result<(), Skip> {
+        let (s, n) = (rec.winner, self.joints);
+        let from = match self.params.rule {
+            Rule::New => rec.v_i,
+            Rule::Old => self.w[s],
+        };
+        let a_s = &self.a[s * 4 * n..(s + 1) * 4 * n];
+        let sc = &mut self.scratch;
+        let mut rng = remedy_rng(act.seed, rec.trial);
+        equations::fine_move(a_s, &rec.u, &from, &mut sc.dtheta);
+        if let Some(max) = act.max_fine_move {
+            equations::trust_region(&mut sc.dtheta, max);
+        }
+        if let Some(sigma) = act.explore {
+            add_normals(&mut rng, sigma, &mut sc.dtheta);
+        }
+        rec.theta_fine.clear();
+        rec.theta_fine
+            .extend(sc.dtheta.iter().zip(&rec.theta_gross).map(|(d, g)| d + g));
+        rec.x_fine = arm.end_effector(&rec.theta_fine);
+        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
+        if let Some(sigma) = act.probe {
+            rec.probed = true;
+            self.stats.probe_moves += 1;
+            equations::fine_move(a_s, &rec.u, &rec.v_f, &mut sc.dtheta_probe);
+            if sigma > 0.0 {
+                add_normals(&mut rng, sigma, &mut sc.dtheta_probe);
+            }
+            rec.theta_probe.clear();
+            rec.theta_probe.extend(
+                sc.dtheta_probe
+                    .iter()
+                    .zip(&rec.theta_fine)
+                    .map(|(d, f)| d + f),
+            );
+            rec.x_probe = arm.end_effector(&rec.theta_probe);
+            rec.v_probe = eyes.see(rec.x_probe);
+            if rec.v_probe.is_none() {
+                self.stats.unseen_probe += 1;
+            }
+        }
+        Ok(())
+    }
+
     /// Reaches `target` with learning off: the same gross and fine moves, the network untouched.
     /// The final posture is `rec.theta_fine` (Fig. 3's posture paths, using a trained map).
     ///
@@ -405,6 +506,11 @@ impl<T: Topology> Network<T> {
     ///
     /// `rec` is filled as far as the trial got (its buffers are reused: no allocation once warm).
     /// A skipped trial advances the trial counter and leaves the neurons untouched.
+    ///
+    /// With [`LearningParams::remedies`] in force on this trial, the fine move is the remedied one
+    /// (trust region, exploration noise, probe; see [`crate::Remedies`]) and eq. (3) is written
+    /// for the executed move ([`equations::jacobian_update_executed`]); with none in force the
+    /// trial is the paper's, to the bit.
     pub fn learn<A: Arm + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
@@ -412,9 +518,13 @@ impl<T: Topology> Network<T> {
         target: DVec3,
         rec: &mut TrialRecord,
     ) -> Result<(), Skip> {
+        let active = (self.params.remedies.as_ref()).and_then(|r| r.at(self.stats.trials));
         let moved = self
             .gross_move(arm, eyes, target, rec)
-            .and_then(|()| self.fine_move(arm, eyes, rec));
+            .and_then(|()| match &active {
+                None => self.fine_move(arm, eyes, rec),
+                Some(act) => self.fine_move_remedied(arm, eyes, rec, act),
+            });
         self.stats.trials += 1;
         if let Err(skip) = moved {
             self.stats.count(skip);
@@ -430,10 +540,31 @@ impl<T: Topology> Network<T> {
         let w_s = self.w[s];
         let dv = sub4(&rec.v_f, &rec.v_i);
 
-        // Eq. (3): A*, the winner's improved Jacobian estimate.
-        let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
+        // Eq. (3): A*, the winner's improved Jacobian estimate; with remedies, for the executed
+        // move (the probe's, when it probed).
         let a_s = &mut self.a[s * m..(s + 1) * m];
-        let has_a_star = equations::jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star);
+        let has_a_star = match &active {
+            None => {
+                let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
+                equations::jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star)
+            }
+            Some(act) => {
+                let (moved_by, seen) = match (rec.probed, rec.v_probe) {
+                    (false, _) => (&sc.dtheta, Some(dv)),
+                    (true, v_p) => (&sc.dtheta_probe, v_p.map(|v_p| sub4(&v_p, &rec.v_f))),
+                };
+                seen.is_some_and(|dv| {
+                    equations::jacobian_update_executed(
+                        a_s,
+                        moved_by,
+                        &dv,
+                        act.step,
+                        p.dv_min,
+                        &mut sc.a_star,
+                    )
+                })
+            }
+        };
 
         // Eq. (4) for the winner: the new A_s that eq. (5) needs. With sharing, the pass below
         // applies eq. (4) to every neuron, the winner by this same expression.

@@ -5,8 +5,9 @@
 
 use glam::DVec3;
 
-use super::{Network, Skip, TrialRecord};
+use super::{Network, Skip, TrialRecord, add_normals, remedy_rng};
 use crate::equations::{self, sub4};
+use crate::params::{ActiveRemedies, Rule};
 use crate::topology::Topology;
 use crate::world::{Arm, Eyes};
 
@@ -21,7 +22,18 @@ impl<T: Topology> Network<T> {
         target: DVec3,
         rec: &mut TrialRecord,
     ) -> Result<(), Skip> {
-        let moved = self.reach(arm, eyes, target, rec);
+        let active = self
+            .params
+            .remedies
+            .as_ref()
+            .and_then(|r| r.at(self.stats.trials));
+        let (mut dtheta, mut dtheta_probe) = (Vec::new(), Vec::new());
+        let moved = match &active {
+            None => self.reach(arm, eyes, target, rec),
+            Some(act) => {
+                self.reach_remedied(arm, eyes, target, rec, act, &mut dtheta, &mut dtheta_probe)
+            }
+        };
         self.stats.trials += 1;
         if let Err(skip) = moved {
             self.stats.count(skip);
@@ -36,11 +48,35 @@ impl<T: Topology> Network<T> {
         let w_s = self.w[s];
         let dv = sub4(&rec.v_f, &rec.v_i);
 
-        // Eq. (3).
-        let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
+        // Eq. (3); with remedies, for the executed move (the probe's when it probed).
         let mut a_star = vec![0.0; m];
-        let has_a_star =
-            equations::jacobian_update(self.a(s), &residual, &dv, p.dv_min, &mut a_star);
+        let has_a_star = if let Some(act) = &active {
+            if !rec.probed {
+                equations::jacobian_update_executed(
+                    self.a(s),
+                    &dtheta,
+                    &dv,
+                    act.step,
+                    p.dv_min,
+                    &mut a_star,
+                )
+            } else if let Some(v_p) = rec.v_probe {
+                let dv_p = sub4(&v_p, &rec.v_f);
+                equations::jacobian_update_executed(
+                    self.a(s),
+                    &dtheta_probe,
+                    &dv_p,
+                    act.step,
+                    p.dv_min,
+                    &mut a_star,
+                )
+            } else {
+                false
+            }
+        } else {
+            let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
+            equations::jacobian_update(self.a(s), &residual, &dv, p.dv_min, &mut a_star)
+        };
         // Eq. (4): the winner alone, or (with sharing) every neuron below; `a_new` for eq. (5).
         let mut a_new = self.a(s).to_vec();
         if has_a_star {
@@ -82,6 +118,64 @@ impl<T: Topology> Network<T> {
             if h[r] >= cut {
                 let w_r = std::slice::from_mut(&mut self.w[r]);
                 som_lattice::kohonen_step(w_r, &rec.u, eps, &[h[r]]);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<T: Topology> Network<T> {
+    /// The two moves of a trial with remedies in force, plainly: the gross move, eq. (1)'s
+    /// `dtheta` clamped by the trust region, exploration noise, the fine move; then the probe.
+    /// The executed moves are returned in `dtheta` and `dtheta_probe`.
+    #[allow(clippy::too_many_arguments)]
+    fn reach_remedied<A: Arm + ?Sized, E: Eyes + ?Sized>(
+        &mut self,
+        arm: &A,
+        eyes: &E,
+        target: DVec3,
+        rec: &mut TrialRecord,
+        act: &ActiveRemedies,
+        dtheta: &mut Vec<f64>,
+        dtheta_probe: &mut Vec<f64>,
+    ) -> Result<(), Skip> {
+        self.gross_move(arm, eyes, target, rec)?;
+        let s = rec.winner;
+        let a_s = self.a(s).to_vec();
+        let from = if self.params.rule == Rule::New {
+            rec.v_i
+        } else {
+            self.w[s]
+        };
+        let mut rng = remedy_rng(act.seed, rec.trial);
+        *dtheta = vec![0.0; self.joints];
+        equations::fine_move(&a_s, &rec.u, &from, dtheta);
+        if let Some(max) = act.max_fine_move {
+            equations::trust_region(dtheta, max);
+        }
+        if let Some(sigma) = act.explore {
+            add_normals(&mut rng, sigma, dtheta);
+        }
+        rec.theta_fine = (0..self.joints)
+            .map(|j| rec.theta_gross[j] + dtheta[j])
+            .collect();
+        rec.x_fine = arm.end_effector(&rec.theta_fine);
+        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
+        if let Some(sigma) = act.probe {
+            rec.probed = true;
+            self.stats.probe_moves += 1;
+            *dtheta_probe = vec![0.0; self.joints];
+            equations::fine_move(&a_s, &rec.u, &rec.v_f, dtheta_probe);
+            if sigma > 0.0 {
+                add_normals(&mut rng, sigma, dtheta_probe);
+            }
+            rec.theta_probe = (0..self.joints)
+                .map(|j| rec.theta_fine[j] + dtheta_probe[j])
+                .collect();
+            rec.x_probe = arm.end_effector(&rec.theta_probe);
+            rec.v_probe = eyes.see(rec.x_probe);
+            if rec.v_probe.is_none() {
+                self.stats.unseen_probe += 1;
             }
         }
         Ok(())

@@ -2,7 +2,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::TrialRecord;
-use crate::{Eq5Reading, LearningParams, Neighbourhood, PaperSetup, Rule};
+use crate::{
+    Eq5Reading, Exploration, LearningParams, Neighbourhood, PaperSetup, Probe, Remedies, Rule,
+};
 
 /// [`super::Network::learn`] (the fused pass) against `learn_reference` (the plain update) over
 /// whole seeded runs on the paper's setup: the same outcome, record, counters and every bit of
@@ -22,17 +24,96 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             }
         }
     }
+    let mut cases: Vec<_> = cases.into_iter().map(|c| (c, None)).collect();
     for eq5 in [Eq5Reading::Printed, Eq5Reading::Full] {
-        cases.push((Rule::New, eq5, Neighbourhood::Exact, true));
+        cases.push(((Rule::New, eq5, Neighbourhood::Exact, true), None));
     }
-    for (seed, (rule, eq5, neighbourhood, share_a)) in (1..).zip(cases) {
-        let case = format!("{rule:?} {eq5:?} {neighbourhood:?} share_a {share_a}");
+    // Each remedy on its own (switching off mid-run where it has a schedule), then all at once.
+    let exploration = Exploration {
+        sigma: 0.03,
+        until: 1200,
+        sigma_final: None,
+    };
+    let remedies = [
+        Remedies {
+            seed: 5,
+            exploration: Some(exploration),
+            ..Remedies::default()
+        },
+        Remedies {
+            seed: 6,
+            exploration: Some(Exploration {
+                sigma_final: Some(0.003),
+                ..exploration
+            }),
+            ..Remedies::default()
+        },
+        Remedies {
+            seed: 7,
+            probe: Some(Probe {
+                sigma: 0.03,
+                until: Some(2000),
+            }),
+            ..Remedies::default()
+        },
+        Remedies {
+            probe: Some(Probe {
+                sigma: 0.0,
+                until: None,
+            }),
+            ..Remedies::default()
+        },
+        Remedies {
+            step: Some(0.5),
+            ..Remedies::default()
+        },
+        Remedies {
+            max_fine_move: Some(0.05),
+            ..Remedies::default()
+        },
+        Remedies {
+            seed: 8,
+            exploration: Some(exploration),
+            probe: Some(Probe {
+                sigma: 0.02,
+                until: None,
+            }),
+            step: Some(0.7),
+            max_fine_move: Some(0.1),
+        },
+    ];
+    for r in remedies {
+        cases.push((
+            (Rule::New, Eq5Reading::Derived, Neighbourhood::Exact, true),
+            Some(r),
+        ));
+    }
+    cases.push((
+        (
+            Rule::Old,
+            Eq5Reading::Derived,
+            Neighbourhood::Truncated { cutoff: 1e-3 },
+            false,
+        ),
+        Some(Remedies {
+            seed: 9,
+            exploration: Some(exploration),
+            probe: Some(Probe {
+                sigma: 0.03,
+                until: None,
+            }),
+            ..Remedies::default()
+        }),
+    ));
+    for (seed, ((rule, eq5, neighbourhood, share_a), remedies)) in (1..).zip(cases) {
+        let case = format!("{rule:?} {eq5:?} {neighbourhood:?} share_a {share_a} {remedies:?}");
         let params = LearningParams {
             rule,
             eq5,
             neighbourhood,
             share_a,
             t_max: 1500.0,
+            remedies,
             ..LearningParams::paper_default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -57,4 +138,61 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
         }
         assert!(fused.stats.trials == 2500 && fused.is_finite(), "{case}");
     }
+}
+
+/// A map saved mid-run with remedies on resumes with exactly the noise it would have drawn (the
+/// noise of trial `t` depends only on the remedies' seed and `t`); without remedies nothing new
+/// is written.
+#[test]
+fn a_saved_map_with_remedies_resumes_to_the_bit() {
+    let setup = PaperSetup::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let plain = setup
+        .network(LearningParams::paper_default(), &mut rng)
+        .unwrap();
+    let json = plain.to_json();
+    assert!(
+        !json.contains("remedies") && !json.contains("probe"),
+        "{}",
+        &json[..300]
+    );
+    let params = LearningParams {
+        remedies: Some(Remedies {
+            seed: 4,
+            exploration: Some(Exploration {
+                sigma: 0.03,
+                until: 400,
+                sigma_final: None,
+            }),
+            probe: Some(Probe {
+                sigma: 0.03,
+                until: None,
+            }),
+            ..Remedies::default()
+        }),
+        ..LearningParams::paper_default()
+    };
+    let mut net = setup.network(params, &mut rng).unwrap();
+    let mut rec = TrialRecord::default();
+    for _ in 0..300 {
+        let _ = net.learn(
+            &setup.arm,
+            &setup.eyes,
+            setup.work_space.sample(&mut rng),
+            &mut rec,
+        );
+    }
+    assert!(net.stats.probe_moves > 250, "{:?}", net.stats);
+    assert!(rec.probed && rec.theta_probe.len() == 5);
+    let mut back = super::Network::from_json(&net.to_json()).unwrap();
+    assert_eq!(back.stats, net.stats);
+    let mut rec_b = TrialRecord::default();
+    for _ in 0..200 {
+        let x = setup.work_space.sample(&mut rng);
+        let a = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let b = back.learn(&setup.arm, &setup.eyes, x, &mut rec_b);
+        assert_eq!((a, &rec), (b, &rec_b));
+    }
+    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(bits(&net), bits(&back));
 }
