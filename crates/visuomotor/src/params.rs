@@ -107,7 +107,9 @@ pub struct LearningParams {
 /// `[learning.remedies.exploration]` and `[learning.remedies.probe]`.
 ///
 /// **Randomness.** Exploration and probe noise of trial `t` come from ChaCha8 keyed by
-/// `seed` ([`rand::SeedableRng::seed_from_u64`]) on stream `t`: no RNG state besides `seed` and
+/// `seed` ([`rand::SeedableRng::seed_from_u64`]) on stream `2^63 + t` (so never the streams 0
+/// and 1 that the examples and `vmc` use for the initial map and the targets, even when `seed`
+/// is the run's seed): no RNG state besides `seed` and
 /// the trial counter, so a saved map resumes with exactly the noise it would have drawn, and the
 /// caller's RNG (targets, initial map) is never touched. Per trial, the exploration noise is
 /// drawn first (n normals), then the probe's (n normals), each normal by Box-Muller from two

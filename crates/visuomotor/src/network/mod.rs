@@ -67,12 +67,13 @@ fn is_zero(x: &u64) -> bool {
     *x == 0
 }
 
-/// The noise stream of trial `t` for the remedies: ChaCha8 keyed by `seed`, stream `t`
-/// (see [`crate::Remedies`]).
+/// The noise stream of trial `t` for the remedies: ChaCha8 keyed by `seed`, stream `2^63 + t`
+/// (see [`crate::Remedies`]; never the low streams 0, 1 that callers use for the initial map
+/// and the targets, even with the same seed).
 pub(crate) fn remedy_rng(seed: u64, trial: u64) -> rand_chacha::ChaCha8Rng {
     use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(trial);
+    rng.set_stream((1 << 63) | trial);
     rng
 }
 
