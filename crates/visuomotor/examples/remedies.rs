@@ -13,8 +13,10 @@
 //!
 //! ```sh
 //! cargo run --release -p visuomotor --example remedies -- --seeds 100..150 [--trials 10000]
-//!     [--only baseline,probe-0.03] [--body paper|links-equal|7dof] [--threads 2]
+//!     [--only baseline,probe-0.03] [--body paper|links-equal|7dof] [--threads 2] [--trace]
 //! ```
+//!
+//! `--trace` prints, instead of the table, each run's 500-trial mean errors and end state.
 //!
 //! Runs are spread over `--threads` scoped threads by seed; every run is independent and the
 //! table is assembled in seed order, so the output does not depend on the thread count.
@@ -25,11 +27,15 @@ use std::ops::Range;
 use rand::SeedableRng;
 use visuomotor::{Exploration, LearningParams, PaperSetup, Probe, Remedies, TrialRecord};
 
-/// The candidates: a name and the remedies (`None` is the paper's rule). Fixed a priori from the
-/// prototype's leads (spec: parameters chosen on development seeds only).
+/// The candidates: a name and the remedies (`None` is the paper's rule). The first eight were
+/// fixed a priori from the prototype's leads; the rest were added after their table (on the
+/// development seeds 100..150): the noisy remedies blew `A` up on some seeds within the first
+/// 500 trials (null-space noise of the redundant arm: `|dv|` tiny for a sizeable `dtheta`), hence
+/// the damping of eq. (3); and the trust region of 0.1 rad cut needed corrections, hence 0.3.
 fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
     let explore = |sigma, until, sigma_final| Remedies {
         exploration: Some(Exploration {
+            from: 0,
             sigma,
             until,
             sigma_final,
@@ -37,8 +43,25 @@ fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
         ..Remedies::default()
     };
     let probe = |sigma, until| Remedies {
-        probe: Some(Probe { sigma, until }),
+        probe: Some(Probe {
+            from: 0,
+            sigma,
+            until,
+        }),
         ..Remedies::default()
+    };
+    let damped = |r: Remedies, d| Remedies {
+        damping: Some(d),
+        ..r
+    };
+    let late = |mut r: Remedies, from| {
+        if let Some(e) = &mut r.exploration {
+            e.from = from;
+        }
+        if let Some(p) = &mut r.probe {
+            p.from = from;
+        }
+        r
     };
     vec![
         ("baseline", None),
@@ -62,6 +85,55 @@ fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
             Some(Remedies {
                 max_fine_move: Some(0.1),
                 ..Remedies::default()
+            }),
+        ),
+        // Added after the first table (see above).
+        (
+            "trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..Remedies::default()
+            }),
+        ),
+        ("damp-0.01", Some(damped(Remedies::default(), 0.01))),
+        (
+            "explore-0.03-off5000-damp-0.003",
+            Some(damped(explore(0.03, 5000, None), 0.003)),
+        ),
+        (
+            "explore-0.03-off5000-damp-0.01",
+            Some(damped(explore(0.03, 5000, None), 0.01)),
+        ),
+        (
+            "probe-0.03-damp-0.003",
+            Some(damped(probe(0.03, None), 0.003)),
+        ),
+        (
+            "probe-0.03-damp-0.01",
+            Some(damped(probe(0.03, None), 0.01)),
+        ),
+        // Added after the second table: noise only once the map has unfolded.
+        (
+            "explore-0.03-1000..5000",
+            Some(late(explore(0.03, 5000, None), 1000)),
+        ),
+        (
+            "explore-0.03-1000..5000-damp-0.01",
+            Some(late(damped(explore(0.03, 5000, None), 0.01), 1000)),
+        ),
+        (
+            "probe-0.03-from1000-damp-0.01",
+            Some(late(damped(probe(0.03, None), 0.01), 1000)),
+        ), // Added after the third table: around the best so far.
+        (
+            "explore-0.03-off5000-damp-0.03",
+            Some(damped(explore(0.03, 5000, None), 0.03)),
+        ),
+        (
+            "explore-0.03-off5000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..damped(explore(0.03, 5000, None), 0.01)
             }),
         ),
     ]
@@ -93,6 +165,17 @@ fn run(
     remedies: Option<Remedies>,
     trials: usize,
 ) -> (Vec<f64>, u64) {
+    let (errors, net) = run_net(setup, seed, remedies, trials);
+    (errors, net.stats().probe_moves)
+}
+
+/// [`run`], returning the trained network.
+fn run_net(
+    setup: &PaperSetup,
+    seed: u64,
+    remedies: Option<Remedies>,
+    trials: usize,
+) -> (Vec<f64>, visuomotor::Network) {
     let (arm, eyes, work_space) = (&setup.arm, &setup.eyes, &setup.work_space);
     let d = work_space.linear_dimension();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -114,7 +197,34 @@ fn run(
             }
         })
         .collect();
-    (errors, net.stats().probe_moves)
+    (errors, net)
+}
+
+/// `--trace`: per candidate and seed, the 500-trial mean errors (% of D), the largest `|A_r|`
+/// (Frobenius) over the neurons at the end and the counters.
+fn trace(setup: &PaperSetup, list: &[(&str, Option<Remedies>)], seeds: &[u64], trials: usize) {
+    for (name, remedies) in list {
+        for &seed in seeds {
+            let (e, net) = run_net(setup, seed, remedies.clone(), trials);
+            let curve: Vec<String> = (0..trials / 500)
+                .map(|k| format!("{:.2}", 100.0 * window(&e, k * 500..(k + 1) * 500)))
+                .collect();
+            let a_max = (0..net.node_count())
+                .map(|r| net.a(r).iter().map(|x| x * x).sum::<f64>().sqrt())
+                .fold(0.0, f64::max);
+            let worst = e
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(0.0, f64::max);
+            println!(
+                "{name} seed {seed}: per 500 trials {}; max |A_r| {a_max:.3}; worst trial {:.1}; {:?}",
+                curve.join(" "),
+                100.0 * worst,
+                net.stats()
+            );
+        }
+    }
 }
 
 /// The mean of the finite errors of trials `range` (clipped to the run).
@@ -149,6 +259,7 @@ fn usage(msg: &str) -> ! {
 fn main() {
     let (mut seeds, mut trials, mut threads) = (100u64..150, 10_000usize, 2usize);
     let (mut only, mut body) = (None::<Vec<String>>, "paper".to_string());
+    let mut trace_mode = false;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = || {
@@ -176,6 +287,7 @@ fn main() {
             }
             "--only" => only = Some(value().split(',').map(String::from).collect()),
             "--body" => body = value(),
+            "--trace" => trace_mode = true,
             "--help" | "-h" => usage(""),
             other => usage(&format!("unknown argument {other}")),
         }
@@ -191,6 +303,9 @@ fn main() {
         list.retain(|(n, _)| only.iter().any(|o| o == n));
     }
     let seed_list: Vec<u64> = seeds.clone().collect();
+    if trace_mode {
+        return trace(&setup, &list, &seed_list, trials);
+    }
     // e(t) at 6000 and 200 (and at 10 000 in longer runs).
     let checkpoints: Vec<usize> = [10_000, 6000, 200]
         .into_iter()
@@ -248,7 +363,7 @@ fn main() {
         let bad: Vec<String> = runs
             .iter()
             .zip(&finals)
-            .filter(|(_, f)| !(**f < 1.0))
+            .filter(|(_, f)| **f >= 1.0)
             .map(|((seed, _, _), f)| format!("{seed}:{f:.2}"))
             .collect();
         let probes: u64 = runs.iter().map(|r| r.2).sum();

@@ -90,8 +90,10 @@ pub fn jacobian_update(
 
 /// Eq. (3) written for an executed move `dtheta` that need not be `A_s (u - v_i)` (remedies:
 /// exploration noise, a probe, a trust region; spec §2's form of the old rule), with a
-/// Widrow-Hoff `step` in `(0, 1]`: `A* = A_s + step (dtheta - A_s dv) dv^T / |dv|^2`, so that
-/// with `step = 1`, `A* dv = dtheta`.
+/// Widrow-Hoff `step` in `(0, 1]` and a `damping` `d >= 0` (retina units):
+/// `A* = A_s + step (dtheta - A_s dv) dv^T / (|dv|^2 + d^2)`, so that with `step = 1` and
+/// `d = 0`, `A* dv = dtheta`. The damping keeps a move the cameras barely see (a redundant arm's
+/// null-space noise: `|dv|` tiny for a sizeable `dtheta`) from making `A*` huge.
 ///
 /// Writes `A*` into `a_star` and returns `false`, leaving `a_star` untouched, when
 /// `|dv| < dv_min` or the result is not finite, as [`jacobian_update`].
@@ -101,6 +103,7 @@ pub fn jacobian_update_executed(
     dtheta: &[f64],
     dv: &[f64; 4],
     step: f64,
+    damping: f64,
     dv_min: f64,
     a_star: &mut [f64],
 ) -> bool {
@@ -110,7 +113,7 @@ pub fn jacobian_update_executed(
     if !large_enough {
         return false;
     }
-    let g = step / dv2;
+    let g = step / (dv2 + damping * damping);
     let mut ok = true;
     for ((row, out), &dt) in a_s
         .chunks_exact(4)
@@ -267,6 +270,7 @@ mod tests {
             &dtheta,
             &dv,
             1.0,
+            0.0,
             1e-12,
             &mut a_star
         ));
@@ -286,11 +290,12 @@ mod tests {
             &planned,
             &dv,
             0.5,
+            0.0,
             1e-12,
             &mut a_star
         ));
         assert!(jacobian_update_executed(
-            &a, &planned, &dv, 0.5, 1e-12, &mut half
+            &a, &planned, &dv, 0.5, 0.0, 1e-12, &mut half
         ));
         for k in 0..20 {
             assert!(
@@ -299,7 +304,7 @@ mod tests {
             );
         }
         assert!(!jacobian_update_executed(
-            &a, &dtheta, &[0.0; 4], 1.0, 1e-9, &mut half
+            &a, &dtheta, &[0.0; 4], 1.0, 0.0, 1e-9, &mut half
         ));
     }
 

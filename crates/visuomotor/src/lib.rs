@@ -21,6 +21,10 @@
 //!    [`equations::share_output`] and [`som_lattice::kohonen_step`] for every neuron, bit for bit.
 //!
 //! [`Network::learn`] is that trial, top to bottom, and [`Network::reach`] its two moves alone.
+//! [`LearningParams::remedies`] (off by default, not the paper's) switches on remedies for the
+//! seeds the paper's rule leaves unconverged: exploration noise on the fine move, a
+//! learning-only probe move, a Widrow-Hoff step or a damping of eq. (3), a trust region on the
+//! fine move ([`Remedies`]); their noise comes from per-trial streams keyed by the table's seed.
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
 //! whose optimal-step descent eq. (3) is.
 //!

@@ -103,7 +103,7 @@ pub struct LearningParams {
 /// a named switch, off when absent. None of them is the paper's; with all of them off (or the
 /// table absent) a trial is the paper's trial to the bit.
 ///
-/// In a config, `[learning.remedies]` with `seed` and any of `step`, `max_fine_move`,
+/// In a config, `[learning.remedies]` with `seed` and any of `step`, `damping`, `max_fine_move`,
 /// `[learning.remedies.exploration]` and `[learning.remedies.probe]`.
 ///
 /// **Randomness.** Exploration and probe noise of trial `t` come from ChaCha8 keyed by
@@ -132,21 +132,29 @@ pub struct Remedies {
     /// `A* = A_s + step (dtheta - A_s dv) dv^T / |dv|^2`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step: Option<f64>,
+    /// (e) A damping `d` of eq. (3) (retina units):
+    /// `A* = A_s + step (dtheta - A_s dv) dv^T / (|dv|^2 + d^2)`; see
+    /// [`crate::equations::jacobian_update_executed`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
     /// (d) A trust region on the fine move (radians): `dtheta` is scaled down to this length
     /// when longer (Jägersand-style), and eq. (3) is written for the executed move.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_fine_move: Option<f64>,
 }
 
-/// Exploration noise on the fine move: `N(0, sigma(t)^2)` per joint for trials `t < until`,
-/// none from `until` on. `sigma(t) = sigma` or, with `sigma_final`, the geometric decay
-/// `sigma (sigma_final / sigma)^(t / until)`.
+/// Exploration noise on the fine move: `N(0, sigma(t)^2)` per joint for trials
+/// `from <= t < until`, none otherwise. `sigma(t) = sigma` or, with `sigma_final`, the geometric
+/// decay `sigma (sigma_final / sigma)^(t / until)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Exploration {
     /// The noise's standard deviation, radians per joint.
     pub sigma: f64,
-    /// The first trial without noise.
+    /// The first trial with noise (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub from: u64,
+    /// The first trial without noise (after `from`).
     pub until: u64,
     /// The standard deviation reached at `until` when the noise decays.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -161,6 +169,9 @@ pub struct Exploration {
 pub struct Probe {
     /// The probe's noise, radians per joint (0: the plain second correction).
     pub sigma: f64,
+    /// The first trial with a probe (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub from: u64,
     /// The first trial without a probe (absent: probe forever).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub until: Option<u64>,
@@ -176,6 +187,8 @@ pub(crate) struct ActiveRemedies {
     pub(crate) probe: Option<f64>,
     /// Eq. (3)'s step (1 when absent).
     pub(crate) step: f64,
+    /// Eq. (3)'s damping (0 when absent).
+    pub(crate) damping: f64,
     pub(crate) max_fine_move: Option<f64>,
 }
 
@@ -183,24 +196,26 @@ impl Remedies {
     /// The remedies in force on trial `t`, or `None` when none is (then the trial is the paper's).
     pub(crate) fn at(&self, t: u64) -> Option<ActiveRemedies> {
         let explore = self.exploration.and_then(|e| {
-            (t < e.until).then(|| match e.sigma_final {
+            (e.from <= t && t < e.until).then(|| match e.sigma_final {
                 None => e.sigma,
                 Some(f) => e.sigma * (f / e.sigma).powf(t as f64 / e.until as f64),
             })
         });
         let probe = self
             .probe
-            .and_then(|p| p.until.is_none_or(|u| t < u).then_some(p.sigma));
+            .and_then(|p| (p.from <= t && p.until.is_none_or(|u| t < u)).then_some(p.sigma));
         let active = ActiveRemedies {
             seed: self.seed,
             explore,
             probe,
             step: self.step.unwrap_or(1.0),
+            damping: self.damping.unwrap_or(0.0),
             max_fine_move: self.max_fine_move,
         };
         (explore.is_some()
             || probe.is_some()
             || self.step.is_some()
+            || self.damping.is_some()
             || self.max_fine_move.is_some())
         .then_some(active)
     }
@@ -210,11 +225,11 @@ impl Remedies {
         let f = |name: &str| format!("learning.remedies.{name}");
         if let Some(e) = &self.exploration {
             positive(&f("exploration.sigma"), e.sigma)?;
-            if e.until == 0 {
+            if e.until <= e.from {
                 return Err(VisuomotorError::Invalid {
                     field: f("exploration.until"),
-                    expected: "a trial > 0".into(),
-                    got: "0".into(),
+                    expected: format!("a trial > exploration.from = {}", e.from),
+                    got: e.until.to_string(),
                 });
             }
             if let Some(s) = e.sigma_final {
@@ -238,6 +253,9 @@ impl Remedies {
                 expected: "a number in (0, 1]".into(),
                 got: step.to_string(),
             });
+        }
+        if let Some(d) = self.damping {
+            positive(&f("damping"), d)?;
         }
         if let Some(m) = self.max_fine_move {
             positive(&f("max_fine_move"), m)?;
@@ -340,6 +358,10 @@ impl LearningParams {
     }
 }
 
+fn is_zero(x: &u64) -> bool {
+    *x == 0
+}
+
 pub(crate) fn positive(field: &str, x: f64) -> Result<(), VisuomotorError> {
     if x.is_finite() && x > 0.0 {
         Ok(())
@@ -424,6 +446,7 @@ mod tests {
         let r = Remedies {
             seed: 3,
             exploration: Some(Exploration {
+                from: 0,
                 sigma: 0.03,
                 until: 5000,
                 sigma_final: None,
@@ -462,6 +485,7 @@ mod tests {
     #[test]
     fn bad_remedies_name_the_field() {
         let e = Exploration {
+            from: 0,
             sigma: 0.03,
             until: 10,
             sigma_final: None,
@@ -505,6 +529,7 @@ mod tests {
                 "probe.sigma",
                 Remedies {
                     probe: Some(Probe {
+                        from: 0,
                         sigma: -0.1,
                         until: None,
                     }),
@@ -515,6 +540,7 @@ mod tests {
                 "probe.sigma",
                 Remedies {
                     probe: Some(Probe {
+                        from: 0,
                         sigma: f64::INFINITY,
                         until: None,
                     }),
@@ -549,6 +575,13 @@ mod tests {
                     ..Remedies::default()
                 },
             ),
+            (
+                "damping",
+                Remedies {
+                    damping: Some(-1.0),
+                    ..Remedies::default()
+                },
+            ),
         ];
         for (field, r) in bad {
             let p = LearningParams {
@@ -564,6 +597,7 @@ mod tests {
         let ok = LearningParams {
             remedies: Some(Remedies {
                 probe: Some(Probe {
+                    from: 0,
                     sigma: 0.0,
                     until: Some(1),
                 }),

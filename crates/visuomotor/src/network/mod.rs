@@ -560,6 +560,7 @@ impl<T: Topology> Network<T> {
                         moved_by,
                         &dv,
                         act.step,
+                        act.damping,
                         p.dv_min,
                         &mut sc.a_star,
                     )

@@ -57,6 +57,7 @@ impl<T: Topology> Network<T> {
                     &dtheta,
                     &dv,
                     act.step,
+                    act.damping,
                     p.dv_min,
                     &mut a_star,
                 )
@@ -67,6 +68,7 @@ impl<T: Topology> Network<T> {
                     &dtheta_probe,
                     &dv_p,
                     act.step,
+                    act.damping,
                     p.dv_min,
                     &mut a_star,
                 )

@@ -30,6 +30,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
     }
     // Each remedy on its own (switching off mid-run where it has a schedule), then all at once.
     let exploration = Exploration {
+        from: 0,
         sigma: 0.03,
         until: 1200,
         sigma_final: None,
@@ -43,6 +44,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
         Remedies {
             seed: 6,
             exploration: Some(Exploration {
+                from: 300,
                 sigma_final: Some(0.003),
                 ..exploration
             }),
@@ -51,6 +53,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
         Remedies {
             seed: 7,
             probe: Some(Probe {
+                from: 0,
                 sigma: 0.03,
                 until: Some(2000),
             }),
@@ -58,6 +61,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
         },
         Remedies {
             probe: Some(Probe {
+                from: 0,
                 sigma: 0.0,
                 until: None,
             }),
@@ -72,13 +76,21 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             ..Remedies::default()
         },
         Remedies {
+            seed: 10,
+            exploration: Some(exploration),
+            damping: Some(0.01),
+            ..Remedies::default()
+        },
+        Remedies {
             seed: 8,
             exploration: Some(exploration),
             probe: Some(Probe {
+                from: 0,
                 sigma: 0.02,
                 until: None,
             }),
             step: Some(0.7),
+            damping: Some(0.01),
             max_fine_move: Some(0.1),
         },
     ];
@@ -99,6 +111,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             seed: 9,
             exploration: Some(exploration),
             probe: Some(Probe {
+                from: 0,
                 sigma: 0.03,
                 until: None,
             }),
@@ -160,11 +173,13 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
         remedies: Some(Remedies {
             seed: 4,
             exploration: Some(Exploration {
+                from: 0,
                 sigma: 0.03,
                 until: 400,
                 sigma_final: None,
             }),
             probe: Some(Probe {
+                from: 0,
                 sigma: 0.03,
                 until: None,
             }),
