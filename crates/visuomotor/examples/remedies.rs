@@ -135,6 +135,34 @@ fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
                 max_fine_move: Some(0.3),
                 ..damped(explore(0.03, 5000, None), 0.01)
             }),
+        ), // Sensitivity of the last one: half and double the noise, noise off at 3000 or 8000.
+        (
+            "explore-0.015-off5000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..damped(explore(0.015, 5000, None), 0.01)
+            }),
+        ),
+        (
+            "explore-0.06-off5000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..damped(explore(0.06, 5000, None), 0.01)
+            }),
+        ),
+        (
+            "explore-0.03-off3000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..damped(explore(0.03, 3000, None), 0.01)
+            }),
+        ),
+        (
+            "explore-0.03-off8000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..damped(explore(0.03, 8000, None), 0.01)
+            }),
         ),
     ]
 }

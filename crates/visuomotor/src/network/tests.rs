@@ -211,3 +211,48 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
     let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
     assert_eq!(bits(&net), bits(&back));
 }
+
+/// A remedy table with every switch off, or not yet on by its schedule, is the paper's trial to
+/// the bit: the same outcome, record, counters and state as no table at all.
+#[test]
+fn remedies_off_are_the_paper_trial_to_the_bit() {
+    let setup = PaperSetup::new();
+    let off = [
+        Remedies {
+            seed: 5,
+            ..Remedies::default()
+        },
+        Remedies {
+            exploration: Some(Exploration {
+                sigma: 0.03,
+                from: 500,
+                until: 600,
+                sigma_final: None,
+            }),
+            probe: Some(Probe {
+                sigma: 0.03,
+                from: 500,
+                until: None,
+            }),
+            ..Remedies::default()
+        },
+    ];
+    for remedies in off {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut paper = setup
+            .network(LearningParams::paper_default(), &mut rng)
+            .unwrap();
+        let mut other = paper.clone();
+        other.params.remedies = Some(remedies.clone());
+        let (mut rec_p, mut rec_o) = (TrialRecord::default(), TrialRecord::default());
+        for t in 0..500 {
+            let x = setup.work_space.sample(&mut rng);
+            let a = paper.learn(&setup.arm, &setup.eyes, x, &mut rec_p);
+            let b = other.learn(&setup.arm, &setup.eyes, x, &mut rec_o);
+            assert_eq!((a, &rec_p), (b, &rec_o), "{remedies:?} {t}");
+        }
+        let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
+        assert_eq!(bits(&paper), bits(&other), "{remedies:?}");
+        assert_eq!(paper.stats, other.stats);
+    }
+}
