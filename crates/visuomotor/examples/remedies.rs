@@ -18,6 +18,25 @@
 //!
 //! `--trace` prints, instead of the table, each run's 500-trial mean errors and end state.
 //!
+//! Measured (Intel Xeon @ 2.00GHz, 2 cores shared; development seeds 100..150, 10 000 trials,
+//! `cargo run --release -p visuomotor --example remedies -- --seeds 100..150 --threads 1`;
+//! final error median / mean, % of D):
+//!
+//! | candidate | paper body <1% | links-equal <1% | 7-joint <1% |
+//! |---|---|---|---|
+//! | baseline (the paper's rule) | 39/50 (0.313 / 1.169) | 44/50 | 29/50 |
+//! | explore-0.03-off5000-damp-0.01 | 49/50 (0.304 / 0.427) | 49/50 (one seed at 61%) | 49/50 |
+//! | explore-0.03-off5000-damp-0.01-trust-0.3 | 49/50 (0.297 / 0.316) | 50/50 | 48/50 (1.49, 1.56) |
+//!
+//! At 30 000 trials on seeds 100..120 both remedies keep 20/20 below 1% on the paper body and
+//! on the 7-joint arm (baseline 17/20 and 11/20); on seeds 120..150 the trust-region one keeps
+//! 29/30 (seed 145 stays at 1.13%; baseline 23/30). Every other candidate listed below did worse
+//! on the paper body (the full table is printed by the command above): a Widrow-Hoff step 0.5
+//! alone 38/50; undamped exploration 49/50 but one seed blown up (92%); decaying exploration
+//! 48/50 with a median of 0.57%; the probe 44/50 with 4 seeds blown up (probe noise 0: 21/50);
+//! trust regions 0.1 / 0.3 rad alone 26/50 / 42/50; damping alone 41/50; exploration from
+//! trial 1000 only 45/50 (48/50 damped).
+//!
 //! Runs are spread over `--threads` scoped threads by seed; every run is independent and the
 //! table is assembled in seed order, so the output does not depend on the thread count.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
