@@ -35,7 +35,9 @@
 //! alone 38/50; undamped exploration 49/50 but one seed blown up (92%); decaying exploration
 //! 48/50 with a median of 0.57%; the probe 44/50 with 4 seeds blown up (probe noise 0: 21/50);
 //! trust regions 0.1 / 0.3 rad alone 26/50 / 42/50; damping alone 41/50; exploration from
-//! trial 1000 only 45/50 (48/50 damped).
+//! trial 1000 only 45/50 (48/50 damped), from trial 250 (damped, trust 0.3) 47/50 with one seed
+//! at 26%. Noise 0.015 / 0.06 rad: 47/50 / 48/50; noise off at 3000 / 8000: 49/50 / 49/50.
+//! The price: the median error at trial 200 rises from 3.7% to 6.0-6.6% while the noise is on.
 //!
 //! Runs are spread over `--threads` scoped threads by seed; every run is independent and the
 //! table is assembled in seed order, so the output does not depend on the thread count.
@@ -181,6 +183,13 @@ fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
             Some(Remedies {
                 max_fine_move: Some(0.3),
                 ..damped(explore(0.03, 8000, None), 0.01)
+            }),
+        ), // Noise only after trial 250, so that the error at 200 is the paper's rule's (claim C1).
+        (
+            "explore-0.03-250..5000-damp-0.01-trust-0.3",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                ..late(damped(explore(0.03, 5000, None), 0.01), 250)
             }),
         ),
     ]
