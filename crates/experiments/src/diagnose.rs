@@ -16,9 +16,10 @@ use stereo_vision::StereoPair;
 use visuomotor::{LearningParams, Network};
 
 use crate::config::Setup;
-use crate::measure::{LEVEL, mean_over};
+use crate::measure::{LEVEL, error_at, mean_over};
 use crate::run;
 use crate::stats::quantile;
+use crate::suites::redundancy::landmarks::{EARLY, LATE};
 
 /// Diagnostics are taken every this many trials.
 pub const EVERY: u64 = 100;
@@ -140,15 +141,16 @@ pub fn summarise(
 }
 
 /// Trains a fresh network as [`run::train`] does (the same map, targets and errors) and
-/// diagnoses it every [`EVERY`] trials and after the last, in the world of that trial.
+/// diagnoses it every [`EVERY`] trials and after the last, in the world of that trial. Returns
+/// the diagnoses and the per-trial errors after the fine move.
 pub fn trace(
     setup: &Setup,
     params: LearningParams,
     seed: u64,
     trials: u64,
-) -> Result<Vec<Diagnosis>, visuomotor::VisuomotorError> {
+) -> Result<(Vec<Diagnosis>, Vec<f64>), visuomotor::VisuomotorError> {
     let (mut init_rng, mut target_rng) = run::rngs(seed);
-    let mut net = run::initial_network(setup, params, &mut init_rng)?;
+    let mut net = run::initial_network(setup, run::seeded(params, seed), &mut init_rng)?;
     let mut errors = Vec::with_capacity(trials as usize);
     let mut gross = Vec::with_capacity(trials as usize);
     let mut out = Vec::new();
@@ -166,7 +168,7 @@ pub fn trace(
             out.push(summarise(done, order, &sv, &errors, &gross));
         }
     });
-    Ok(out)
+    Ok((out, errors))
 }
 
 /// `diagnostics.csv`: one row per seed and [`Diagnosis`].
@@ -250,6 +252,8 @@ pub struct SeedVerdict {
     pub acquired: Option<u64>,
     /// The diagnoses, every [`EVERY`] trials.
     pub trace: Vec<Diagnosis>,
+    /// The error (spec §4 window) at the paper's landmark trials 200 and 6000.
+    pub at_landmarks: [f64; 2],
 }
 
 impl SeedVerdict {
@@ -280,7 +284,7 @@ pub fn study(
     seeds
         .par_iter()
         .map(|&seed| {
-            let trace = trace(
+            let (trace, errors) = trace(
                 setup,
                 setup.config.learning.clone(),
                 seed,
@@ -290,6 +294,7 @@ pub fn study(
                 .last()
                 .copied()
                 .expect("a config has at least one trial");
+            let at_landmarks = [EARLY, LATE].map(|t| error_at(&errors, t));
             Ok(SeedVerdict {
                 seed,
                 converged: last.error <= LEVEL,
@@ -298,6 +303,7 @@ pub fn study(
                     .find(|d| d.sigma3_median >= COLLAPSED)
                     .map(|d| d.trial),
                 trace,
+                at_landmarks,
             })
         })
         .collect()
@@ -326,6 +332,22 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
     }
     let converged = verdicts.iter().filter(|v| v.converged).count();
     let _ = writeln!(s, "\n{converged} of {} seeds converge.", verdicts.len());
+    let finals: Vec<f64> = verdicts.iter().map(|v| v.last().error).collect();
+    let at = |k: usize| {
+        crate::stats::median(
+            &verdicts
+                .iter()
+                .map(|v| v.at_landmarks[k])
+                .collect::<Vec<_>>(),
+        )
+    };
+    let _ = writeln!(
+        s,
+        "Median final error {}; median error at t={EARLY} {} and at t={LATE} {} (spec §4 window).\n",
+        crate::format::pct(crate::stats::median(&finals)),
+        crate::format::pct(at(0)),
+        crate::format::pct(at(1))
+    );
     for m in [
         "never gains a third direction",
         "loses the third direction on part of the lattice",

@@ -18,6 +18,16 @@ pub fn rngs(seed: u64) -> (ChaCha8Rng, ChaCha8Rng) {
     (init, targets)
 }
 
+/// `params` for the run of `seed`: the noise of the remedies (if any) is keyed by the run's seed
+/// plus the config's `learning.remedies.seed` (0 by default), so that seeds get independent
+/// noise and the same seed the same noise.
+pub fn seeded(mut params: LearningParams, seed: u64) -> LearningParams {
+    if let Some(r) = &mut params.remedies {
+        r.seed = r.seed.wrapping_add(seed);
+    }
+    params
+}
+
 /// A finished run.
 #[derive(Clone, Debug)]
 pub struct Run {
@@ -126,7 +136,7 @@ pub fn train(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Run, visuomotor::VisuomotorError> {
     let (mut init_rng, mut target_rng) = rngs(seed);
-    let initial = initial_network(setup, params, &mut init_rng)?;
+    let initial = initial_network(setup, seeded(params, seed), &mut init_rng)?;
     let mut net = initial.clone();
     let mut errors = Vec::with_capacity(trials as usize);
     let mut errors_gross = Vec::with_capacity(trials as usize);

@@ -16,7 +16,8 @@ fn a_trace_diagnoses_the_run_train_makes() {
     let trials = 350;
     let params = setup.config.learning.clone();
     let run = run::train(&setup, params.clone(), 4, trials, &|_| ()).unwrap();
-    let trace = diagnose::trace(&setup, params, 4, trials).unwrap();
+    let (trace, errors) = diagnose::trace(&setup, params, 4, trials).unwrap();
+    assert_eq!(errors, run.errors);
     let at: Vec<u64> = trace.iter().map(|d| d.trial).collect();
     assert_eq!(at, [100, 200, 300, 350]);
     for d in &trace {

@@ -262,7 +262,8 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
             }
             if diagnostics {
-                let trace = diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
+                let (trace, _) =
+                    diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
                 write_atomic(&out.join("diagnostics.csv"), |w| {
                     diagnose::write_csv(w, trace.iter().map(|d| (seed, d)))
                 })?;
@@ -377,7 +378,8 @@ fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<Exit
     anyhow::ensure!(trials > 0, "--trials must be at least 1");
     let setup = Config::load(config)?;
     let (mut init_rng, mut target_rng) = run::rngs(seed);
-    let mut net = run::initial_network(&setup, setup.config.learning.clone(), &mut init_rng)?;
+    let params = run::seeded(setup.config.learning.clone(), seed);
+    let mut net = run::initial_network(&setup, params, &mut init_rng)?;
     // The last SOAK_WINDOW errors (fraction of D), NaN where the target was unseen (a ring).
     let mut window = vec![f64::NAN; SOAK_WINDOW.min(trials as usize)];
     let mut non_finite_errors = 0u64;
