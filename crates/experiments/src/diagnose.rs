@@ -491,6 +491,7 @@ mod tests {
                 d(100, s3, 0.2),
                 d(200, s3, if converged { 0.005 } else { 0.1 }),
             ],
+            at_landmarks: [0.05, 0.01],
         };
         assert!(figure(&[v(0, true, 0.9)]).is_none(), "no failing seed");
         let svg = figure(&[v(3, false, 0.05), v(4, true, 0.9)])
@@ -500,6 +501,7 @@ mod tests {
         assert!(svg.trim_end().ends_with("</svg>"));
         let table = verdict_table(&[v(3, false, 0.05), v(4, true, 0.9)]);
         assert!(table.contains("1 of 2 seeds converge."), "{table}");
+        assert!(table.contains("median error at t=200 5.000%"), "{table}");
         assert!(
             table.contains("never gains a third direction: 1 (seeds 3)"),
             "{table}"
