@@ -8,12 +8,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axes::{fmt_number, log_ticks, positive_runs};
 use crate::error::{FigureError, check_curve, check_value, empty};
-use crate::legend::{Glyph, draw_legend, legend_height};
+use crate::legend::Glyph;
 use crate::style::{
-    DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_SIZE, NOTE_GREY, TICK_SIZE, TITLE_SIZE, colour,
-    label_colours,
+    DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_SIZE, NOTE_GREY, TICK_SIZE, TITLE_SIZE,
+    colours_by_label,
 };
-use crate::{Area, DrawError, render};
+use crate::{Area, DrawError, side_by_side};
 
 /// One curve over seeds: x = trial numbers; median with a shaded 10-90% band.
 ///
@@ -65,17 +65,7 @@ pub fn learning_curves(panels: &[CurvePanel]) -> Result<String, FigureError> {
         .enumerate()
         .map(|(i, panel)| panel_ranges(i, panel))
         .collect::<Result<Vec<_>, _>>()?;
-    let assigned = colour_indices(panels);
-    let colour_of = |label: &str| {
-        colour(
-            assigned
-                .iter()
-                .find(|(l, _)| *l == label)
-                .map_or(0, |&(_, c)| c),
-        )
-    };
-
-    let size = (600 * panels.len() as u32, 500);
+    let colour_of = colours_by_label(&labels(panels));
     let legends: Vec<Vec<(Glyph, &str)>> = panels
         .iter()
         .map(|panel| {
@@ -91,31 +81,23 @@ pub fn learning_curves(panels: &[CurvePanel]) -> Result<String, FigureError> {
             entries
         })
         .collect();
-    // One strip height for all panels, so the plots line up.
-    let strip = legends
-        .iter()
-        .map(|l| legend_height(l, size.0 / panels.len() as u32))
-        .max()
-        .unwrap_or(0);
-    render("the learning curves", size, |root| {
-        let cells = root.split_evenly((1, panels.len()));
-        for (((panel, range), legend), cell) in panels.iter().zip(&ranges).zip(&legends).zip(&cells)
-        {
-            let (plot, legend_area) = cell.split_vertically(size.1 - strip);
-            draw_curve_panel(&plot, panel, range, &colour_of)?;
-            draw_legend(&legend_area, legend)?;
-        }
-        Ok(())
+    side_by_side("the learning curves", &legends, |i, plot| {
+        draw_curve_panel(plot, &panels[i], &ranges[i], &colour_of)
     })
 }
 
-/// A colour index per label, by [`label_colours`] over the panels' bands.
-fn colour_indices(panels: &[CurvePanel]) -> Vec<(&str, usize)> {
-    let labels: Vec<Vec<&str>> = panels
+/// Each panel's band labels.
+fn labels(panels: &[CurvePanel]) -> Vec<Vec<&str>> {
+    panels
         .iter()
         .map(|p| p.bands.iter().map(|b| b.label.as_str()).collect())
-        .collect();
-    label_colours(&labels)
+        .collect()
+}
+
+/// A colour index per label, by [`label_colours`] over the panels' bands.
+#[cfg(test)]
+fn colour_indices(panels: &[CurvePanel]) -> Vec<(&str, usize)> {
+    crate::style::label_colours(&labels(panels))
 }
 
 /// Axis ranges of one learning-curve panel: trials, and error in percent (positive values only).

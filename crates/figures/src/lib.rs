@@ -65,6 +65,31 @@ use plotters::prelude::*;
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 type DrawError = DrawingAreaErrorKind<std::io::Error>;
 
+/// Panels of 600 x 500 pixels side by side, each with its legend strip below it (one strip height
+/// for all, so the plots line up); `draw(i, area)` draws panel `i` into its plot area.
+pub(crate) fn side_by_side(
+    figure: &'static str,
+    legends: &[Vec<(legend::Glyph, &str)>],
+    draw: impl Fn(usize, &Area<'_>) -> Result<(), DrawError>,
+) -> Result<String, FigureError> {
+    let n = legends.len() as u32;
+    let size = (600 * n, 500);
+    let strip = legends
+        .iter()
+        .map(|l| legend::legend_height(l, size.0 / n))
+        .max()
+        .unwrap_or(0);
+    render(figure, size, |root| {
+        let cells = root.split_evenly((1, legends.len()));
+        for (i, (legend, cell)) in legends.iter().zip(&cells).enumerate() {
+            let (plot, legend_area) = cell.split_vertically(size.1 - strip);
+            draw(i, &plot)?;
+            legend::draw_legend(&legend_area, legend)?;
+        }
+        Ok(())
+    })
+}
+
 /// Draws a `size` figure on white and returns the SVG text; `figure` names it in errors.
 fn render(
     figure: &'static str,

@@ -41,6 +41,19 @@ pub(crate) fn colour(index: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
+/// The colour of each label of `panels` (see [`label_colours`]): the lookup both chart kinds use.
+pub(crate) fn colours_by_label<'a>(panels: &[Vec<&'a str>]) -> impl Fn(&str) -> RGBColor + 'a {
+    let assigned = label_colours(panels);
+    move |label: &str| {
+        colour(
+            assigned
+                .iter()
+                .find(|(l, _)| *l == label)
+                .map_or(0, |&(_, c)| c),
+        )
+    }
+}
+
 /// A colour index per label, given each panel's labels: one curve keeps its colour from panel to
 /// panel, and a label takes the first colour none of the labels it shares a panel with has
 /// (greedy graph colouring, in order of first appearance), so a panel's labels always differ.

@@ -10,12 +10,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axes::{fmt_number, log_ticks, positive_runs};
 use crate::error::{FigureError, check_value, empty};
-use crate::legend::{Glyph, draw_legend, legend_height};
+use crate::legend::Glyph;
 use crate::style::{
-    DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_SIZE, NOTE_GREY, TICK_SIZE, TITLE_SIZE, colour,
-    label_colours,
+    DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_SIZE, NOTE_GREY, TICK_SIZE, TITLE_SIZE,
+    colours_by_label,
 };
-use crate::{Area, DrawError, render};
+use crate::{Area, DrawError, side_by_side};
 
 /// The y axis of a [`TracePanel`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,36 +96,13 @@ pub fn traces(panels: &[TracePanel]) -> Result<String, FigureError> {
         .iter()
         .map(|p| p.lines.iter().map(|l| l.label.as_str()).collect())
         .collect();
-    let assigned = label_colours(&labels);
-    let colour_of = |label: &str| {
-        colour(
-            assigned
-                .iter()
-                .find(|(l, _)| *l == label)
-                .map_or(0, |&(_, c)| c),
-        )
-    };
-
-    let size = (600 * panels.len() as u32, 500);
+    let colour_of = colours_by_label(&labels);
     let legends: Vec<Vec<(Glyph, &str)>> = panels
         .iter()
         .map(|panel| legend_entries(panel, &colour_of))
         .collect();
-    // One strip height for all panels, so the plots line up.
-    let strip = legends
-        .iter()
-        .map(|l| legend_height(l, size.0 / panels.len() as u32))
-        .max()
-        .unwrap_or(0);
-    render("the traces", size, |root| {
-        let cells = root.split_evenly((1, panels.len()));
-        for (((panel, range), legend), cell) in panels.iter().zip(&ranges).zip(&legends).zip(&cells)
-        {
-            let (plot, legend_area) = cell.split_vertically(size.1 - strip);
-            draw_trace_panel(&plot, panel, range, &colour_of)?;
-            draw_legend(&legend_area, legend)?;
-        }
-        Ok(())
+    side_by_side("the traces", &legends, |i, plot| {
+        draw_trace_panel(plot, &panels[i], &ranges[i], &colour_of)
     })
 }
 
