@@ -65,12 +65,9 @@ pub fn jacobian_update(
     dv_min: f64,
     a_star: &mut [f64],
 ) -> bool {
-    let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
-    // NaN fails this test too: a non-finite observation never divides.
-    let large_enough = dv2.sqrt() >= dv_min;
-    if !large_enough {
+    let Some(dv2) = dv_squared(dv, dv_min) else {
         return false;
-    }
+    };
     let inv = 1.0 / dv2;
     let mut ok = true;
     for (row, out) in a_s.chunks_exact(4).zip(a_star.chunks_exact_mut(4)) {
@@ -79,11 +76,27 @@ pub fn jacobian_update(
             + row[2] * residual[2]
             + row[3] * residual[3])
             * inv;
-        for k in 0..4 {
-            let x = row[k] + ar * dv[k];
-            ok &= x.is_finite();
-            out[k] = x;
-        }
+        ok &= add_outer_row(row, ar, dv, out);
+    }
+    ok
+}
+
+/// `|dv|^2` for eq. (3), or None when `|dv| < dv_min` (NaN included: a non-finite observation
+/// never divides).
+#[inline]
+fn dv_squared(dv: &[f64; 4], dv_min: f64) -> Option<f64> {
+    let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
+    (dv2.sqrt() >= dv_min).then_some(dv2)
+}
+
+/// One row of eq. (3)'s rank-one step, `out = row + ar dv^T`; whether every entry is finite.
+#[inline]
+fn add_outer_row(row: &[f64], ar: f64, dv: &[f64; 4], out: &mut [f64]) -> bool {
+    let mut ok = true;
+    for k in 0..4 {
+        let x = row[k] + ar * dv[k];
+        ok &= x.is_finite();
+        out[k] = x;
     }
     ok
 }
@@ -107,12 +120,9 @@ pub fn jacobian_update_executed(
     dv_min: f64,
     a_star: &mut [f64],
 ) -> bool {
-    let dv2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2] + dv[3] * dv[3];
-    // NaN fails this test too: a non-finite observation never divides.
-    let large_enough = dv2.sqrt() >= dv_min;
-    if !large_enough {
+    let Some(dv2) = dv_squared(dv, dv_min) else {
         return false;
-    }
+    };
     let g = step / (dv2 + damping * damping);
     let mut ok = true;
     for ((row, out), &dt) in a_s
@@ -121,11 +131,7 @@ pub fn jacobian_update_executed(
         .zip(dtheta)
     {
         let ar = (dt - (row[0] * dv[0] + row[1] * dv[1] + row[2] * dv[2] + row[3] * dv[3])) * g;
-        for k in 0..4 {
-            let x = row[k] + ar * dv[k];
-            ok &= x.is_finite();
-            out[k] = x;
-        }
+        ok &= add_outer_row(row, ar, dv, out);
     }
     ok
 }
