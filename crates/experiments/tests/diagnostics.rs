@@ -61,3 +61,42 @@ fn train_says_whether_the_map_converged() {
     assert!(csv.starts_with("seed,trial,"), "{csv}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_verdict_travels_with_the_map_and_reach_warns() {
+    let dir = common::scratch("reach-verdict");
+    let train = common::vmc()
+        .args([
+            "train",
+            "--config",
+            "configs/redundant-5dof.toml",
+            "--trials",
+            "200",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(train.status.success());
+    let map = dir.join("map.json");
+    let file = visuomotor::MapFile::from_json(&std::fs::read_to_string(&map).unwrap()).unwrap();
+    let verdict = file.verdict.expect("vmc train writes its verdict");
+    assert!(!verdict.converged && verdict.final_error > verdict.level);
+    assert!(verdict.cause.is_some_and(|c| !c.is_empty()));
+    let reach = common::vmc()
+        .args([
+            "reach",
+            "--config",
+            "configs/redundant-5dof.toml",
+            "--target",
+            "0.5,0,0.1",
+        ])
+        .arg("--map")
+        .arg(&map)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&reach.stderr);
+    assert!(reach.status.success(), "{stderr}");
+    assert!(stderr.contains("did not converge"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -31,6 +31,37 @@ pub struct MapFile {
     pub theta: Vec<Vec<f64>>,
     /// `A_s` per neuron, row-major `n x 4` (`4 n` numbers each).
     pub a: Vec<Vec<f64>>,
+    /// Whether training converged, as its trainer judged it (absent: not judged). The network
+    /// itself cannot know: the error is measured by whoever simulates the world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<Verdict>,
+}
+
+/// A trainer's verdict on a map, kept with it so that its users are warned.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Verdict {
+    /// Whether the final error is at most `level`.
+    pub converged: bool,
+    /// The error at the end of training (a fraction of the work space's size `D`).
+    pub final_error: f64,
+    /// The level it was judged against (a fraction of `D`).
+    pub level: f64,
+    /// What a diagnosis found, when it did not converge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cause: Option<String>,
+}
+
+impl MapFile {
+    /// The map file of `json`, checked as JSON only ([`Network::from_map_file`] checks the rest).
+    pub fn from_json(json: &str) -> Result<Self, VisuomotorError> {
+        serde_json::from_str(json).map_err(|e| describe_json_error(json, &e))
+    }
+
+    /// The file as JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a finite network serialises")
+    }
 }
 
 impl Network<LatticeTopology> {
@@ -46,6 +77,7 @@ impl Network<LatticeTopology> {
             w: self.w.clone(),
             theta: self.theta.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             a: self.a.chunks_exact(4 * n).map(<[f64]>::to_vec).collect(),
+            verdict: None,
         }
     }
 
@@ -131,15 +163,13 @@ impl Network<LatticeTopology> {
 
     /// The network as JSON.
     pub fn to_json(&self) -> String {
-        serde_json::to_string(&self.to_map_file()).expect("a finite network serialises")
+        self.to_map_file().to_json()
     }
 
     /// A network from JSON written by [`Network::to_json`]. Non-finite numbers (written by other
     /// tools as `null`, or too large to be an `f64`) are rejected with the field that holds them.
     pub fn from_json(json: &str) -> Result<Self, VisuomotorError> {
-        let file: MapFile =
-            serde_json::from_str(json).map_err(|e| describe_json_error(json, &e))?;
-        Self::from_map_file(file)
+        Self::from_map_file(MapFile::from_json(json)?)
     }
 }
 

@@ -13,7 +13,7 @@ use experiments::run;
 use experiments::suites::Suite;
 use experiments::{diagnose, measure};
 use indicatif::{ProgressBar, ProgressStyle};
-use visuomotor::Network;
+use visuomotor::{MapFile, Network};
 
 /// Self-organising visuomotor learning (Martinetz, Ritter & Schulten): train a Kohonen-map
 /// controller that teaches a simulated arm to reach what two cameras see.
@@ -235,7 +235,6 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
                 csv.flush()
             })?;
-            write_bytes(&out.join("map.json"), r.trained.to_json().as_bytes())?;
             let last = measure::final_error(&r.errors);
             println!(
                 "trained {trials} trials (seed {seed}): mean error of the last 100 trials {:.3}% of D; wrote {}",
@@ -244,23 +243,35 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             let t = trials - 1;
             let (arm, eyes) = (setup.arm_at(t), setup.eyes_at(t));
-            if last <= measure::LEVEL {
+            let converged = last <= measure::LEVEL;
+            let cause = if converged {
                 println!(
                     "converged: the final error is at most {:.0}% of D",
                     100.0 * measure::LEVEL
                 );
+                None
             } else {
                 let samples = diagnose::order_samples(&setup, seed, &eyes);
                 let (order, sv) =
                     diagnose::diagnose(&arm, &eyes, &setup.lattice, &r.trained, &samples);
                 let d = diagnose::summarise(trials, order, &sv, &r.errors, &r.errors_gross);
+                let cause = diagnose::cause(&d);
                 tracing::warn!(
-                    "not converged: the final error {:.3}% of D is above {:.0}%; {}",
+                    "not converged: the final error {:.3}% of D is above {:.0}%; {cause}",
                     100.0 * last,
                     100.0 * measure::LEVEL,
-                    diagnose::cause(&d)
                 );
-            }
+                Some(cause)
+            };
+            // The verdict travels with the map, so that `vmc reach` can warn its users.
+            let mut file = r.trained.to_map_file();
+            file.verdict = last.is_finite().then_some(visuomotor::Verdict {
+                converged,
+                final_error: last,
+                level: measure::LEVEL,
+                cause,
+            });
+            write_bytes(&out.join("map.json"), file.to_json().as_bytes())?;
             if diagnostics {
                 let (trace, _) =
                     diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
@@ -278,7 +289,22 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             let setup = Config::load(&config)?;
             let text = std::fs::read_to_string(&map)
                 .with_context(|| format!("cannot read {}", map.display()))?;
-            let net = Network::from_json(&text).with_context(|| format!("{}", map.display()))?;
+            let file = MapFile::from_json(&text).with_context(|| format!("{}", map.display()))?;
+            match &file.verdict {
+                Some(v) if !v.converged => tracing::warn!(
+                    "{}: this map did not converge in training (final error {:.3}% of D, above \
+                     {:.0}%){}; its reaches may be far off",
+                    map.display(),
+                    100.0 * v.final_error,
+                    100.0 * v.level,
+                    v.cause
+                        .as_ref()
+                        .map(|c| format!(": {c}"))
+                        .unwrap_or_default()
+                ),
+                _ => {}
+            }
+            let net = Network::from_map_file(file).with_context(|| format!("{}", map.display()))?;
             anyhow::ensure!(
                 net.joints() == setup.arm.joint_count(),
                 "{}: the map has {} joints, the arm of {} has {}",
