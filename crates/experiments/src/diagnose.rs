@@ -140,24 +140,19 @@ pub fn summarise(
     }
 }
 
-/// Trains a fresh network as [`run::train`] does (the same map, targets and errors) and
-/// diagnoses it every [`EVERY`] trials and after the last, in the world of that trial. Returns
-/// the diagnoses and the per-trial errors after the fine move.
+/// Trains a fresh network with [`run::train_observed`] (the same map, targets and errors as
+/// [`run::train`]) and diagnoses it every [`EVERY`] trials and after the last, in the world of
+/// that trial. Returns the diagnoses and the run.
 pub fn trace(
     setup: &Setup,
     params: LearningParams,
     seed: u64,
     trials: u64,
-) -> Result<(Vec<Diagnosis>, Vec<f64>), visuomotor::VisuomotorError> {
-    let (mut init_rng, mut target_rng) = run::rngs(seed);
-    let mut net = run::initial_network(setup, run::seeded(params, seed), &mut init_rng)?;
-    let mut errors = Vec::with_capacity(trials as usize);
-    let mut gross = Vec::with_capacity(trials as usize);
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<Diagnosis>, run::Run), visuomotor::VisuomotorError> {
     let mut out = Vec::new();
     let mut samples = order_samples(setup, seed, &setup.eyes);
-    run::drive(setup, &mut net, &mut target_rng, trials, |step| {
-        errors.push(step.error);
-        gross.push(step.error_gross);
+    let observe = |step: &run::Step<'_>, errors: &[f64], gross: &[f64]| {
         if setup.world_changes_at(step.t) {
             samples = order_samples(setup, seed, &setup.eyes_at(step.t));
         }
@@ -165,10 +160,11 @@ pub fn trace(
         if done.is_multiple_of(EVERY) || done == trials {
             let (arm, eyes) = (setup.arm_at(step.t), setup.eyes_at(step.t));
             let (order, sv) = diagnose(&arm, &eyes, &setup.lattice, step.net, &samples);
-            out.push(summarise(done, order, &sv, &errors, &gross));
+            out.push(summarise(done, order, &sv, errors, gross));
         }
-    });
-    Ok((out, errors))
+    };
+    let run = run::train_observed(setup, params, seed, trials, progress, observe)?;
+    Ok((out, run))
 }
 
 /// `diagnostics.csv`: one row per seed and [`Diagnosis`].
@@ -284,17 +280,18 @@ pub fn study(
     seeds
         .par_iter()
         .map(|&seed| {
-            let (trace, errors) = trace(
+            let (trace, run) = trace(
                 setup,
                 setup.config.learning.clone(),
                 seed,
                 setup.config.trials,
+                &|_| (),
             )?;
             let last = trace
                 .last()
                 .copied()
                 .expect("a config has at least one trial");
-            let at_landmarks = [EARLY, LATE].map(|t| error_at(&errors, t));
+            let at_landmarks = [EARLY, LATE].map(|t| error_at(&run.errors, t));
             Ok(SeedVerdict {
                 seed,
                 converged: last.error <= LEVEL,

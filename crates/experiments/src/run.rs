@@ -135,6 +135,19 @@ pub fn train(
     trials: u64,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Run, visuomotor::VisuomotorError> {
+    train_observed(setup, params, seed, trials, progress, |_, _, _| {})
+}
+
+/// [`train`], calling `observe(step, errors, errors_gross)` after every trial with the per-trial
+/// errors so far (the diagnostics watch a run this way).
+pub fn train_observed(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    progress: &(dyn Fn(u64) + Sync),
+    mut observe: impl FnMut(&Step<'_>, &[f64], &[f64]),
+) -> Result<Run, visuomotor::VisuomotorError> {
     let (mut init_rng, mut target_rng) = rngs(seed);
     let initial = initial_network(setup, seeded(params, seed), &mut init_rng)?;
     let mut net = initial.clone();
@@ -143,6 +156,7 @@ pub fn train(
     drive(setup, &mut net, &mut target_rng, trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
+        observe(&step, &errors, &errors_gross);
         if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
             progress(PROGRESS_EVERY);
         }

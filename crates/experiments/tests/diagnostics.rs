@@ -16,8 +16,16 @@ fn a_trace_diagnoses_the_run_train_makes() {
     let trials = 350;
     let params = setup.config.learning.clone();
     let run = run::train(&setup, params.clone(), 4, trials, &|_| ()).unwrap();
-    let (trace, errors) = diagnose::trace(&setup, params, 4, trials).unwrap();
-    assert_eq!(errors, run.errors);
+    let (trace, traced) = diagnose::trace(&setup, params, 4, trials, &|_| ()).unwrap();
+    assert_eq!(traced.errors, run.errors);
+    assert_eq!(
+        traced
+            .trained
+            .numbers()
+            .map(f64::to_bits)
+            .collect::<Vec<_>>(),
+        run.trained.numbers().map(f64::to_bits).collect::<Vec<_>>()
+    );
     let at: Vec<u64> = trace.iter().map(|d| d.trial).collect();
     assert_eq!(at, [100, 200, 300, 350]);
     for d in &trace {

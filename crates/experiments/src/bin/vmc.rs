@@ -41,7 +41,7 @@ enum Command {
         #[arg(long, default_value = "target/vmc-train")]
         out: PathBuf,
         /// Also write DIR/diagnostics.csv: every 100 trials, the map's order and how many
-        /// neurons' A_s have lost a direction (the same run again, diagnosed against the model).
+        /// neurons' A_s have lost a direction (the run diagnosed against the model as it goes).
         #[arg(long)]
         diagnostics: bool,
     },
@@ -222,9 +222,15 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             let pb = bar(trials);
-            let r = run::train(&setup, setup.config.learning.clone(), seed, trials, &|k| {
-                pb.inc(k)
-            })?;
+            let params = setup.config.learning.clone();
+            let progress = |k| pb.inc(k);
+            // With --diagnostics the one run is diagnosed as it goes.
+            let (trace, r) = if diagnostics {
+                let (trace, r) = diagnose::trace(&setup, params, seed, trials, &progress)?;
+                (Some(trace), r)
+            } else {
+                (None, run::train(&setup, params, seed, trials, &progress)?)
+            };
             pb.finish_and_clear();
             // Streamed, as reproduce writes its curves: a long run is never held as text.
             write_atomic(&out.join("learning_curve.csv"), |w| {
@@ -272,9 +278,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 cause,
             });
             write_bytes(&out.join("map.json"), file.to_json().as_bytes())?;
-            if diagnostics {
-                let (trace, _) =
-                    diagnose::trace(&setup, setup.config.learning.clone(), seed, trials)?;
+            if let Some(trace) = trace {
                 write_atomic(&out.join("diagnostics.csv"), |w| {
                     diagnose::write_csv(w, trace.iter().map(|d| (seed, d)))
                 })?;
