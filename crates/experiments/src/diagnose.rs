@@ -18,7 +18,7 @@ use visuomotor::{LearningParams, Network};
 use crate::config::Setup;
 use crate::measure::{LEVEL, error_at, mean_over};
 use crate::run;
-use crate::stats::quantile;
+use crate::stats::{Spread, quantile};
 use crate::suites::redundancy::landmarks::{EARLY, LATE};
 
 /// Diagnostics are taken every this many trials.
@@ -128,12 +128,13 @@ pub fn summarise(
     let nth = |k: usize| sv.iter().map(|s| s[k]).collect::<Vec<f64>>();
     let sigma3 = nth(2);
     let sigma3 = &sigma3[..];
+    let sigma3_spread = Spread::of(sigma3);
     Diagnosis {
         trial,
         topographic_error: order,
         sigma12_median: [quantile(&nth(0), 0.5), quantile(&nth(1), 0.5)],
-        sigma3_median: quantile(sigma3, 0.5),
-        sigma3_p10: quantile(sigma3, 0.1),
+        sigma3_median: sigma3_spread.median,
+        sigma3_p10: sigma3_spread.p10,
         collapsed: sigma3.iter().filter(|&&x| x < COLLAPSED).count() as f64 / sigma3.len() as f64,
         error: mean_over(errors, lo, errors.len()),
         error_gross: mean_over(errors_gross, lo, errors_gross.len()),

@@ -7,8 +7,7 @@ use std::path::Path;
 use crate::Error;
 use crate::claims::Claim;
 use crate::config::{Config, Setup};
-use crate::measure::error_at;
-use crate::stats::quantile;
+use crate::stats::Spread;
 use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
 
@@ -130,18 +129,14 @@ pub fn band(r: &VariantResult, from: usize) -> Band {
     let trials = r.variant.setup.config.trials as usize;
     let from = from.min(trials - 1);
     let ts: Vec<usize> = (from..trials).step_by(50).chain([trials - 1]).collect();
-    // Per t, the seeds' windowed errors, computed once for all three quantiles.
-    let per_t: Vec<Vec<f64>> = ts
-        .iter()
-        .map(|&t| r.seeds.iter().map(|s| error_at(&s.errors, t)).collect())
-        .collect();
-    let at = |q: f64| -> Vec<f64> { per_t.iter().map(|xs| quantile(xs, q)).collect() };
+    let spreads: Vec<Spread> = ts.iter().map(|&t| Spread::of(&r.errors_at(t))).collect();
+    let at = |q: fn(&Spread) -> f64| -> Vec<f64> { spreads.iter().map(q).collect() };
     Band {
         label: r.variant.id.to_string(),
         trials: ts.iter().map(|&t| t as f64).collect(),
-        median: at(0.5),
-        p10: at(0.1),
-        p90: at(0.9),
+        median: at(|s| s.median),
+        p10: at(|s| s.p10),
+        p90: at(|s| s.p90),
     }
 }
 
