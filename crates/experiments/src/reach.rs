@@ -6,10 +6,12 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use serde::Serialize;
-use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord};
+use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord, Verdict};
 
 use crate::Error;
 use crate::config::{Config, Setup};
+use crate::run::Run;
+use crate::{diagnose, measure};
 
 /// A map and the world it reaches in.
 pub struct Map {
@@ -20,11 +22,16 @@ pub struct Map {
     pub setup: Setup,
     /// Warnings about the map itself (it did not converge).
     pub warnings: Vec<String>,
+    /// Where the map comes from, as its file says (absent in maps written before maps described
+    /// themselves).
+    pub origin: Option<Origin>,
+    /// Its trainer's verdict, as its file says (absent: not judged).
+    pub verdict: Option<Verdict>,
 }
 
-/// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, `vmc`'s
-/// version and commit.
-pub fn origin(setup: &Setup, seed: u64, trials: u64, commit: &str) -> Result<Origin, Error> {
+/// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, and the
+/// trainer's name (`vmc`'s is [`vmc_trainer`]).
+pub fn origin(setup: &Setup, seed: u64, trials: u64, trainer: &str) -> Result<Origin, Error> {
     Ok(Origin {
         setup: toml::to_string(&setup.config).map_err(|e| Error::Map {
             path: PathBuf::from("map.json"),
@@ -32,8 +39,43 @@ pub fn origin(setup: &Setup, seed: u64, trials: u64, commit: &str) -> Result<Ori
         })?,
         seed,
         trials,
-        trainer: format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION")),
+        trainer: trainer.to_owned(),
     })
+}
+
+/// `vmc`'s name in a map's [`Origin`]: `vmc VERSION (COMMIT)`.
+pub fn vmc_trainer(commit: &str) -> String {
+    format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION"))
+}
+
+/// The verdict on a finished run: converged when the final error ([`measure::final_error`]) is
+/// at most [`measure::LEVEL`]; if not, the cause a diagnosis of the trained map finds
+/// ([`diagnose::of_run`]). The final error is NaN when no target of the last window was seen.
+pub fn verdict(setup: &Setup, run: &Run) -> Verdict {
+    let last = measure::final_error(&run.errors);
+    let converged = last <= measure::LEVEL;
+    let cause = (!converged).then(|| diagnose::cause(&diagnose::of_run(setup, run)));
+    Verdict {
+        converged,
+        final_error: last,
+        level: measure::LEVEL,
+        cause,
+    }
+}
+
+/// The map file of a finished run of `setup`, as `vmc train` writes it: the trained network,
+/// its [`Origin`] (the run's seed and trials, `trainer`) and `verdict` (kept only when its
+/// final error is finite: a map file holds finite numbers only).
+pub fn trained_map(
+    setup: &Setup,
+    run: &Run,
+    verdict: &Verdict,
+    trainer: &str,
+) -> Result<MapFile, Error> {
+    let mut file = run.trained.to_map_file();
+    file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, trainer)?);
+    file.verdict = verdict.final_error.is_finite().then(|| verdict.clone());
+    Ok(file)
 }
 
 /// Loads `map` and the world it reaches in: its own setup, or `config` if given, which must
@@ -86,19 +128,8 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
             given
         }
     };
-    let mut warnings = Vec::new();
-    if let Some(v) = file.verdict.as_ref().filter(|v| !v.converged) {
-        warnings.push(format!(
-            "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
-             its reaches may be far off",
-            100.0 * v.final_error,
-            100.0 * v.level,
-            v.cause
-                .as_ref()
-                .map(|c| format!(": {c}"))
-                .unwrap_or_default()
-        ));
-    }
+    let warnings = map_warnings(file.verdict.as_ref());
+    let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
     let network = Network::from_map_file(file).map_err(|e| problem(e.to_string()))?;
     if network.joints() != setup.arm.joint_count() {
         return Err(problem(format!(
@@ -112,7 +143,30 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
         network,
         setup,
         warnings,
+        origin,
+        verdict,
     })
+}
+
+/// The warnings about a map with this verdict: one if it did not converge (with the cause its
+/// trainer found), none if it did or was not judged.
+pub fn map_warnings(verdict: Option<&Verdict>) -> Vec<String> {
+    verdict
+        .filter(|v| !v.converged)
+        .map(|v| {
+            format!(
+                "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
+                 its reaches may be far off",
+                100.0 * v.final_error,
+                100.0 * v.level,
+                v.cause
+                    .as_ref()
+                    .map(|c| format!(": {c}"))
+                    .unwrap_or_default()
+            )
+        })
+        .into_iter()
+        .collect()
 }
 
 /// One reach, as `vmc reach --json` writes it.

@@ -2,6 +2,9 @@
 //! loop ([`drive`]) that `vmc train`, the suites and `vmc soak` share. The measures made on a
 //! run are in [`crate::measure`].
 
+use std::convert::Infallible;
+use std::ops::ControlFlow;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
@@ -87,6 +90,24 @@ pub fn drive(
     trials: u64,
     mut each: impl FnMut(Step<'_>),
 ) {
+    let flow = drive_while(setup, net, targets, trials, |step| {
+        each(step);
+        ControlFlow::<Infallible>::Continue(())
+    });
+    match flow {
+        ControlFlow::Continue(()) => {}
+    }
+}
+
+/// [`drive`], stopping after the trial whose `each` returns `Break` (the rest of the trials
+/// do not run).
+pub fn drive_while<B>(
+    setup: &Setup,
+    net: &mut Network,
+    targets: &mut ChaCha8Rng,
+    trials: u64,
+    mut each: impl FnMut(Step<'_>) -> ControlFlow<B>,
+) -> ControlFlow<B> {
     let d = setup.config.work_space.linear_dimension();
     let (mut arm, mut eyes) = (setup.arm_at(0), setup.eyes_at(0));
     let mut rec = TrialRecord::default();
@@ -108,8 +129,9 @@ pub fn drive(
             error,
             error_gross,
             target_seen,
-        });
+        })?;
     }
+    ControlFlow::Continue(())
 }
 
 /// The errors after the fine and the gross move, fractions of `d`. A trial the cameras could
@@ -148,27 +170,71 @@ pub fn train_observed(
     progress: &(dyn Fn(u64) + Sync),
     mut observe: impl FnMut(&Step<'_>, &[f64], &[f64]),
 ) -> Result<Run, visuomotor::VisuomotorError> {
+    let run = train_with(setup, params, seed, trials, |step, errors, errors_gross| {
+        observe(step, errors, errors_gross);
+        if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
+            progress(PROGRESS_EVERY);
+        }
+        ControlFlow::<Infallible>::Continue(())
+    })?;
+    if !trials.is_multiple_of(PROGRESS_EVERY) {
+        progress(trials % PROGRESS_EVERY);
+    }
+    match run {
+        ControlFlow::Continue(run) => Ok(run),
+    }
+}
+
+/// [`train`] that its caller can stop (a front end honouring Ctrl-C, a callback that fails):
+/// `check(done)` is called with the trials done so far every `every` trials and after the last
+/// one; a `Break(b)` stops the run there and is returned. A run that is not stopped is
+/// [`train`]'s, to the bit.
+pub fn train_checked<B>(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    every: u64,
+    mut check: impl FnMut(u64) -> ControlFlow<B>,
+) -> Result<ControlFlow<B, Run>, visuomotor::VisuomotorError> {
+    let every = every.max(1);
+    train_with(setup, params, seed, trials, |step, _, _| {
+        let done = step.t + 1;
+        if done.is_multiple_of(every) || done == trials {
+            check(done)
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+}
+
+/// The one seeded run behind [`train_observed`] and [`train_checked`]: `each(step, errors,
+/// errors_gross)` after every trial; a `Break` stops the run.
+fn train_with<B>(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    mut each: impl FnMut(&Step<'_>, &[f64], &[f64]) -> ControlFlow<B>,
+) -> Result<ControlFlow<B, Run>, visuomotor::VisuomotorError> {
     let (mut init_rng, mut target_rng) = rngs(seed);
     let initial = initial_network(setup, seeded(params, seed), &mut init_rng)?;
     let mut net = initial.clone();
     let mut errors = Vec::with_capacity(trials as usize);
     let mut errors_gross = Vec::with_capacity(trials as usize);
-    drive(setup, &mut net, &mut target_rng, trials, |step| {
+    let flow = drive_while(setup, &mut net, &mut target_rng, trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
-        observe(&step, &errors, &errors_gross);
-        if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
-            progress(PROGRESS_EVERY);
-        }
+        each(&step, &errors, &errors_gross)
     });
-    if !trials.is_multiple_of(PROGRESS_EVERY) {
-        progress(trials % PROGRESS_EVERY);
-    }
-    Ok(Run {
-        seed,
-        errors,
-        errors_gross,
-        initial,
-        trained: net,
+    Ok(match flow {
+        ControlFlow::Break(b) => ControlFlow::Break(b),
+        ControlFlow::Continue(()) => ControlFlow::Continue(Run {
+            seed,
+            errors,
+            errors_gross,
+            initial,
+            trained: net,
+        }),
     })
 }
