@@ -17,7 +17,7 @@ use visuomotor::{LearningParams, Network};
 
 use crate::config::Setup;
 use crate::measure::landmarks::{EARLY, LATE};
-use crate::measure::{LEVEL, error_at, mean_over};
+use crate::measure::mean_over;
 use crate::run;
 use crate::stats::{Spread, quantile};
 
@@ -224,6 +224,24 @@ pub fn write_study_csv(w: impl std::io::Write, verdicts: &[SeedVerdict]) -> std:
     )
 }
 
+/// The verdict `vmc train` keeps with a map: converged when the final error (the mean of the
+/// last 100 trials) is at most [`LEVEL`](crate::measure::LEVEL), else with the [`cause`] of
+/// its diagnosis. None when the final error is not a number (no target seen at the end).
+pub fn verdict(setup: &Setup, run: &run::Run) -> Option<visuomotor::Verdict> {
+    let level = crate::measure::LEVEL;
+    let last = crate::measure::final_error(&run.errors);
+    if !last.is_finite() {
+        return None;
+    }
+    let converged = last <= level;
+    Some(visuomotor::Verdict {
+        converged,
+        final_error: last,
+        level,
+        cause: (!converged).then(|| cause(&of_run(setup, run))),
+    })
+}
+
 /// What the last diagnosis of a run that did not converge points at, in words. The map's order
 /// is reported, not judged: the topographic error is 0.23-0.34 on converging and failing seeds
 /// alike (seeds 0..49, docs/reproduction/README.md), so no level of it separates them.
@@ -250,7 +268,7 @@ pub fn cause(d: &Diagnosis) -> String {
 pub struct SeedVerdict {
     /// The seed.
     pub seed: u64,
-    /// Whether the final error (the mean of the last 100 trials) is at most [`LEVEL`].
+    /// Whether the final error (the mean of the last 100 trials) is at most [`LEVEL`](crate::measure::LEVEL).
     pub converged: bool,
     /// The first diagnosed trial at which the median neuron's third singular value reached
     /// [`COLLAPSED`]: when the map gained its third direction (None: never).
@@ -281,10 +299,12 @@ impl SeedVerdict {
 }
 
 /// Diagnoses every seed of `seeds` ([`trace`], in parallel, in seed order).
+#[cfg(feature = "cli")]
 pub fn study(
     setup: &Setup,
     seeds: &[u64],
 ) -> Result<Vec<SeedVerdict>, visuomotor::VisuomotorError> {
+    use crate::measure::{LEVEL, error_at};
     use rayon::prelude::*;
     seeds
         .par_iter()
@@ -375,6 +395,7 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
 /// The diagnosis figure: the lowest converging and the lowest failing seed of a study (solid
 /// and dashed), their singular values of `J_v A_s`, collapsed share and errors over trials.
 /// None when the study has no seed of one kind.
+#[cfg(feature = "cli")]
 pub fn figure(verdicts: &[SeedVerdict]) -> Option<Result<String, figures::FigureError>> {
     use figures::{Line, Scale, TracePanel};
     let good = verdicts.iter().find(|v| v.converged)?;
@@ -422,7 +443,10 @@ pub fn figure(verdicts: &[SeedVerdict]) -> Option<Result<String, figures::Figure
                 lines("gross move", &|d| 100.0 * d.error_gross),
             ]
             .concat(),
-            references: vec![(100.0 * LEVEL, format!("{} of D", crate::format::level()))],
+            references: vec![(
+                100.0 * crate::measure::LEVEL,
+                format!("{} of D", crate::format::level()),
+            )],
             kinds,
         },
     ];

@@ -45,6 +45,7 @@ pub enum Error {
         source: kinematics::KinematicsError,
     },
     /// A figure cannot be drawn from its data.
+    #[cfg(feature = "cli")]
     #[error("{file}: cannot draw")]
     Figure {
         /// The figure's file name.

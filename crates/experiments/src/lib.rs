@@ -10,21 +10,54 @@
 //! seeds in parallel), [`claims`] and [`suites`] (each suite's variants, claims, figures and
 //! report section), then [`output`] and [`report`] (files), then [`reproduce`], which puts
 //! the suites together.
+//!
+//! # The library path
+//! Loading a setup, training, keeping and using a map needs none of the command line's,
+//! plotting, progress or parallelism crates: depend on `experiments` with
+//! `default-features = false` (the default feature `cli` adds the `vmc` binary, the suites,
+//! figures and reports). Configs and maps are parsed from text, so files stay yours to read:
+//!
+//! ```
+//! use std::path::Path;
+//! use experiments::{config::Config, reach, run};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let toml = include_str!("../../../configs/redundant-5dof.toml");
+//! let setup = Config::parse(toml, Path::new("redundant-5dof.toml"))?;
+//! let seed = 7;
+//! let r = run::train(&setup, setup.config.learning.clone(), seed, 3000, &|_| ())?;
+//!
+//! // The map file holds the network, its setup, the seed and the verdict.
+//! let json = reach::map_file(&setup, &r, "example")?.to_json();
+//! let map = reach::from_json(&json, Path::new("map.json"), None)?;
+//! let out = reach::reach(&map, [0.5, 0.1, 0.1])?;
+//! assert_eq!(out.final_posture.len(), setup.arm.joint_count());
+//! assert!(out.error_fraction_of_d < 0.05, "{out:?}");
+//! # Ok(())
+//! # }
+//! ```
 
+#[cfg(feature = "cli")]
 pub mod claims;
 pub mod config;
 pub mod diagnose;
 mod error;
 pub mod format;
 pub mod measure;
+#[cfg(feature = "cli")]
 pub mod output;
 pub mod reach;
+#[cfg(feature = "cli")]
 pub mod report;
+#[cfg(feature = "cli")]
 pub mod reproduce;
 pub mod run;
 pub mod stats;
+#[cfg(feature = "cli")]
 pub mod study;
+#[cfg(feature = "cli")]
 pub mod suites;
 
 pub use error::Error;
+#[cfg(feature = "cli")]
 pub use suites::Suite;

@@ -10,6 +10,7 @@ use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord};
 
 use crate::Error;
 use crate::config::{Config, Setup};
+use crate::run::Run;
 
 /// A map and the world it reaches in.
 pub struct Map {
@@ -36,20 +37,39 @@ pub fn origin(setup: &Setup, seed: u64, trials: u64, commit: &str) -> Result<Ori
     })
 }
 
+/// The map file of a finished run: the trained network, its [`Origin`] and its
+/// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it.
+pub fn map_file(setup: &Setup, run: &Run, commit: &str) -> Result<MapFile, Error> {
+    let mut file = run.trained.to_map_file();
+    file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, commit)?);
+    file.verdict = crate::diagnose::verdict(setup, run);
+    Ok(file)
+}
+
 /// Loads `map` and the world it reaches in: its own setup, or `config` if given, which must
 /// have the same arm and cameras as the map's. A map without a setup (written before maps
 /// described themselves) needs `config`.
 pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
-    let problem = |message: String| Error::Map {
-        path: map.to_owned(),
-        message,
-    };
     let text = std::fs::read_to_string(map).map_err(|source| Error::Io {
         action: "read",
         path: map.to_owned(),
         source,
     })?;
-    let file = MapFile::from_json(&text).map_err(|e| problem(e.to_string()))?;
+    let given = match config {
+        Some(path) => Some((path, Config::load(path)?)),
+        None => None,
+    };
+    from_json(&text, map, given)
+}
+
+/// [`load`] from the map file's text; `map` only names it in errors, and `config` is the
+/// overriding setup with the file it came from.
+pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Result<Map, Error> {
+    let problem = |message: String| Error::Map {
+        path: map.to_owned(),
+        message,
+    };
+    let file = MapFile::from_json(text).map_err(|e| problem(e.to_string()))?;
     let own = match &file.origin {
         Some(o) => Some(
             Config::parse(&o.setup, &map.join("origin.setup"))
@@ -59,7 +79,7 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
     };
     let setup = match (own, config) {
         (Some(own), None) => own,
-        (None, Some(path)) => Config::load(path)?,
+        (None, Some((_, given))) => given,
         (None, None) => {
             return Err(problem(
                 "this map holds no setup (it was written before maps described themselves): \
@@ -67,8 +87,7 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
                     .into(),
             ));
         }
-        (Some(own), Some(path)) => {
-            let given = Config::load(path)?;
+        (Some(own), Some((path, given))) => {
             for (what, same) in [
                 ("arm", given.config.arm == own.config.arm),
                 ("cameras", given.config.cameras == own.config.cameras),

@@ -289,36 +289,23 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 100.0 * last,
                 out.display()
             );
-            let converged = last <= measure::LEVEL;
-            let cause = if converged {
-                println!(
-                    "converged: the final error is at most {:.0}% of D",
-                    100.0 * measure::LEVEL
-                );
-                None
-            } else {
-                let cause = diagnose::cause(&diagnose::of_run(&setup, &r));
-                tracing::warn!(
-                    "not converged: the final error {:.3}% of D is above {:.0}%; {cause}",
-                    100.0 * last,
-                    100.0 * measure::LEVEL,
-                );
-                Some(cause)
-            };
             // The verdict travels with the map, so that `vmc reach` can warn its users.
-            let mut file = r.trained.to_map_file();
-            file.origin = Some(experiments::reach::origin(
-                &setup,
-                seed,
-                trials,
-                &experiments::reproduce::commit(),
-            )?);
-            file.verdict = last.is_finite().then_some(visuomotor::Verdict {
-                converged,
-                final_error: last,
-                level: measure::LEVEL,
-                cause,
-            });
+            let file = experiments::reach::map_file(&setup, &r, &experiments::reproduce::commit())?;
+            match &file.verdict {
+                Some(v) if v.converged => println!(
+                    "converged: the final error is at most {:.0}% of D",
+                    100.0 * v.level
+                ),
+                Some(v) => tracing::warn!(
+                    "not converged: the final error {:.3}% of D is above {:.0}%; {}",
+                    100.0 * v.final_error,
+                    100.0 * v.level,
+                    v.cause.as_deref().unwrap_or("no diagnosis")
+                ),
+                None => tracing::warn!(
+                    "not converged: the final error is not a number (no target seen in the last trials)"
+                ),
+            }
             write_bytes(&out.join("map.json"), file.to_json().as_bytes())?;
             if let Some(trace) = trace {
                 write_atomic(&out.join("diagnostics.csv"), |w| {
