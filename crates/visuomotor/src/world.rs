@@ -16,6 +16,11 @@ pub trait Arm {
     fn joint_count(&self) -> usize;
     /// Where the end effector is when the joints are at `theta` (`theta.len() == joint_count()`).
     fn end_effector(&self, theta: &[f64]) -> DVec3;
+    /// The `[lo, hi]` range of every joint, radians, if the arm has limits. The controller
+    /// never sends a posture outside them (see [`crate::Network::learn`] for the rule).
+    fn joint_limits(&self) -> Option<&[[f64; 2]]> {
+        None
+    }
 }
 
 /// A pair of eyes: a 3-D point in, the 4-D retinal input `u = (u1, v1, u2, v2)` out.
@@ -32,6 +37,9 @@ impl Arm for kinematics::Arm {
     fn end_effector(&self, theta: &[f64]) -> DVec3 {
         kinematics::Arm::end_effector(self, theta)
     }
+    fn joint_limits(&self) -> Option<&[[f64; 2]]> {
+        kinematics::Arm::joint_limits(self)
+    }
 }
 
 impl Eyes for stereo_vision::StereoPair {
@@ -46,6 +54,9 @@ impl<T: Arm + ?Sized> Arm for &T {
     }
     fn end_effector(&self, theta: &[f64]) -> DVec3 {
         (**self).end_effector(theta)
+    }
+    fn joint_limits(&self) -> Option<&[[f64; 2]]> {
+        (**self).joint_limits()
     }
 }
 

@@ -132,6 +132,9 @@ pub struct TrialRecord {
     pub x_probe: DVec3,
     /// The end effector seen after the probe (`None` when unseen or no probe).
     pub v_probe: Option<[f64; 4]>,
+    /// Whether a joint limit cut the fine move (or the probe): then eq. (3) learnt from the move
+    /// executed, `theta_fine - theta_gross`, not from eq. (1)'s.
+    pub clamped: bool,
 }
 
 impl TrialRecord {
@@ -404,10 +407,12 @@ impl<T: Topology> Network<T> {
         rec.a_update_skipped = false;
         rec.probed = false;
         rec.v_probe = None;
+        rec.clamped = false;
         rec.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
         rec.winner = self.winner(&rec.u);
         rec.theta_gross.clear();
         rec.theta_gross.extend_from_slice(self.theta(rec.winner));
+        clamp_into(&mut rec.theta_gross, arm.joint_limits());
         rec.x_gross = arm.end_effector(&rec.theta_gross);
         let Some(v_i) = eyes.see(rec.x_gross) else {
             rec.theta_fine.clone_from(&rec.theta_gross);
@@ -436,6 +441,7 @@ impl<T: Topology> Network<T> {
         for (t, g) in rec.theta_fine.iter_mut().zip(&rec.theta_gross) {
             *t += g;
         }
+        rec.clamped = clamp_into(&mut rec.theta_fine, arm.joint_limits());
         rec.x_fine = arm.end_effector(&rec.theta_fine);
         rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
         Ok(())
@@ -470,6 +476,10 @@ impl<T: Topology> Network<T> {
         rec.theta_fine.clear();
         rec.theta_fine
             .extend(sc.dtheta.iter().zip(&rec.theta_gross).map(|(d, g)| d + g));
+        if clamp_into(&mut rec.theta_fine, arm.joint_limits()) {
+            rec.clamped = true;
+            executed(&mut sc.dtheta, &rec.theta_fine, &rec.theta_gross);
+        }
         rec.x_fine = arm.end_effector(&rec.theta_fine);
         rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
         if let Some(sigma) = act.probe {
@@ -486,6 +496,10 @@ impl<T: Topology> Network<T> {
                     .zip(&rec.theta_fine)
                     .map(|(d, f)| d + f),
             );
+            if clamp_into(&mut rec.theta_probe, arm.joint_limits()) {
+                rec.clamped = true;
+                executed(&mut sc.dtheta_probe, &rec.theta_probe, &rec.theta_fine);
+            }
             rec.x_probe = arm.end_effector(&rec.theta_probe);
             rec.v_probe = eyes.see(rec.x_probe);
             if rec.v_probe.is_none() {
@@ -521,6 +535,18 @@ impl<T: Topology> Network<T> {
     /// (trust region, exploration noise, probe; see [`crate::Remedies`]) and eq. (3) is written
     /// for the executed move ([`equations::jacobian_update_executed`]); with none in force the
     /// trial is the paper's, to the bit.
+    ///
+    /// # Joint limits
+    /// When the arm has [`Arm::joint_limits`], no posture outside them is ever executed, by one
+    /// rule (the paper's arm has none, and the paper says nothing of them):
+    /// - every executed posture is clamped into the limits, angle by angle: the gross move
+    ///   `clamp(theta_s)`, the fine move `clamp(theta_gross + dtheta)` (and a probe likewise);
+    /// - when a clamp cut the fine move (`rec.clamped`), eq. (3) is written for the move the arm
+    ///   executed, `dtheta = theta_fine - theta_gross`:
+    ///   `A* = A_s + (dtheta - A_s dv) dv^T / |dv|^2` ([`equations::jacobian_update_executed`]
+    ///   with step 1 and no damping), so that `A* dv` is the executed move;
+    /// - eq. (5)'s `theta*` is clamped into the limits, so eq. (6), a convex step toward it,
+    ///   keeps every `theta_r` that starts within them within them.
     pub fn learn<A: Arm + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
@@ -562,6 +588,18 @@ impl<T: Topology> Network<T> {
         // move (the probe's, when it probed).
         let a_s = &mut self.a[s * m..(s + 1) * m];
         let has_a_star = match &active {
+            None if rec.clamped => {
+                executed(&mut sc.dtheta, &rec.theta_fine, &rec.theta_gross);
+                equations::jacobian_update_executed(
+                    a_s,
+                    &sc.dtheta,
+                    &dv,
+                    1.0,
+                    0.0,
+                    p.dv_min,
+                    &mut sc.a_star,
+                )
+            }
             None => {
                 let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
                 equations::jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star)
@@ -608,6 +646,7 @@ impl<T: Topology> Network<T> {
         let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
         let theta_s = &self.theta[s * n..(s + 1) * n];
         let has_theta_star = equations::posture_target(theta_s, &sc.a_new, &e, &mut sc.theta_star);
+        clamp_into(&mut sc.theta_star, arm.joint_limits());
         if !has_theta_star {
             self.stats.theta_updates_skipped += 1;
         }
@@ -657,6 +696,27 @@ impl<T: Topology> Network<T> {
         debug_assert!(self.is_finite(), "a non-finite number entered the network");
         Ok(())
     }
+}
+
+/// Clamps every angle of `theta` into its joint's `[lo, hi]` (no limits: untouched); whether
+/// any moved.
+fn clamp_into(theta: &mut [f64], limits: Option<&[[f64; 2]]>) -> bool {
+    let Some(limits) = limits else {
+        return false;
+    };
+    let mut moved = false;
+    for (t, &[lo, hi]) in theta.iter_mut().zip(limits) {
+        let c = t.clamp(lo, hi);
+        moved |= c != *t;
+        *t = c;
+    }
+    moved
+}
+
+/// `dtheta = to - from`: the move an arm executed.
+fn executed(dtheta: &mut Vec<f64>, to: &[f64], from: &[f64]) {
+    dtheta.clear();
+    dtheta.extend(to.iter().zip(from).map(|(t, f)| t - f));
 }
 
 /// What [`Network::random`] draws its initial state from.
