@@ -1,18 +1,21 @@
-//! The arm: its description, validation, forward kinematics, Jacobian and reach.
+//! The arm: its description, validation, forward kinematics, Jacobian and reach, for both
+//! kinds: the paper's yaw-pitch arm and a general [`ChainDescription`].
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::KinematicsError;
+use crate::chain::{Chain, ChainDescription, Frame, JointDescription};
+use crate::reference::{self, DlsParams};
 
-/// The data that describes an arm: what a config file holds. Turn it into an [`Arm`] with
-/// [`Arm::new`], which validates it.
+/// The paper's kind of arm: a yaw joint at the base followed by pitch joints in a vertical
+/// plane. Turn it into an [`Arm`] with [`Arm::new`], which validates it.
 ///
 /// The arm has `n = link_lengths.len() + 1` joints: a yaw joint at the base and `n - 1` pitch
 /// joints (see the crate docs for the angle conventions).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ArmDescription {
+pub struct YawPitchDescription {
     /// Height of the shoulder (the first pitch joint) above the base, metres; finite and `>= 0`.
     pub base_height: f64,
     /// Length of each link, metres, shoulder first; at least one, each finite and `> 0`.
@@ -23,14 +26,87 @@ pub struct ArmDescription {
     pub joint_limits: Option<Vec<[f64; 2]>>,
 }
 
-/// A validated, immutable arm. Build it with [`Arm::new`] or one of the presets.
+/// The data that describes an arm, of either kind: what a config file holds.
+///
+/// It (de)serializes as the inner description, without a tag: a table with `joints` is a
+/// chain, one without a yaw-pitch arm. Unknown fields and a mix of the two kinds' fields are
+/// errors naming the field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, try_from = "RawArmDescription")]
+pub enum ArmDescription {
+    /// The paper's yaw-pitch arm.
+    YawPitch(YawPitchDescription),
+    /// A general serial chain of revolute joints.
+    Chain(ChainDescription),
+}
+
+impl From<YawPitchDescription> for ArmDescription {
+    fn from(d: YawPitchDescription) -> Self {
+        ArmDescription::YawPitch(d)
+    }
+}
+
+impl From<ChainDescription> for ArmDescription {
+    fn from(d: ChainDescription) -> Self {
+        ArmDescription::Chain(d)
+    }
+}
+
+/// Every field of either kind, so that serde names an unknown or mistyped field by its path
+/// (an untagged enum would only say that no variant matched).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawArmDescription {
+    base_height: Option<f64>,
+    link_lengths: Option<Vec<f64>>,
+    joint_limits: Option<Vec<[f64; 2]>>,
+    base: Option<Frame>,
+    joints: Option<Vec<JointDescription>>,
+    tip: Option<Frame>,
+}
+
+impl TryFrom<RawArmDescription> for ArmDescription {
+    type Error = String;
+    fn try_from(r: RawArmDescription) -> Result<Self, String> {
+        let chain = r.joints.is_some() || r.tip.is_some() || r.base.is_some();
+        let yaw_pitch =
+            r.base_height.is_some() || r.link_lengths.is_some() || r.joint_limits.is_some();
+        if chain && yaw_pitch {
+            return Err("an arm is either a yaw-pitch arm (`base_height`, `link_lengths`, \
+                 `joint_limits`) or a chain (`base`, `joints`, `tip`), not both"
+                .into());
+        }
+        let missing = |f: &str| format!("missing field `{f}`");
+        if chain {
+            Ok(ArmDescription::Chain(ChainDescription {
+                base: r.base.unwrap_or_default(),
+                joints: r.joints.ok_or_else(|| missing("joints"))?,
+                tip: r.tip.ok_or_else(|| missing("tip"))?,
+            }))
+        } else {
+            Ok(ArmDescription::YawPitch(YawPitchDescription {
+                base_height: r.base_height.ok_or_else(|| missing("base_height"))?,
+                link_lengths: r.link_lengths.ok_or_else(|| missing("link_lengths"))?,
+                joint_limits: r.joint_limits,
+            }))
+        }
+    }
+}
+
+/// A validated, immutable arm of either kind. Build it with [`Arm::new`] or one of the presets.
 ///
 /// It (de)serializes as its [`ArmDescription`], validating on the way in.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ArmDescription", into = "ArmDescription")]
 pub struct Arm {
     desc: ArmDescription,
-    total_length: f64,
+    kind: Kind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Kind {
+    YawPitch(YawPitch),
+    Chain(Chain),
 }
 
 impl TryFrom<ArmDescription> for Arm {
@@ -46,14 +122,437 @@ impl From<Arm> for ArmDescription {
     }
 }
 
+/// Points of a box sampled per axis by [`Arm::unreachable_point`] for a chain: the corners,
+/// the centre and the midpoints of edges and faces.
+const BOX_SAMPLES_PER_AXIS: usize = 3;
+/// Deterministic starts per target for a chain's reach check: the limits' midpoint and this
+/// many Halton points minus one.
+const REACH_STARTS: usize = 8;
+
 impl Arm {
-    /// Validates a description.
+    /// Validates a description of either kind.
     ///
     /// # Errors
-    /// [`KinematicsError`] naming the first offending field when `base_height` is not finite and
-    /// `>= 0`, `link_lengths` is empty or has an entry that is not finite and `> 0`, or
-    /// `joint_limits` does not have one finite `[lo, hi]` with `lo <= hi` per joint.
-    pub fn new(desc: ArmDescription) -> Result<Arm, KinematicsError> {
+    /// [`KinematicsError`] naming the first offending field. For a yaw-pitch arm: `base_height`
+    /// is not finite and `>= 0`, `link_lengths` is empty or has an entry that is not finite and
+    /// `> 0`, or `joint_limits` does not have one finite `[lo, hi]` with `lo <= hi` per joint.
+    /// For a chain: see [`ChainDescription::validate`].
+    pub fn new(desc: impl Into<ArmDescription>) -> Result<Arm, KinematicsError> {
+        let desc = desc.into();
+        let kind = match &desc {
+            ArmDescription::YawPitch(d) => Kind::YawPitch(YawPitch::new(d.clone())?),
+            ArmDescription::Chain(d) => Kind::Chain(Chain::new(d)?),
+        };
+        Ok(Arm { desc, kind })
+    }
+
+    /// The project's five-joint arm (yaw + four pitch joints, two of them redundant for a
+    /// position-only task): `base_height` 0.30 m, links `[0.30, 0.25, 0.20, 0.15]` m, no limits.
+    pub fn paper_five_joint() -> Arm {
+        Self::preset(0.30, &[0.30, 0.25, 0.20, 0.15])
+    }
+
+    /// The predecessors' non-redundant three-joint arm: `base_height` 0.30 m, links
+    /// `[0.45, 0.45]` m, no limits.
+    pub fn three_joint() -> Arm {
+        Self::preset(0.30, &[0.45, 0.45])
+    }
+
+    fn preset(base_height: f64, links: &[f64]) -> Arm {
+        Arm::new(YawPitchDescription {
+            base_height,
+            link_lengths: links.to_vec(),
+            joint_limits: None,
+        })
+        .expect("presets are valid")
+    }
+
+    /// The description this arm was built from.
+    pub fn description(&self) -> &ArmDescription {
+        &self.desc
+    }
+
+    /// Whether this is a general chain (rather than the paper's yaw-pitch arm).
+    pub fn is_chain(&self) -> bool {
+        matches!(self.kind, Kind::Chain(_))
+    }
+
+    /// Number of joints `n` (for a yaw-pitch arm, the number of links + 1).
+    pub fn joint_count(&self) -> usize {
+        match &self.kind {
+            Kind::YawPitch(a) => a.joint_count(),
+            Kind::Chain(c) => c.joint_count(),
+        }
+    }
+
+    /// Link lengths. Yaw-pitch arm: shoulder first, `n - 1` entries. Chain: `n` entries, the
+    /// distances from joint 0's origin to joint 1's, ..., from joint `n - 2`'s to joint
+    /// `n - 1`'s, and from joint `n - 1`'s to the tip (the offset from the base to joint 0 is
+    /// not a link). Each is the same at every posture.
+    pub fn link_lengths(&self) -> &[f64] {
+        match &self.kind {
+            Kind::YawPitch(a) => &a.desc.link_lengths,
+            Kind::Chain(c) => c.link_lengths(),
+        }
+    }
+
+    /// The joint limits (`n` entries): a yaw-pitch arm's if it has any, always `Some` for a
+    /// chain.
+    pub fn joint_limits(&self) -> Option<&[[f64; 2]]> {
+        match &self.kind {
+            Kind::YawPitch(a) => a.desc.joint_limits.as_deref(),
+            Kind::Chain(c) => Some(c.limits()),
+        }
+    }
+
+    /// Height of the shoulder: a yaw-pitch arm's `base_height`; for a chain, the world z of
+    /// joint 0 (see [`Arm::shoulder`]).
+    pub fn base_height(&self) -> f64 {
+        match &self.kind {
+            Kind::YawPitch(a) => a.desc.base_height,
+            Kind::Chain(c) => c.shoulder().z,
+        }
+    }
+
+    /// Sum of the [`Arm::link_lengths`]: for a chain, an upper bound on the distance from the
+    /// shoulder to the tip.
+    pub fn total_length(&self) -> f64 {
+        match &self.kind {
+            Kind::YawPitch(a) => a.total_length,
+            Kind::Chain(c) => c.total_length(),
+        }
+    }
+
+    /// World position of the shoulder: `(0, 0, base_height)` for a yaw-pitch arm, joint 0's
+    /// origin for a chain. Neither depends on the posture.
+    pub fn shoulder(&self) -> DVec3 {
+        match &self.kind {
+            Kind::YawPitch(a) => a.shoulder(),
+            Kind::Chain(c) => c.shoulder(),
+        }
+    }
+
+    fn check_len(&self, theta: &[f64]) {
+        assert_eq!(
+            theta.len(),
+            self.joint_count(),
+            "theta must have one angle per joint"
+        );
+    }
+
+    /// Forward kinematics: the end effector's world position. Does not allocate.
+    ///
+    /// Angles outside the joint limits are not rejected (see [`Arm::within_limits`]); a NaN
+    /// angle gives a NaN position.
+    ///
+    /// # Panics
+    /// If `theta.len() != self.joint_count()`.
+    pub fn end_effector(&self, theta: &[f64]) -> DVec3 {
+        self.check_len(theta);
+        match &self.kind {
+            Kind::YawPitch(a) => a.end_effector(theta),
+            Kind::Chain(c) => c.end_effector(theta),
+        }
+    }
+
+    /// World positions along the arm; the last equals [`Arm::end_effector`].
+    ///
+    /// Yaw-pitch arm: `[base, shoulder, joint 2, ..., joint n-1, end effector]`, `n + 1`
+    /// points (the yaw joint sits at the base). Chain: `[base, joint 0, ..., joint n-1, tip]`,
+    /// `n + 2` points, the base being the base frame's origin and each joint its origin.
+    ///
+    /// # Panics
+    /// If `theta.len() != self.joint_count()`.
+    pub fn joint_positions(&self, theta: &[f64]) -> Vec<DVec3> {
+        self.check_len(theta);
+        match &self.kind {
+            Kind::YawPitch(a) => a.joint_positions(theta),
+            Kind::Chain(c) => c.joint_positions(theta),
+        }
+    }
+
+    /// The analytic 3 x n position Jacobian; column `j` is `d end_effector / d theta[j]`. For
+    /// a chain it is `a_j x (p_tip - p_j)` for joint `j`'s unit world axis `a_j` through its
+    /// origin `p_j`.
+    ///
+    /// # Panics
+    /// If `theta.len() != self.joint_count()`.
+    pub fn jacobian(&self, theta: &[f64]) -> Vec<DVec3> {
+        let mut out = vec![DVec3::ZERO; self.joint_count()];
+        self.jacobian_into(theta, &mut out);
+        out
+    }
+
+    /// [`Arm::jacobian`] into a caller's buffer, without allocating.
+    ///
+    /// # Panics
+    /// If `theta.len()` or `out.len()` differs from `self.joint_count()`.
+    pub fn jacobian_into(&self, theta: &[f64], out: &mut [DVec3]) {
+        self.check_len(theta);
+        assert_eq!(
+            out.len(),
+            self.joint_count(),
+            "out must have one column per joint"
+        );
+        match &self.kind {
+            Kind::YawPitch(a) => a.jacobian_into(theta, out),
+            Kind::Chain(c) => c.jacobian_into(theta, out),
+        }
+    }
+
+    /// Whether every angle lies within its `[lo, hi]` (inclusive). Always true when the arm has
+    /// no limits; false for a NaN angle when it has.
+    ///
+    /// # Panics
+    /// If `theta.len() != self.joint_count()`.
+    pub fn within_limits(&self, theta: &[f64]) -> bool {
+        self.check_len(theta);
+        match self.joint_limits() {
+            None => true,
+            Some(limits) => limits
+                .iter()
+                .zip(theta)
+                .all(|(&[lo, hi], &t)| lo <= t && t <= hi),
+        }
+    }
+
+    /// A copy with a tool: the paper's tool pickup at trial 7000. Yaw-pitch arm: the last link
+    /// is `extra_length` longer. Chain: the tip offset (from the last joint) is `extra_length`
+    /// longer along its own direction. `extra_length` may be negative as long as that length
+    /// stays `> 0`.
+    ///
+    /// # Errors
+    /// `extra_length` is not finite, or would make the last link (tip offset) `<= 0`; for a
+    /// chain, also a tip offset of zero length (it has no direction to lengthen).
+    pub fn with_tool(&self, extra_length: f64) -> Result<Arm, KinematicsError> {
+        if !extra_length.is_finite() {
+            return Err(KinematicsError::invalid(
+                "extra_length",
+                "finite",
+                extra_length,
+            ));
+        }
+        match &self.desc {
+            ArmDescription::YawPitch(d) => {
+                let mut desc = d.clone();
+                let last = desc
+                    .link_lengths
+                    .last_mut()
+                    .expect("a valid arm has a link");
+                let new = *last + extra_length;
+                if !(new.is_finite() && new > 0.0) {
+                    return Err(KinematicsError::invalid(
+                        "extra_length",
+                        "finite and > -(last link length), so the last link stays > 0",
+                        format!("{extra_length} (last link would be {new})"),
+                    ));
+                }
+                *last = new;
+                Arm::new(desc)
+            }
+            ArmDescription::Chain(d) => {
+                let mut desc = d.clone();
+                desc.tip.xyz = Chain::tool_tip(desc.tip.xyz, extra_length)?;
+                Arm::new(desc)
+            }
+        }
+    }
+
+    /// A copy with another shoulder height. Yaw-pitch arm: `base_height` replaced. Chain: the
+    /// base frame moved along world z (nothing else changes) so that the shoulder's z
+    /// ([`Arm::base_height`]) becomes `base_height`.
+    ///
+    /// # Errors
+    /// `base_height` is not finite (for a yaw-pitch arm: not finite and `>= 0`).
+    pub fn with_base_height(&self, base_height: f64) -> Result<Arm, KinematicsError> {
+        match &self.desc {
+            ArmDescription::YawPitch(d) => Arm::new(YawPitchDescription {
+                base_height,
+                ..d.clone()
+            }),
+            ArmDescription::Chain(d) => {
+                if !base_height.is_finite() {
+                    return Err(KinematicsError::invalid(
+                        "base_height",
+                        "finite",
+                        base_height,
+                    ));
+                }
+                let mut desc = d.clone();
+                desc.base.xyz[2] += base_height - self.shoulder().z;
+                Arm::new(desc)
+            }
+        }
+    }
+
+    /// `(r_min, r_max)`: a shell of distances from the shoulder that holds every reachable
+    /// end-effector position. Yaw-pitch arm (exact when joints are unlimited): `r_max` is the
+    /// sum of the links, `r_min` is `max(0, longest link - sum of the others)`. Chain: only an
+    /// upper bound, `(0, total_length)`; see [`Arm::box_in_reach`] for a real check.
+    pub fn reach_shell(&self) -> (f64, f64) {
+        match &self.kind {
+            Kind::YawPitch(a) => a.reach_shell(),
+            Kind::Chain(c) => (0.0, c.total_length()),
+        }
+    }
+
+    /// The shell widened by a rounding-level slack (1e-12 of the total length), so that points
+    /// computed by [`Arm::end_effector`] on the shell's boundary still count as reachable.
+    fn slack_shell(&self) -> (f64, f64) {
+        let (r_min, r_max) = self.reach_shell();
+        let slack = 1e-12 * self.total_length();
+        (r_min - slack, r_max + slack)
+    }
+
+    /// Whether the end effector can be put at `p`. False for a non-finite `p`.
+    ///
+    /// Yaw-pitch arm: whether `p` lies in the reach shell around the shoulder (boundaries
+    /// included, with a rounding-level slack of 1e-12 of the total length); **joint limits are
+    /// not considered.** Chain: whether `p` is inside the shell and the reference solver
+    /// reaches it within the limits from one of a few deterministic starts (as
+    /// [`Arm::box_in_reach`] does for each of its points); a false answer may be a miss of the
+    /// solver near the workspace's boundary.
+    pub fn can_reach(&self, p: DVec3) -> bool {
+        if !p.is_finite() {
+            return false;
+        }
+        let (r_min, r_max) = self.slack_shell();
+        let d = p.distance(self.shoulder());
+        if !(r_min <= d && d <= r_max) {
+            return false;
+        }
+        match &self.kind {
+            Kind::YawPitch(_) => true,
+            Kind::Chain(c) => self.solver_reaches(c, p),
+        }
+    }
+
+    /// Whether the whole axis-aligned box `[min, max]` is in reach. False when the box is not
+    /// finite or `min > max` on some axis.
+    ///
+    /// Yaw-pitch arm: whether the box lies in the reach shell. Exact when the joints are
+    /// unlimited: the distance to the shoulder takes every value between that of the box's
+    /// nearest and farthest points, so it checks those two (with the slack of
+    /// [`Arm::can_reach`]). **Joint limits are not considered.**
+    ///
+    /// Chain: a sampled check that honours the limits. Every point of a 3 x 3 x 3 grid over
+    /// the box (its corners, centre and the midpoints of its edges and faces) must be reached
+    /// by the damped-least-squares reference ([`reference::solve`], which clamps to the limits)
+    /// from at least one of a few deterministic starts within the limits: the limits' midpoint
+    /// and a Halton sequence. A point between the samples is not checked, and a false answer
+    /// may be a miss of the solver; [`Arm::unreachable_point`] names the point that failed.
+    pub fn box_in_reach(&self, min: DVec3, max: DVec3) -> bool {
+        match &self.kind {
+            Kind::YawPitch(a) => a.box_in_reach(min, max, self.slack_shell()),
+            Kind::Chain(_) => self.unreachable_point(min, max).is_none(),
+        }
+    }
+
+    /// A point of the box `[min, max]` that [`Arm::box_in_reach`] found out of reach, or `None`
+    /// when it found every point in reach. Yaw-pitch arm: the box's point nearest to the
+    /// shoulder if it is inside the inner shell, else its farthest corner if it is outside the
+    /// outer one. Chain: the first sampled point that no start reached. A box that is not
+    /// finite or has `min > max` on some axis has no point in reach: `Some(min)`.
+    pub fn unreachable_point(&self, min: DVec3, max: DVec3) -> Option<DVec3> {
+        if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
+            return Some(min);
+        }
+        match &self.kind {
+            Kind::YawPitch(a) => a.unreachable_point(min, max, self.slack_shell()),
+            Kind::Chain(c) => {
+                let k = BOX_SAMPLES_PER_AXIS;
+                let at = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * i as f64 / (k - 1) as f64;
+                // The shell bound on every sample first: a cheap failure to find before any solve.
+                let (r_min, r_max) = self.slack_shell();
+                let s = self.shoulder();
+                for ix in 0..k {
+                    for iy in 0..k {
+                        for iz in 0..k {
+                            let p = DVec3::new(
+                                at(ix, min.x, max.x),
+                                at(iy, min.y, max.y),
+                                at(iz, min.z, max.z),
+                            );
+                            let d = p.distance(s);
+                            if !(r_min <= d && d <= r_max) {
+                                return Some(p);
+                            }
+                        }
+                    }
+                }
+                for ix in 0..k {
+                    for iy in 0..k {
+                        for iz in 0..k {
+                            let p = DVec3::new(
+                                at(ix, min.x, max.x),
+                                at(iy, min.y, max.y),
+                                at(iz, min.z, max.z),
+                            );
+                            if !self.solver_reaches(c, p) {
+                                return Some(p);
+                            }
+                        }
+                    }
+                }
+                None
+            }
+        }
+    }
+
+    /// Whether the reference solver reaches `p` from one of the chain's deterministic starts.
+    fn solver_reaches(&self, chain: &Chain, p: DVec3) -> bool {
+        let params = DlsParams {
+            tolerance: 1e-5,
+            max_iterations: 500,
+            ..DlsParams::default()
+        };
+        let limits = chain.limits();
+        let primes = first_primes(limits.len());
+        let mut start = vec![0.0; limits.len()];
+        (0..REACH_STARTS).any(|k| {
+            for ((t, &[lo, hi]), &b) in start.iter_mut().zip(limits).zip(&primes) {
+                // k = 0 is the midpoint; then Halton points (index k in base b per joint).
+                let u = if k == 0 { 0.5 } else { halton(k, b) };
+                *t = lo + u * (hi - lo);
+            }
+            reference::solve(self, &start, p, &params).is_ok()
+        })
+    }
+}
+
+/// The radical inverse of `index` in base `base`: the Halton sequence's `index`-th value.
+fn halton(mut index: usize, base: usize) -> f64 {
+    let (mut f, mut r) = (1.0, 0.0);
+    while index > 0 {
+        f /= base as f64;
+        r += f * (index % base) as f64;
+        index /= base;
+    }
+    r
+}
+
+/// The first `n` primes, one Halton base per joint.
+fn first_primes(n: usize) -> Vec<usize> {
+    let mut primes: Vec<usize> = Vec::with_capacity(n);
+    let mut c = 2;
+    while primes.len() < n {
+        if primes.iter().all(|p| c % p != 0) {
+            primes.push(c);
+        }
+        c += 1;
+    }
+    primes
+}
+
+/// The validated yaw-pitch arm; its maths is the original `Arm`'s, unchanged to the bit.
+#[derive(Clone, Debug, PartialEq)]
+struct YawPitch {
+    desc: YawPitchDescription,
+    total_length: f64,
+}
+
+impl YawPitch {
+    fn new(desc: YawPitchDescription) -> Result<YawPitch, KinematicsError> {
         if !(desc.base_height.is_finite() && desc.base_height >= 0.0) {
             return Err(KinematicsError::invalid(
                 "base_height",
@@ -97,82 +596,18 @@ impl Arm {
             }
         }
         let total_length = desc.link_lengths.iter().sum();
-        Ok(Arm { desc, total_length })
+        Ok(YawPitch { desc, total_length })
     }
 
-    /// The project's five-joint arm (yaw + four pitch joints, two of them redundant for a
-    /// position-only task): `base_height` 0.30 m, links `[0.30, 0.25, 0.20, 0.15]` m, no limits.
-    pub fn paper_five_joint() -> Arm {
-        Self::preset(0.30, &[0.30, 0.25, 0.20, 0.15])
-    }
-
-    /// The predecessors' non-redundant three-joint arm: `base_height` 0.30 m, links
-    /// `[0.45, 0.45]` m, no limits.
-    pub fn three_joint() -> Arm {
-        Self::preset(0.30, &[0.45, 0.45])
-    }
-
-    fn preset(base_height: f64, links: &[f64]) -> Arm {
-        Arm::new(ArmDescription {
-            base_height,
-            link_lengths: links.to_vec(),
-            joint_limits: None,
-        })
-        .expect("presets are valid")
-    }
-
-    /// The description this arm was built from.
-    pub fn description(&self) -> &ArmDescription {
-        &self.desc
-    }
-
-    /// Number of joints `n` (= number of links + 1).
-    pub fn joint_count(&self) -> usize {
+    fn joint_count(&self) -> usize {
         self.desc.link_lengths.len() + 1
     }
 
-    /// Link lengths, shoulder first (`n - 1` entries).
-    pub fn link_lengths(&self) -> &[f64] {
-        &self.desc.link_lengths
-    }
-
-    /// The joint limits, if any (`n` entries).
-    pub fn joint_limits(&self) -> Option<&[[f64; 2]]> {
-        self.desc.joint_limits.as_deref()
-    }
-
-    /// Height of the shoulder above the base.
-    pub fn base_height(&self) -> f64 {
-        self.desc.base_height
-    }
-
-    /// Sum of the link lengths.
-    pub fn total_length(&self) -> f64 {
-        self.total_length
-    }
-
-    /// World position of the shoulder, `(0, 0, base_height)`.
-    pub fn shoulder(&self) -> DVec3 {
+    fn shoulder(&self) -> DVec3 {
         DVec3::new(0.0, 0.0, self.desc.base_height)
     }
 
-    fn check_len(&self, theta: &[f64]) {
-        assert_eq!(
-            theta.len(),
-            self.joint_count(),
-            "theta must have one angle per joint"
-        );
-    }
-
-    /// Forward kinematics: the end effector's world position. Does not allocate.
-    ///
-    /// Angles outside the joint limits are not rejected (see [`Arm::within_limits`]); a NaN
-    /// angle gives a NaN position.
-    ///
-    /// # Panics
-    /// If `theta.len() != self.joint_count()`.
-    pub fn end_effector(&self, theta: &[f64]) -> DVec3 {
-        self.check_len(theta);
+    fn end_effector(&self, theta: &[f64]) -> DVec3 {
         let (mut phi, mut r, mut z) = (0.0, 0.0, self.desc.base_height);
         for (&l, &t) in self.desc.link_lengths.iter().zip(&theta[1..]) {
             phi += t;
@@ -184,13 +619,7 @@ impl Arm {
         DVec3::new(r * c0, r * s0, z)
     }
 
-    /// Every joint's world position: `[base, shoulder, joint 2, ..., joint n-1, end effector]`,
-    /// `n + 1` points. The last equals [`Arm::end_effector`].
-    ///
-    /// # Panics
-    /// If `theta.len() != self.joint_count()`.
-    pub fn joint_positions(&self, theta: &[f64]) -> Vec<DVec3> {
-        self.check_len(theta);
+    fn joint_positions(&self, theta: &[f64]) -> Vec<DVec3> {
         let (s0, c0) = theta[0].sin_cos();
         let mut points = Vec::with_capacity(self.joint_count() + 1);
         points.push(DVec3::ZERO);
@@ -206,24 +635,7 @@ impl Arm {
         points
     }
 
-    /// The analytic 3 x n position Jacobian; column `j` is `d end_effector / d theta[j]`.
-    ///
-    /// # Panics
-    /// If `theta.len() != self.joint_count()`.
-    pub fn jacobian(&self, theta: &[f64]) -> Vec<DVec3> {
-        let mut out = vec![DVec3::ZERO; self.joint_count()];
-        self.jacobian_into(theta, &mut out);
-        out
-    }
-
-    /// [`Arm::jacobian`] into a caller's buffer, without allocating.
-    ///
-    /// # Panics
-    /// If `theta.len()` or `out.len()` differs from `self.joint_count()`.
-    pub fn jacobian_into(&self, theta: &[f64], out: &mut [DVec3]) {
-        self.check_len(theta);
-        let n = self.joint_count();
-        assert_eq!(out.len(), n, "out must have one column per joint");
+    fn jacobian_into(&self, theta: &[f64], out: &mut [DVec3]) {
         // First pass: out[k + 1] temporarily holds link k's in-plane vector (l cos phi, l sin phi).
         let mut phi = 0.0;
         for (k, &l) in self.desc.link_lengths.iter().enumerate() {
@@ -243,67 +655,7 @@ impl Arm {
         out[0] = DVec3::new(-acc_r * s0, acc_r * c0, 0.0);
     }
 
-    /// Whether every angle lies within its `[lo, hi]` (inclusive). Always true when the arm has
-    /// no limits; false for a NaN angle when it has.
-    ///
-    /// # Panics
-    /// If `theta.len() != self.joint_count()`.
-    pub fn within_limits(&self, theta: &[f64]) -> bool {
-        self.check_len(theta);
-        match &self.desc.joint_limits {
-            None => true,
-            Some(limits) => limits
-                .iter()
-                .zip(theta)
-                .all(|(&[lo, hi], &t)| lo <= t && t <= hi),
-        }
-    }
-
-    /// A copy whose last link is `extra_length` longer (the paper's tool pickup at trial 7000).
-    /// `extra_length` may be negative as long as the last link stays `> 0`.
-    ///
-    /// # Errors
-    /// `extra_length` is not finite, or would make the last link `<= 0`.
-    pub fn with_tool(&self, extra_length: f64) -> Result<Arm, KinematicsError> {
-        if !extra_length.is_finite() {
-            return Err(KinematicsError::invalid(
-                "extra_length",
-                "finite",
-                extra_length,
-            ));
-        }
-        let mut desc = self.desc.clone();
-        let last = desc
-            .link_lengths
-            .last_mut()
-            .expect("a valid arm has a link");
-        let new = *last + extra_length;
-        if !(new.is_finite() && new > 0.0) {
-            return Err(KinematicsError::invalid(
-                "extra_length",
-                "finite and > -(last link length), so the last link stays > 0",
-                format!("{extra_length} (last link would be {new})"),
-            ));
-        }
-        *last = new;
-        Arm::new(desc)
-    }
-
-    /// A copy with another shoulder height.
-    ///
-    /// # Errors
-    /// `base_height` is not finite and `>= 0`.
-    pub fn with_base_height(&self, base_height: f64) -> Result<Arm, KinematicsError> {
-        Arm::new(ArmDescription {
-            base_height,
-            ..self.desc.clone()
-        })
-    }
-
-    /// `(r_min, r_max)`: the shell of distances from the shoulder the end effector can reach
-    /// when joints are unlimited. `r_max` is the sum of the links; `r_min` is
-    /// `max(0, longest link - sum of the others)`.
-    pub fn reach_shell(&self) -> (f64, f64) {
+    fn reach_shell(&self) -> (f64, f64) {
         let links = &self.desc.link_lengths;
         let (longest_at, &longest) = links
             .iter()
@@ -320,32 +672,7 @@ impl Arm {
         ((longest - others).max(0.0), self.total_length)
     }
 
-    /// The shell widened by a rounding-level slack (1e-12 of the total length), so that points
-    /// computed by [`Arm::end_effector`] on the shell's boundary still count as reachable.
-    fn slack_shell(&self) -> (f64, f64) {
-        let (r_min, r_max) = self.reach_shell();
-        let slack = 1e-12 * self.total_length;
-        (r_min - slack, r_max + slack)
-    }
-
-    /// Whether `p` lies in the reach shell around the shoulder (boundaries included, with a
-    /// rounding-level slack of 1e-12 of the total length). **Joint limits are not considered.**
-    /// False for a non-finite `p`.
-    pub fn can_reach(&self, p: DVec3) -> bool {
-        if !p.is_finite() {
-            return false;
-        }
-        let (r_min, r_max) = self.slack_shell();
-        let d = p.distance(self.shoulder());
-        r_min <= d && d <= r_max
-    }
-
-    /// Whether the whole axis-aligned box `[min, max]` lies in the reach shell. Exact when the
-    /// joints are unlimited: the distance to the shoulder takes every value between that of
-    /// the box's nearest and farthest points, so it checks those two (with the slack of
-    /// [`Arm::can_reach`]). **Joint limits are not considered.** False when the box is not
-    /// finite or `min > max` on some axis.
-    pub fn box_in_reach(&self, min: DVec3, max: DVec3) -> bool {
+    fn box_in_reach(&self, min: DVec3, max: DVec3, (r_min, r_max): (f64, f64)) -> bool {
         if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
             return false;
         }
@@ -364,8 +691,32 @@ impl Arm {
             far(min.y, max.y, s.y),
             far(min.z, max.z, s.z),
         );
-        let (r_min, r_max) = self.slack_shell();
         nearest.distance(s) >= r_min && farthest.distance(s) <= r_max
+    }
+
+    /// What [`YawPitch::box_in_reach`] checks, naming the failing point (the box is valid).
+    fn unreachable_point(&self, min: DVec3, max: DVec3, (r_min, r_max): (f64, f64)) -> Option<DVec3> {
+        let s = self.shoulder();
+        let nearest = s.clamp(min, max);
+        let far = |lo: f64, hi: f64, c: f64| {
+            if (c - lo).abs() >= (hi - c).abs() {
+                lo
+            } else {
+                hi
+            }
+        };
+        let farthest = DVec3::new(
+            far(min.x, max.x, s.x),
+            far(min.y, max.y, s.y),
+            far(min.z, max.z, s.z),
+        );
+        if nearest.distance(s) < r_min {
+            Some(nearest)
+        } else if farthest.distance(s) > r_max {
+            Some(farthest)
+        } else {
+            None
+        }
     }
 }
 
@@ -387,8 +738,15 @@ mod tests {
         (a - b).length() < 1e-12
     }
 
+    fn yaw_pitch(arm: &Arm) -> YawPitchDescription {
+        match arm.description() {
+            ArmDescription::YawPitch(d) => d.clone(),
+            ArmDescription::Chain(_) => panic!("a yaw-pitch arm"),
+        }
+    }
+
     fn two_link() -> Arm {
-        Arm::new(ArmDescription {
+        Arm::new(YawPitchDescription {
             base_height: 0.5,
             link_lengths: vec![1.0, 2.0],
             joint_limits: None,
@@ -465,9 +823,9 @@ mod tests {
 
     #[test]
     fn limits_checked_inclusively() {
-        let arm = Arm::new(ArmDescription {
+        let arm = Arm::new(YawPitchDescription {
             joint_limits: Some(vec![[-1.0, 1.0], [0.0, 1.0], [-1.0, 0.0]]),
-            ..two_link().desc
+            ..yaw_pitch(&two_link())
         })
         .unwrap();
         assert!(arm.within_limits(&[1.0, 0.0, -1.0]));

@@ -46,6 +46,40 @@ pub enum KinematicsError {
         #[source]
         source: Box<KinematicsError>,
     },
+    /// A URDF text could not be parsed (malformed XML, a missing required element).
+    #[error("the URDF could not be read: {message}")]
+    Urdf {
+        /// The parser's message.
+        message: String,
+    },
+    /// A link named to [`crate::urdf::chain_from_urdf`] is not in the URDF.
+    #[error("{role} `{link}` is not a link of the URDF; its links are: {known}")]
+    UnknownLink {
+        /// Which argument: `base_link` or `tip_link`.
+        role: &'static str,
+        /// The name given.
+        link: String,
+        /// The URDF's link names, comma-separated.
+        known: String,
+    },
+    /// The tip link is not below the base link in the URDF's tree.
+    #[error(
+        "tip_link `{tip_link}` is not below base_link `{base_link}` in the URDF's tree (walking up from the tip never meets the base)"
+    )]
+    NotBelow {
+        /// The base link given.
+        base_link: String,
+        /// The tip link given.
+        tip_link: String,
+    },
+    /// A URDF joint between the base and the tip cannot become a chain joint.
+    #[error("URDF joint `{joint}` {problem}")]
+    UrdfJoint {
+        /// The joint's name in the URDF.
+        joint: String,
+        /// What is wrong with it, and what to do.
+        problem: String,
+    },
 }
 
 impl KinematicsError {

@@ -50,11 +50,14 @@
 //! nothing.
 
 mod arm;
+mod chain;
 mod error;
 mod posture;
 pub mod reference;
+pub mod urdf;
 
-pub use arm::{Arm, ArmDescription, is_convex};
+pub use arm::{Arm, ArmDescription, YawPitchDescription, is_convex};
+pub use chain::{ChainDescription, Frame, JointDescription};
 pub use error::KinematicsError;
 pub use glam::DVec3;
-pub use posture::PostureSampler;
+pub use posture::{ConvexPostures, HomePostures, PostureSampler};

@@ -215,9 +215,12 @@ mod tests {
     #[test]
     fn respects_joint_limits() {
         // The shoulder may not rise above 0.2 rad, so a point high above is out of reach.
-        let arm = Arm::new(crate::ArmDescription {
+        let arm = Arm::new(crate::YawPitchDescription {
             joint_limits: Some(vec![[-1.0, 1.0], [-0.5, 0.2], [-2.0, 2.0]]),
-            ..Arm::three_joint().description().clone()
+            ..match Arm::three_joint().description() {
+                crate::ArmDescription::YawPitch(d) => d.clone(),
+                crate::ArmDescription::Chain(_) => unreachable!(),
+            }
         })
         .unwrap();
         let high = DVec3::new(0.1, 0.0, 1.1);

@@ -1,0 +1,288 @@
+//! Reading a [`ChainDescription`] from a URDF robot description (kinematics only: visuals,
+//! collisions, inertia and meshes are ignored).
+
+use glam::{DMat3, DVec3};
+
+use crate::KinematicsError;
+use crate::chain::{ChainDescription, Frame, JointDescription};
+
+/// The serial chain of a URDF robot from `base_link` down to `tip_link`, parsed from the
+/// URDF's text (never a file: read it yourself).
+///
+/// The chain's base frame is `base_link`'s frame (identity); its tip is `tip_link`'s origin.
+/// Walking the tree from `tip_link` up to `base_link`, each revolute joint becomes a chain
+/// joint with its `<origin>`, `<axis>` and `<limit lower upper>`; a fixed joint is folded
+/// into the origin of the next revolute joint below it, or into the tip. Per the URDF spec a
+/// missing `<origin>` is the identity and a missing `<axis>` is `1 0 0`.
+///
+/// # Errors
+/// - [`KinematicsError::Urdf`]: the text is not well-formed URDF (malformed XML, a missing
+///   required attribute).
+/// - [`KinematicsError::UnknownLink`]: `base_link` or `tip_link` is not a link of the robot.
+/// - [`KinematicsError::NotBelow`]: `tip_link` is not below `base_link` in the tree (or is
+///   `base_link` itself).
+/// - [`KinematicsError::UrdfJoint`]: a joint on the way is continuous, prismatic, floating,
+///   planar or spherical, a revolute joint has no usable `<limit>`, or the chain it gives is
+///   invalid (see [`ChainDescription::validate`]).
+pub fn chain_from_urdf(
+    text: &str,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<ChainDescription, KinematicsError> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Urdf {
+        message: e.to_string(),
+    })?;
+    let is_link = |name: &str| {
+        robot.links.iter().any(|l| l.name == name)
+            || robot
+                .joints
+                .iter()
+                .any(|j| j.parent.link == name || j.child.link == name)
+    };
+    for (role, link) in [("base_link", base_link), ("tip_link", tip_link)] {
+        if !is_link(link) {
+            return Err(KinematicsError::UnknownLink {
+                role,
+                link: link.to_owned(),
+                known: robot
+                    .links
+                    .iter()
+                    .map(|l| l.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+    }
+    let not_below = || KinematicsError::NotBelow {
+        base_link: base_link.to_owned(),
+        tip_link: tip_link.to_owned(),
+    };
+    // Up from the tip: each link has at most one parent joint in a tree. The step bound
+    // stops a malformed description whose joints form a cycle.
+    let mut path = Vec::new();
+    let mut link = tip_link;
+    while link != base_link {
+        if path.len() > robot.joints.len() {
+            return Err(not_below());
+        }
+        let joint = robot
+            .joints
+            .iter()
+            .find(|j| j.child.link == link)
+            .ok_or_else(not_below)?;
+        path.push(joint);
+        link = &joint.parent.link;
+    }
+    if path.is_empty() {
+        return Err(not_below());
+    }
+    path.reverse();
+
+    let bad = |joint: &urdf_rs::Joint, problem: String| KinematicsError::UrdfJoint {
+        joint: joint.name.clone(),
+        problem,
+    };
+    let mut joints = Vec::new();
+    // Fixed joints seen since the last revolute one, composed; `None` while there are none,
+    // so that a revolute joint's origin is copied exactly rather than recomposed.
+    let mut pending: Option<(DMat3, DVec3)> = None;
+    for joint in path {
+        let origin = Frame {
+            xyz: *joint.origin.xyz,
+            rpy: *joint.origin.rpy,
+        };
+        use urdf_rs::JointType as T;
+        match joint.joint_type {
+            T::Fixed => {
+                let (r, p) = pending.unwrap_or((DMat3::IDENTITY, DVec3::ZERO));
+                pending = Some((r * origin.rotation(), p + r * origin.translation()));
+            }
+            T::Revolute => {
+                let [lower, upper] = [joint.limit.lower, joint.limit.upper];
+                // urdf-rs reads a missing <limit> as lower = upper = 0.
+                if lower == 0.0 && upper == 0.0 {
+                    return Err(bad(
+                        joint,
+                        "has no usable limits: a revolute joint needs <limit lower=\"..\" upper=\"..\"> with lower < upper"
+                            .into(),
+                    ));
+                }
+                let origin = match pending.take() {
+                    None => origin,
+                    Some((r, p)) => Frame::from_parts(
+                        r * origin.rotation(),
+                        p + r * origin.translation(),
+                    ),
+                };
+                joints.push(JointDescription {
+                    name: joint.name.clone(),
+                    origin,
+                    axis: *joint.axis.xyz,
+                    limits: [lower, upper],
+                });
+            }
+            T::Continuous => {
+                return Err(bad(
+                    joint,
+                    "is continuous (unlimited), but the learner needs joint limits; make it \
+                     a revolute joint with <limit lower=\"..\" upper=\"..\">"
+                        .into(),
+                ));
+            }
+            ref other => {
+                return Err(bad(
+                    joint,
+                    format!(
+                        "is {}, but only revolute and fixed joints are supported",
+                        format!("{other:?}").to_lowercase()
+                    ),
+                ));
+            }
+        }
+    }
+    if joints.is_empty() {
+        return Err(KinematicsError::UrdfJoint {
+            joint: format!("{base_link} .. {tip_link}"),
+            problem: "the chain between the two links has no revolute joint".into(),
+        });
+    }
+    let tip = match pending {
+        None => Frame::default(),
+        Some((r, p)) => Frame::from_parts(r, p),
+    };
+    let chain = ChainDescription {
+        base: Frame::default(),
+        joints,
+        tip,
+    };
+    chain.validate().map_err(|e| KinematicsError::UrdfJoint {
+        joint: invalid_joint_name(&chain, &e),
+        problem: format!("gives an invalid chain: {e}"),
+    })?;
+    Ok(chain)
+}
+
+/// The URDF joint behind a validation error of `joints[i]...`, else the tip.
+fn invalid_joint_name(chain: &ChainDescription, e: &KinematicsError) -> String {
+    let field = match e {
+        KinematicsError::InvalidValue { field, .. } | KinematicsError::WrongLength { field, .. } => {
+            field.as_str()
+        }
+        _ => "",
+    };
+    field
+        .strip_prefix("joints[")
+        .and_then(|rest| rest.split(']').next())
+        .and_then(|i| i.parse::<usize>().ok())
+        .and_then(|i| chain.joints.get(i))
+        .map_or_else(|| "(tip)".to_owned(), |j| j.name.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot(joints: &str) -> String {
+        format!(
+            r#"<?xml version="1.0"?>
+<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+  {joints}
+</robot>"#
+        )
+    }
+
+    const LIM: &str = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
+
+    #[test]
+    fn fixed_joints_fold_into_the_next_origin_and_the_tip() {
+        let text = robot(&format!(
+            r#"<joint name="f1" type="fixed"><parent link="a"/><child link="b"/>
+                 <origin xyz="0 0 1" rpy="0 0 1.5707963267948966"/></joint>
+               <joint name="r" type="revolute"><parent link="b"/><child link="c"/>
+                 <origin xyz="1 0 0"/><axis xyz="0 0 1"/>{LIM}</joint>
+               <joint name="f2" type="fixed"><parent link="c"/><child link="d"/>
+                 <origin xyz="0.5 0 0"/></joint>"#
+        ));
+        let c = chain_from_urdf(&text, "a", "d").unwrap();
+        assert_eq!(c.joints.len(), 1);
+        assert_eq!(c.joints[0].name, "r");
+        assert_eq!(c.joints[0].limits, [-1.0, 1.0]);
+        // f1 turns x into y: r sits at (0, 1, 1).
+        let o = c.joints[0].origin.translation();
+        assert!((o - DVec3::new(0.0, 1.0, 1.0)).length() < 1e-15, "{o}");
+        assert_eq!(c.tip.xyz, [0.5, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn axis_and_origin_default_per_the_spec() {
+        let text = robot(&format!(
+            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>{LIM}</joint>"#
+        ));
+        let c = chain_from_urdf(&text, "a", "b").unwrap();
+        assert_eq!(c.joints[0].axis, [1.0, 0.0, 0.0]);
+        assert_eq!(c.joints[0].origin, Frame::default());
+    }
+
+    #[test]
+    fn unsupported_joints_are_named() {
+        for (kind, says) in [
+            ("continuous", "make it a revolute joint"),
+            ("prismatic", "is prismatic"),
+            ("floating", "is floating"),
+            ("planar", "is planar"),
+        ] {
+            let text = robot(&format!(
+                r#"<joint name="j_{kind}" type="{kind}"><parent link="a"/><child link="b"/>{LIM}</joint>"#
+            ));
+            let e = chain_from_urdf(&text, "a", "b").unwrap_err();
+            let m = e.to_string();
+            assert!(m.contains(&format!("`j_{kind}`")) && m.contains(says), "{m}");
+        }
+    }
+
+    #[test]
+    fn missing_limit_is_an_error() {
+        let text = robot(
+            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/></joint>"#,
+        );
+        let m = chain_from_urdf(&text, "a", "b").unwrap_err().to_string();
+        assert!(m.contains("`r`") && m.contains("<limit"), "{m}");
+    }
+
+    #[test]
+    fn bad_links_and_order() {
+        let text = robot(&format!(
+            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>{LIM}</joint>
+               <joint name="s" type="revolute"><parent link="a"/><child link="c"/>{LIM}</joint>"#
+        ));
+        let e = chain_from_urdf(&text, "a", "nope").unwrap_err();
+        assert!(matches!(e, KinematicsError::UnknownLink { role: "tip_link", .. }), "{e}");
+        assert!(e.to_string().contains("`nope`"), "{e}");
+        let e = chain_from_urdf(&text, "base", "b").unwrap_err();
+        assert!(matches!(e, KinematicsError::UnknownLink { role: "base_link", .. }), "{e}");
+        // Upside down, on a sibling branch, and the same link twice.
+        for (base, tip) in [("b", "a"), ("b", "c"), ("a", "a")] {
+            let e = chain_from_urdf(&text, base, tip).unwrap_err();
+            assert!(matches!(e, KinematicsError::NotBelow { .. }), "{base} {tip}: {e}");
+        }
+    }
+
+    #[test]
+    fn malformed_xml_is_an_error() {
+        let e = chain_from_urdf("<robot name=\"x\"><link name=\"a\">", "a", "b").unwrap_err();
+        assert!(matches!(e, KinematicsError::Urdf { .. }), "{e}");
+        let e = chain_from_urdf("not xml at all", "a", "b").unwrap_err();
+        assert!(matches!(e, KinematicsError::Urdf { .. }), "{e}");
+    }
+
+    #[test]
+    fn zero_axis_names_the_urdf_joint() {
+        let text = robot(&format!(
+            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>
+                 <axis xyz="0 0 0"/>{LIM}</joint>"#
+        ));
+        let m = chain_from_urdf(&text, "a", "b").unwrap_err().to_string();
+        assert!(m.contains("`r`") && m.contains("joints[0].axis"), "{m}");
+    }
+}
