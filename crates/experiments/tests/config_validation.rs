@@ -121,9 +121,8 @@ fn the_paper_config_is_the_libraries_paper_setup() {
     assert_eq!(&c.arm, paper.arm.description());
     assert_eq!(c.cameras, paper.eyes.description());
     assert_eq!(c.work_space, paper.work_space);
-    assert_eq!(c.postures.yaw, paper.postures.yaw, "+-pi/3 to the last bit");
-    assert_eq!(c.postures.shoulder, paper.postures.shoulder);
-    assert_eq!(c.postures.bend, paper.postures.bend);
+    // Yaw +-pi/3 to the last bit, and the shoulder and bend intervals.
+    assert_eq!(c.postures, paper.postures);
     assert_eq!(c.lattice.shape, paper.lattice.shape());
     assert_eq!(c.learning, visuomotor::LearningParams::paper_default());
 }

@@ -57,11 +57,17 @@ impl From<ChainDescription> for ArmDescription {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawArmDescription {
+    #[serde(default, deserialize_with = "crate::present")]
     base_height: Option<f64>,
+    #[serde(default, deserialize_with = "crate::present")]
     link_lengths: Option<Vec<f64>>,
+    #[serde(default)]
     joint_limits: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "crate::present")]
     base: Option<Frame>,
+    #[serde(default, deserialize_with = "crate::present")]
     joints: Option<Vec<JointDescription>>,
+    #[serde(default, deserialize_with = "crate::present")]
     tip: Option<Frame>,
 }
 

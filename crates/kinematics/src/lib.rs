@@ -61,3 +61,14 @@ pub use chain::{ChainDescription, Frame, JointDescription};
 pub use error::KinematicsError;
 pub use glam::DVec3;
 pub use posture::{ConvexPostures, HomePostures, PostureSampler};
+
+/// Deserializes a field that is there as `Some`, for the raw forms whose fields are all
+/// optional: unlike `Option`'s own impl it asks no `deserialize_option` of the format, which
+/// some (serde's value deserializers) do not offer.
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
+}

@@ -59,11 +59,17 @@ pub struct HomePostures {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSampler {
+    #[serde(default, deserialize_with = "crate::present")]
     yaw: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::present")]
     shoulder: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::present")]
     bend: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::present")]
     home: Option<Vec<f64>>,
+    #[serde(default, deserialize_with = "crate::present")]
     spread: Option<f64>,
+    #[serde(default, deserialize_with = "crate::present")]
     limits: Option<Vec<[f64; 2]>>,
 }
 

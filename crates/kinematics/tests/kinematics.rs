@@ -1,14 +1,16 @@
 //! Integration tests of the public API: forward kinematics, Jacobian, reach, sampler, reference.
 
 use kinematics::reference::{self, DlsParams};
-use kinematics::{Arm, ArmDescription, DVec3, KinematicsError, PostureSampler, is_convex};
+use kinematics::{
+    Arm, ArmDescription, DVec3, KinematicsError, PostureSampler, YawPitchDescription, is_convex,
+};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn arm(base_height: f64, links: &[f64]) -> Arm {
-    Arm::new(ArmDescription {
+    Arm::new(YawPitchDescription {
         base_height,
         link_lengths: links.to_vec(),
         joint_limits: None,
@@ -37,7 +39,7 @@ fn presets_match_their_descriptions() {
     assert_eq!(five.base_height(), 0.30);
     assert!((five.total_length() - 0.90).abs() < 1e-12);
     assert_eq!(five.shoulder(), DVec3::new(0.0, 0.0, 0.30));
-    assert_eq!(five.description().joint_limits, None);
+    assert_eq!(five.joint_limits(), None);
     let three = Arm::three_joint();
     assert_eq!(three.joint_count(), 3);
     assert_eq!(three.link_lengths(), &[0.45, 0.45]);
@@ -184,7 +186,7 @@ fn sampler_deserialization_validates() {
         ("bend", vec![0.0, 0.5]),
     ])
     .unwrap();
-    assert_eq!(ok.bend, [0.0, 0.5]);
+    assert!(matches!(ok, PostureSampler::Convex(c) if c.bend == [0.0, 0.5]));
     let straddle = parse(vec![
         ("yaw", vec![-1.0, 1.0]),
         ("shoulder", vec![0.0, 1.0]),
@@ -236,12 +238,12 @@ fn with_base_height_moves_the_shoulder() {
 
 #[test]
 fn errors_name_the_field() {
-    let desc = |base_height: f64, links: Vec<f64>, limits: Option<Vec<[f64; 2]>>| ArmDescription {
+    let desc = |base_height: f64, links: Vec<f64>, limits: Option<Vec<[f64; 2]>>| YawPitchDescription {
         base_height,
         link_lengths: links,
         joint_limits: limits,
     };
-    let msg = |d: ArmDescription| Arm::new(d).unwrap_err().to_string();
+    let msg = |d: YawPitchDescription| Arm::new(d).unwrap_err().to_string();
     assert_eq!(
         msg(desc(0.3, vec![0.3, 0.2, -1.0], None)),
         "link_lengths[2] must be finite and > 0, got -1"
@@ -369,20 +371,20 @@ fn wide_f64() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn description() -> impl Strategy<Value = ArmDescription> {
+fn description() -> impl Strategy<Value = YawPitchDescription> {
     (
         wide_f64(),
         prop::collection::vec(wide_f64(), 0..7),
         prop::option::of(prop::collection::vec([wide_f64(), wide_f64()], 0..8)),
     )
-        .prop_map(|(base_height, link_lengths, joint_limits)| ArmDescription {
+        .prop_map(|(base_height, link_lengths, joint_limits)| YawPitchDescription {
             base_height,
             link_lengths,
             joint_limits,
         })
 }
 
-fn is_valid(d: &ArmDescription) -> bool {
+fn is_valid(d: &YawPitchDescription) -> bool {
     let finite_nonneg = d.base_height.is_finite() && d.base_height >= 0.0;
     let links =
         !d.link_lengths.is_empty() && d.link_lengths.iter().all(|l| l.is_finite() && *l > 0.0);
@@ -402,7 +404,7 @@ proptest! {
         let result = Arm::new(d.clone());
         prop_assert_eq!(result.is_ok(), valid, "{:?} -> {:?}", d, result);
         if let Ok(a) = result {
-            prop_assert_eq!(a.description(), &d);
+            prop_assert_eq!(a.description(), &ArmDescription::from(d.clone()));
             prop_assert_eq!(a.joint_count(), d.link_lengths.len() + 1);
         }
     }

@@ -30,7 +30,7 @@ fn world(joints: usize) -> World {
     // Link lengths summing to 0.9 m, as the paper's 5-joint arm (0.30 + 0.25 + 0.20 + 0.15).
     let arm = match joints {
         5 => kinematics::Arm::paper_five_joint(),
-        n => kinematics::Arm::new(kinematics::ArmDescription {
+        n => kinematics::Arm::new(kinematics::YawPitchDescription {
             base_height: 0.3,
             link_lengths: vec![0.9 / (n - 1) as f64; n - 1],
             joint_limits: None,

@@ -258,11 +258,15 @@ impl Config {
             let (field, message) = kinematics_field("postures", &e);
             invalid(&field, message)
         })?;
-        for (name, [lo, hi]) in [
-            ("postures.yaw", self.postures.yaw),
-            ("postures.shoulder", self.postures.shoulder),
-            ("postures.bend", self.postures.bend),
-        ] {
+        let intervals = match &self.postures {
+            PostureSampler::Convex(p) => vec![
+                ("postures.yaw", p.yaw),
+                ("postures.shoulder", p.shoulder),
+                ("postures.bend", p.bend),
+            ],
+            PostureSampler::Home(_) => Vec::new(),
+        };
+        for (name, [lo, hi]) in intervals {
             if lo.abs() > MAX_ANGLE || hi.abs() > MAX_ANGLE {
                 return Err(invalid(
                     name,
@@ -528,7 +532,7 @@ impl Setup {
     ) -> Result<Arm, kinematics::KinematicsError> {
         let rise = fraction * drift.base_height_fraction * self.arm.total_length();
         self.arm
-            .with_base_height(self.arm.description().base_height + rise)
+            .with_base_height(self.arm.base_height() + rise)
     }
 
     fn drifted_eyes(
