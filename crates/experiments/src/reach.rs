@@ -11,7 +11,6 @@ use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord, Verdict
 use crate::Error;
 use crate::config::{Config, Setup};
 use crate::run::Run;
-use crate::{diagnose, measure};
 
 /// A map and the world it reaches in.
 pub struct Map {
@@ -48,33 +47,13 @@ pub fn vmc_trainer(commit: &str) -> String {
     format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION"))
 }
 
-/// The verdict on a finished run: converged when the final error ([`measure::final_error`]) is
-/// at most [`measure::LEVEL`]; if not, the cause a diagnosis of the trained map finds
-/// ([`diagnose::of_run`]). The final error is NaN when no target of the last window was seen.
-pub fn verdict(setup: &Setup, run: &Run) -> Verdict {
-    let last = measure::final_error(&run.errors);
-    let converged = last <= measure::LEVEL;
-    let cause = (!converged).then(|| diagnose::cause(&diagnose::of_run(setup, run)));
-    Verdict {
-        converged,
-        final_error: last,
-        level: measure::LEVEL,
-        cause,
-    }
-}
-
-/// The map file of a finished run of `setup`, as `vmc train` writes it: the trained network,
-/// its [`Origin`] (the run's seed and trials, `trainer`) and `verdict` (kept only when its
-/// final error is finite: a map file holds finite numbers only).
-pub fn trained_map(
-    setup: &Setup,
-    run: &Run,
-    verdict: &Verdict,
-    trainer: &str,
-) -> Result<MapFile, Error> {
+/// The map file of a finished run: the trained network, its [`Origin`] and its
+/// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it (`trainer`: the
+/// trainer's name in the origin, `vmc`'s is [`vmc_trainer`]).
+pub fn map_file(setup: &Setup, run: &Run, trainer: &str) -> Result<MapFile, Error> {
     let mut file = run.trained.to_map_file();
     file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, trainer)?);
-    file.verdict = verdict.final_error.is_finite().then(|| verdict.clone());
+    file.verdict = crate::diagnose::verdict(setup, run);
     Ok(file)
 }
 
@@ -82,16 +61,26 @@ pub fn trained_map(
 /// have the same arm and cameras as the map's. A map without a setup (written before maps
 /// described themselves) needs `config`.
 pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
-    let problem = |message: String| Error::Map {
-        path: map.to_owned(),
-        message,
-    };
     let text = std::fs::read_to_string(map).map_err(|source| Error::Io {
         action: "read",
         path: map.to_owned(),
         source,
     })?;
-    let file = MapFile::from_json(&text).map_err(|e| problem(e.to_string()))?;
+    let given = match config {
+        Some(path) => Some((path, Config::load(path)?)),
+        None => None,
+    };
+    from_json(&text, map, given)
+}
+
+/// [`load`] from the map file's text; `map` only names it in errors, and `config` is the
+/// overriding setup with the file it came from.
+pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Result<Map, Error> {
+    let problem = |message: String| Error::Map {
+        path: map.to_owned(),
+        message,
+    };
+    let file = MapFile::from_json(text).map_err(|e| problem(e.to_string()))?;
     let own = match &file.origin {
         Some(o) => Some(
             Config::parse(&o.setup, &map.join("origin.setup"))
@@ -101,7 +90,7 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
     };
     let setup = match (own, config) {
         (Some(own), None) => own,
-        (None, Some(path)) => Config::load(path)?,
+        (None, Some((_, given))) => given,
         (None, None) => {
             return Err(problem(
                 "this map holds no setup (it was written before maps described themselves): \
@@ -109,8 +98,7 @@ pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
                     .into(),
             ));
         }
-        (Some(own), Some(path)) => {
-            let given = Config::load(path)?;
+        (Some(own), Some((path, given))) => {
             for (what, same) in [
                 ("arm", given.config.arm == own.config.arm),
                 ("cameras", given.config.cameras == own.config.cameras),

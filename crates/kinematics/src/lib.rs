@@ -50,11 +50,25 @@
 //! nothing.
 
 mod arm;
+mod chain;
 mod error;
 mod posture;
 pub mod reference;
+pub mod urdf;
 
-pub use arm::{Arm, ArmDescription, is_convex};
+pub use arm::{Arm, ArmDescription, YawPitchDescription, is_convex};
+pub use chain::{ChainDescription, Frame, JointDescription};
 pub use error::KinematicsError;
 pub use glam::DVec3;
-pub use posture::PostureSampler;
+pub use posture::{ConvexPostures, HomePostures, PostureSampler};
+
+/// Deserializes a field that is there as `Some`, for the raw forms whose fields are all
+/// optional: unlike `Option`'s own impl it asks no `deserialize_option` of the format, which
+/// some (serde's value deserializers) do not offer.
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    T::deserialize(d).map(Some)
+}

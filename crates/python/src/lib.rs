@@ -305,7 +305,9 @@ impl PyMap {
                     winner[i] = i64::try_from(r.winner).expect("a neuron index fits in i64");
                     gross.row_mut(i).assign(&Array1::from(r.gross_posture));
                     fine.row_mut(i).assign(&Array1::from(r.final_posture));
-                    position.row_mut(i).assign(&Array1::from(r.final_position.to_vec()));
+                    position
+                        .row_mut(i)
+                        .assign(&Array1::from(r.final_position.to_vec()));
                     error_m[i] = r.error_m;
                     error_d[i] = r.error_fraction_of_d;
                     gross_error_m[i] = r.gross_error_m;
@@ -446,8 +448,13 @@ impl PyMap {
 
     fn __repr__(&self) -> String {
         let verdict = match &self.map.verdict {
-            Some(v) if v.converged => format!("converged, final error {:.3}% of D", 100.0 * v.final_error),
-            Some(v) => format!("NOT converged, final error {:.3}% of D", 100.0 * v.final_error),
+            Some(v) if v.converged => {
+                format!("converged, final error {:.3}% of D", 100.0 * v.final_error)
+            }
+            Some(v) => format!(
+                "NOT converged, final error {:.3}% of D",
+                100.0 * v.final_error
+            ),
             None => "not judged".into(),
         };
         format!(
@@ -619,9 +626,7 @@ fn train(
             ControlFlow::Continue(r) => r,
             ControlFlow::Break(e) => return Err(e),
         };
-        let verdict = reach::verdict(setup, &r);
-        let file =
-            reach::trained_map(setup, &r, &verdict, TRAINER).map_err(experiments_error)?;
+        let file = reach::map_file(setup, &r, TRAINER).map_err(experiments_error)?;
         Ok((r, file))
     })?;
     let (r, file) = trained;

@@ -290,20 +290,26 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 out.display()
             );
             // The verdict travels with the map, so that `vmc reach` can warn its users.
-            let verdict = experiments::reach::verdict(&setup, &r);
-            match &verdict.cause {
-                None => println!(
+            let file = experiments::reach::map_file(
+                &setup,
+                &r,
+                &experiments::reach::vmc_trainer(&experiments::reproduce::commit()),
+            )?;
+            match &file.verdict {
+                Some(v) if v.converged => println!(
                     "converged: the final error is at most {:.0}% of D",
-                    100.0 * measure::LEVEL
+                    100.0 * v.level
                 ),
-                Some(cause) => tracing::warn!(
-                    "not converged: the final error {:.3}% of D is above {:.0}%; {cause}",
-                    100.0 * last,
-                    100.0 * measure::LEVEL,
+                Some(v) => tracing::warn!(
+                    "not converged: the final error {:.3}% of D is above {:.0}%; {}",
+                    100.0 * v.final_error,
+                    100.0 * v.level,
+                    v.cause.as_deref().unwrap_or("no diagnosis")
+                ),
+                None => tracing::warn!(
+                    "not converged: the final error is not a number (no target seen in the last trials)"
                 ),
             }
-            let trainer = experiments::reach::vmc_trainer(&experiments::reproduce::commit());
-            let file = experiments::reach::trained_map(&setup, &r, &verdict, &trainer)?;
             write_bytes(&out.join("map.json"), file.to_json().as_bytes())?;
             if let Some(trace) = trace {
                 write_atomic(&out.join("diagnostics.csv"), |w| {
