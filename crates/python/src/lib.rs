@@ -372,21 +372,21 @@ impl PyMap {
     }
 
     /// w_s, each neuron's position in the cameras' 4-D input space: a new (neurons, 4) float64
-    /// array, neurons in lattice order (row-major over `lattice_shape`).
+    /// array (a copy), neurons in lattice order (row-major over `lattice_shape`).
     #[getter]
     fn w<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         self.per_neuron(py, |s| self.map.network.w(s).to_vec())
     }
 
     /// theta_s, each neuron's gross-move posture (radians): a new (neurons, joints) float64
-    /// array.
+    /// array (a copy).
     #[getter]
     fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         self.per_neuron(py, |s| self.map.network.theta(s).to_vec())
     }
 
     /// A_s, each neuron's learnt inverse Jacobian (radians per retina unit, eq. 1:
-    /// dtheta = A_s (u - v_i)): a new (neurons, joints, 4) float64 array.
+    /// dtheta = A_s (u - v_i)): a new (neurons, joints, 4) float64 array (a copy).
     #[getter]
     fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         let net = &self.map.network;
@@ -397,7 +397,7 @@ impl PyMap {
             .into_pyarray(py)
     }
 
-    /// The learning curve of a map trained in this process: a new (trials, 2) float64 array,
+    /// The learning curve of a map trained in this process: a new (trials, 2) float64 array (a copy),
     /// column 0 the error after the fine move, column 1 after the gross move, both fractions of
     /// the work space's size D; NaN where the cameras did not see the target. None for a map
     /// from `Map.load` (map files do not keep it).
