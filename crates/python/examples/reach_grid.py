@@ -61,15 +61,17 @@ def main() -> None:
         r = m.reach(targets)
         errors.append(100 * r.error_d.reshape(X.shape))
     vmax = max(np.nanpercentile(e, 99) for e in errors)
+    maps = []
     for k, (z, e) in enumerate(zip(zs, errors)):
         ax = fig.add_subplot(gs[0, k])
+        maps.append(ax)
         im = ax.pcolormesh(X, Y, e, shading="nearest", vmin=0, vmax=vmax, cmap="viridis")
         ax.set_title(f"z = {z:.2f} m: median {np.median(e):.2f}% of D", fontsize=9)
         ax.set_xlabel("x (m)")
         if k == 0:
             ax.set_ylabel("y (m)")
         ax.set_aspect("equal")
-    fig.colorbar(im, ax=fig.axes, location="left", shrink=0.8, label="final error (% of D)")
+    fig.colorbar(im, ax=maps, location="bottom", shrink=0.6, label="final error after the fine move (% of D; colours capped at the 99th percentile)")
 
     ax = fig.add_subplot(gs[0, 3])
     curve = m.learning_curve
