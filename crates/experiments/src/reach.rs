@@ -172,7 +172,7 @@ pub fn target_warnings(setup: &Setup, x: DVec3) -> Vec<String> {
             ws.min, ws.max
         ));
     }
-    let shoulder = DVec3::new(0.0, 0.0, setup.arm.base_height());
+    let shoulder = setup.arm.shoulder();
     if (x - shoulder).length() > setup.arm.total_length() {
         w.push(format!(
             "the target is out of the arm's reach ({:.3} m from the shoulder, the links total {} m)",

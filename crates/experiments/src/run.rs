@@ -52,7 +52,7 @@ pub fn initial_network(
     let init = Init {
         eyes: &setup.eyes,
         work_space: &setup.config.work_space,
-        postures: &setup.config.postures,
+        postures: &setup.postures,
     };
     Network::random(
         LatticeTopology::new(setup.lattice.clone()),

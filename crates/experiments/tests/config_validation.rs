@@ -114,15 +114,14 @@ fn goal_babbling_config_errors_name_the_file_and_field() {
 #[test]
 fn the_paper_config_is_the_libraries_paper_setup() {
     let name = "redundant-5dof.toml";
-    let c = Config::parse(&common::config_text(name), Path::new(name))
-        .unwrap()
-        .config;
+    let setup = Config::parse(&common::config_text(name), Path::new(name)).unwrap();
+    let c = setup.config;
     let paper = visuomotor::PaperSetup::new();
-    assert_eq!(&c.arm, paper.arm.description());
+    assert_eq!(setup.arm.description(), paper.arm.description());
     assert_eq!(c.cameras, paper.eyes.description());
     assert_eq!(c.work_space, paper.work_space);
     // Yaw +-pi/3 to the last bit, and the shoulder and bend intervals.
-    assert_eq!(c.postures, paper.postures);
+    assert_eq!(setup.postures, paper.postures);
     assert_eq!(c.lattice.shape, paper.lattice.shape());
     assert_eq!(c.learning, visuomotor::LearningParams::paper_default());
 }
@@ -255,17 +254,17 @@ fn posture_intervals() {
     rejected(
         b,
         &[("postures.bend", Some(floats(&[-1.0, 1.0])))],
-        &["postures", "bend must be an interval on one side of zero"],
+        &["postures.bend: must be an interval on one side of zero"],
     );
     rejected(
         b,
         &[("postures.yaw", Some(floats(&[1.0, -1.0])))],
-        &["postures", "yaw must be [lo, hi]", "lo <= hi"],
+        &["postures.yaw: must be [lo, hi]", "lo <= hi"],
     );
     rejected(
         b,
         &[("postures.shoulder", Some(floats(&[0.0, f64::INFINITY])))],
-        &["postures", "shoulder must be [lo, hi] with both finite"],
+        &["postures.shoulder: must be [lo, hi] with both finite"],
     );
     rejected(
         b,

@@ -10,7 +10,11 @@ use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, Wo
 /// draws yaws in `[-pi/3, pi/3]` and bends down to `-pi/2`) but that leave the work space
 /// reachable (it spans yaws of about +-0.71 rad).
 fn limited_arm() -> kinematics::Arm {
-    let mut desc = kinematics::Arm::paper_five_joint().description().clone();
+    let kinematics::ArmDescription::YawPitch(mut desc) =
+        kinematics::Arm::paper_five_joint().description().clone()
+    else {
+        unreachable!("the paper's arm is a yaw-and-pitch arm")
+    };
     desc.joint_limits = Some(vec![
         [-0.9, 0.9],
         [-0.3, 1.4],

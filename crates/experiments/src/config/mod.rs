@@ -3,14 +3,16 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use kinematics::{Arm, ArmDescription, PostureSampler};
+use kinematics::{Arm, PostureSampler};
 use serde::{Deserialize, Serialize};
 use som_lattice::Lattice;
 use stereo_vision::{StereoDescription, StereoPair};
 use visuomotor::{LearningParams, WorkSpace};
 
+mod body;
 mod parse;
 
+pub use body::{ArmConfig, PostureConfig};
 pub use parse::{ParseProblem, edit_distance, nearest};
 
 /// A whole experimental setup: the world, the map and how it learns.
@@ -21,10 +23,10 @@ pub struct Config {
     pub name: String,
     /// Learning trials per run.
     pub trials: u64,
-    /// The arm (kinematics conventions: a yaw joint, then pitch joints).
-    pub arm: ArmDescription,
-    /// The random convex postures the neurons start from.
-    pub postures: PostureSampler,
+    /// The arm: the paper's yaw-and-pitch arm, a URDF file's chain or a chain written out.
+    pub arm: ArmConfig,
+    /// The random postures the neurons start from: convex ones, or around a home posture.
+    pub postures: PostureConfig,
     /// The two cameras.
     pub cameras: StereoDescription,
     /// The box of targets.
@@ -163,6 +165,8 @@ pub struct Setup {
     pub config: Config,
     /// The arm.
     pub arm: Arm,
+    /// The sampler of the neurons' initial postures.
+    pub postures: PostureSampler,
     /// The camera pair.
     pub eyes: StereoPair,
     /// The lattice.
@@ -188,7 +192,7 @@ pub const MAX_A_INIT_SCALE: f64 = 1e6;
 pub const VIEW_SAMPLES_PER_AXIS: usize = 5;
 
 impl Config {
-    /// Reads, parses and validates a config file.
+    /// Reads, parses and validates a config file (and the URDF file it names, relative to it).
     pub fn load(path: &Path) -> Result<Setup, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
             path: path.to_owned(),
@@ -197,13 +201,33 @@ impl Config {
         Self::parse(&text, path)
     }
 
-    /// Parses and validates a config from text; `path` only names it in errors.
+    /// Parses and validates a config from text; `path` names it in errors, and a URDF file it
+    /// names is read relative to `path`'s directory.
     pub fn parse(text: &str, path: &Path) -> Result<Setup, ConfigError> {
-        let config: Config =
+        let dir = path.parent().unwrap_or(Path::new("")).to_owned();
+        Self::parse_with(text, path, &|file| std::fs::read_to_string(dir.join(file)))
+    }
+
+    /// [`Config::parse`] with the files a config names (its URDF) read by `read`, which gets the
+    /// path as written in the config.
+    pub fn parse_with(
+        text: &str,
+        path: &Path,
+        read: &dyn Fn(&Path) -> std::io::Result<String>,
+    ) -> Result<Setup, ConfigError> {
+        let mut config: Config =
             parse::parse(text).map_err(|(message, problem)| ConfigError::Parse {
                 path: path.to_owned(),
                 message,
                 problem: Box::new(problem),
+            })?;
+        config
+            .arm
+            .resolve_urdf(read)
+            .map_err(|(field, message)| ConfigError::Invalid {
+                path: path.to_owned(),
+                field,
+                message,
             })?;
         config.validate(path)
     }
@@ -234,48 +258,39 @@ impl Config {
                 format!("must be 1 ..= {MAX_TRIALS}, got {}", self.trials),
             ));
         }
-        let arm = Arm::new(self.arm.clone()).map_err(|e| {
+        let description = self
+            .arm
+            .description()
+            .map_err(|(field, message)| invalid(&field, message))?;
+        let arm = Arm::new(description).map_err(|e| {
             let (field, message) = kinematics_field("arm", &e);
             invalid(&field, message)
         })?;
+        let lengths_field = if arm.is_chain() {
+            "arm.joints"
+        } else {
+            "arm.link_lengths"
+        };
         if !arm.total_length().is_finite() {
             return Err(invalid(
-                "arm.link_lengths",
+                lengths_field,
                 "the links must add up to a finite length".into(),
             ));
         }
         if arm.joint_count() > MAX_JOINTS {
             return Err(invalid(
-                "arm.link_lengths",
+                lengths_field,
                 format!(
                     "at most {} links ({MAX_JOINTS} joints), got {}",
                     MAX_JOINTS - 1,
-                    arm.link_lengths().len()
+                    arm.joint_count() - 1
                 ),
             ));
         }
-        self.postures.validate().map_err(|e| {
-            let (field, message) = kinematics_field("postures", &e);
-            invalid(&field, message)
-        })?;
-        let intervals = match &self.postures {
-            PostureSampler::Convex(p) => vec![
-                ("postures.yaw", p.yaw),
-                ("postures.shoulder", p.shoulder),
-                ("postures.bend", p.bend),
-            ],
-            PostureSampler::Home(_) => Vec::new(),
-        };
-        for (name, [lo, hi]) in intervals {
-            if lo.abs() > MAX_ANGLE || hi.abs() > MAX_ANGLE {
-                return Err(invalid(
-                    name,
-                    format!(
-                        "angles in [-{MAX_ANGLE:.4}, {MAX_ANGLE:.4}] rad (one turn), got [{lo:?}, {hi:?}]"
-                    ),
-                ));
-            }
-        }
+        let postures = self
+            .postures
+            .sampler(&arm)
+            .map_err(|(field, message)| invalid(&field, message))?;
         let eyes = StereoPair::from_description(&self.cameras).map_err(|e| match e {
             stereo_vision::VisionError::Camera { side, source } => {
                 invalid(&format!("cameras.{side}"), source.to_string())
@@ -325,6 +340,20 @@ impl Config {
 
         let (lo, hi) = (self.work_space.min_corner(), self.work_space.max_corner());
         let in_reach = |arm: &Arm, field: &str, what: &str| {
+            if arm.is_chain() {
+                return match arm.unreachable_point(lo, hi) {
+                    None => Ok(()),
+                    Some(p) => Err(invalid(
+                        field,
+                        format!(
+                            "the point {p} of the box {lo} .. {hi} is out of the reach of the \
+                             arm{what} within its joint limits (no posture found that puts the \
+                             end effector there); accepted: a box whose every point the arm \
+                             reaches"
+                        ),
+                    )),
+                };
+            }
             if arm.box_in_reach(lo, hi) {
                 return Ok(());
             }
@@ -398,6 +427,7 @@ impl Config {
         let setup = Setup {
             config: self,
             arm,
+            postures,
             eyes,
             lattice,
         };
@@ -531,8 +561,7 @@ impl Setup {
         fraction: f64,
     ) -> Result<Arm, kinematics::KinematicsError> {
         let rise = fraction * drift.base_height_fraction * self.arm.total_length();
-        self.arm
-            .with_base_height(self.arm.base_height() + rise)
+        self.arm.with_base_height(self.arm.base_height() + rise)
     }
 
     fn drifted_eyes(

@@ -94,14 +94,6 @@ pub fn knob_variant(knob: &Knob, factor: f64) -> VariantId {
     }
 }
 
-/// Sets the link lengths of the config's yaw-pitch arm (the bodies edit the paper's arm; a
-/// chain has no link lengths to set and is left alone).
-fn set_links(c: &mut Config, links: Vec<f64>) {
-    if let kinematics::ArmDescription::YawPitch(arm) = &mut c.arm {
-        arm.link_lengths = links;
-    }
-}
-
 /// Other bodies: `(name, change, edit)`.
 type Body = (VariantId, &'static str, fn(&mut Config));
 
@@ -111,17 +103,17 @@ pub const BODIES: [Body; 4] = [
     (
         VariantId::fixed("new-5dof-links-equal"),
         "arm.link_lengths = [0.225, 0.225, 0.225, 0.225]",
-        |c| set_links(c, vec![0.225; 4]),
+        |c| c.arm.link_lengths = Some(vec![0.225; 4]),
     ),
     (
         VariantId::fixed("new-5dof-links-reversed"),
         "arm.link_lengths = [0.15, 0.20, 0.25, 0.30] (growing outward)",
-        |c| set_links(c, vec![0.15, 0.20, 0.25, 0.30]),
+        |c| c.arm.link_lengths = Some(vec![0.15, 0.20, 0.25, 0.30]),
     ),
     (
         VariantId::fixed("new-7dof"),
         "arm.link_lengths = [0.24, 0.20, 0.16, 0.13, 0.10, 0.07] (7 joints, 4 redundant)",
-        |c| set_links(c, vec![0.24, 0.20, 0.16, 0.13, 0.10, 0.07]),
+        |c| c.arm.link_lengths = Some(vec![0.24, 0.20, 0.16, 0.13, 0.10, 0.07]),
     ),
     (
         VariantId::fixed("new-5dof-cameras-orthogonal"),

@@ -227,14 +227,15 @@ pub fn setup_view(setup: &Setup, posture: &[f64]) -> Result<String, figures::Fig
 }
 
 /// A posture to show a setup in: the middle of each range of the config's initial postures
-/// (yaw, shoulder, then every bend), or the home posture of home postures.
+/// (convex: yaw, shoulder, then every bend; around a home posture: the home posture).
 pub fn middle_posture(setup: &Setup) -> Vec<f64> {
-    let p = match &setup.config.postures {
-        kinematics::PostureSampler::Convex(p) => p,
-        kinematics::PostureSampler::Home(h) => return h.home.clone(),
-    };
-    let mid = |r: [f64; 2]| 0.5 * (r[0] + r[1]);
-    let mut theta = vec![mid(p.yaw), mid(p.shoulder)];
-    theta.resize(setup.arm.joint_count(), mid(p.bend));
-    theta
+    match &setup.postures {
+        kinematics::PostureSampler::Convex(p) => {
+            let mid = |r: [f64; 2]| 0.5 * (r[0] + r[1]);
+            let mut theta = vec![mid(p.yaw), mid(p.shoulder)];
+            theta.resize(setup.arm.joint_count(), mid(p.bend));
+            theta
+        }
+        kinematics::PostureSampler::Home(h) => h.home.clone(),
+    }
 }
