@@ -162,6 +162,19 @@ pub fn trace(
     trials: u64,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<Diagnosis>, run::Run), visuomotor::VisuomotorError> {
+    trace_observed(setup, params, seed, trials, progress, |_| {})
+}
+
+/// [`trace`], also calling `also(step)` after every trial (`vmc train --diagnostics
+/// --snapshots` takes its snapshots so).
+pub fn trace_observed(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    progress: &(dyn Fn(u64) + Sync),
+    mut also: impl FnMut(&run::Step<'_>),
+) -> Result<(Vec<Diagnosis>, run::Run), visuomotor::VisuomotorError> {
     let mut out = Vec::new();
     let mut samples = order_samples(setup, seed, &setup.eyes);
     let observe = |step: &run::Step<'_>, errors: &[f64], gross: &[f64]| {
@@ -174,6 +187,7 @@ pub fn trace(
             let (order, sv) = diagnose(&arm, &eyes, &setup.lattice, step.net, &samples);
             out.push(summarise(done, order, &sv, errors, gross));
         }
+        also(step);
     };
     let run = run::train_observed(setup, params, seed, trials, progress, observe)?;
     Ok((out, run))

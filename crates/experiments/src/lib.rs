@@ -18,13 +18,16 @@ mod error;
 pub mod format;
 pub mod measure;
 pub mod output;
+pub mod plots;
 pub mod reach;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+pub mod snapshots;
 pub mod stats;
 pub mod study;
 pub mod suites;
+pub mod viewer;
 
 pub use error::Error;
 pub use suites::Suite;

@@ -187,6 +187,10 @@ pub fn reproduce(
         baselines::write_csv(&opts.out.join("baselines.csv"), &rows)?;
     }
     if opts.suites.contains(&Suite::Redundancy) {
+        // Fig. 9 and the viewer: the median seed of the paper's 5-joint variant, again.
+        let (fig9, viewer) = redundancy::unfolding_run(&results)?;
+        figures.push(fig9);
+        write_bytes(&opts.out.join(crate::viewer::FILE), viewer.as_bytes())?;
         write_postures(
             &opts.out.join("postures.csv"),
             results.get(&redundancy::NEW_5DOF)?,

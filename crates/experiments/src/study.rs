@@ -226,6 +226,29 @@ pub fn check_needs(
     }
 }
 
+/// A run's posture paths along the work-space diagonal (Fig. 3): the initial and the trained
+/// map's, and the pseudo-inverse reference's.
+pub fn paths_of(setup: &Setup, run: &run::Run) -> Result<Paths, kinematics::KinematicsError> {
+    let initial = measure::network_path(setup, &run.initial, PATH_POINTS);
+    let trained = measure::network_path(setup, &run.trained, PATH_POINTS);
+    // The reference starts where the trained map starts (or, if the map cannot reach the
+    // first target, where it first can), so that the two paths are comparable.
+    let finite = |p: &&Vec<f64>| p.iter().all(|x| x.is_finite());
+    let start = trained
+        .postures
+        .iter()
+        .chain(&initial.postures)
+        .find(finite)
+        .cloned()
+        .unwrap_or_else(|| vec![0.0; setup.arm.joint_count()]);
+    let pseudo_inverse = measure::pseudo_inverse_path(setup, &start, PATH_POINTS)?;
+    Ok(Paths {
+        initial,
+        trained,
+        pseudo_inverse,
+    })
+}
+
 /// Runs one seed of a variant.
 pub fn run_seed(
     variant: &Variant,
@@ -243,30 +266,10 @@ pub fn run_seed(
             }
         })?;
     let paths = if variant.posture_paths {
-        let initial = measure::network_path(setup, &run.initial, PATH_POINTS);
-        let trained = measure::network_path(setup, &run.trained, PATH_POINTS);
-        // The reference starts where the trained map starts (or, if the map cannot reach the
-        // first target, where it first can), so that the two paths are comparable.
-        let finite = |p: &&Vec<f64>| p.iter().all(|x| x.is_finite());
-        let start = trained
-            .postures
-            .iter()
-            .chain(&initial.postures)
-            .find(finite)
-            .cloned()
-            .unwrap_or_else(|| vec![0.0; setup.arm.joint_count()]);
-        let pseudo_inverse =
-            measure::pseudo_inverse_path(setup, &start, PATH_POINTS).map_err(|source| {
-                Error::Reference {
-                    context: context(),
-                    source,
-                }
-            })?;
-        Some(Paths {
-            initial,
-            trained,
-            pseudo_inverse,
-        })
+        Some(paths_of(setup, &run).map_err(|source| Error::Reference {
+            context: context(),
+            source,
+        })?)
     } else {
         None
     };

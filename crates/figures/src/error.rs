@@ -57,6 +57,18 @@ pub enum FigureError {
         /// The max corner's coordinate.
         max: f64,
     },
+    /// A list does not have one element per item of another (e.g. one `w` per neuron).
+    #[error("{what} has {found} elements; expected {expected}, one per {per}")]
+    WrongCount {
+        /// The input, e.g. `stages[1].w`.
+        what: String,
+        /// The number of elements expected.
+        expected: usize,
+        /// The number found.
+        found: usize,
+        /// What each element stands for, e.g. `neuron`.
+        per: &'static str,
+    },
     /// Plotters failed while drawing the figure.
     #[error("drawing {figure}")]
     Draw {

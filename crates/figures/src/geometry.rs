@@ -145,7 +145,7 @@ fn check_point(what: &str, p: DVec3) -> Result<(), FigureError> {
 }
 
 /// Checks a non-empty list of finite points and returns their bounds.
-fn check_points(what: &str, points: &[DVec3]) -> Result<Bounds, FigureError> {
+pub(crate) fn check_points(what: &str, points: &[DVec3]) -> Result<Bounds, FigureError> {
     let first = *points.first().ok_or_else(|| empty(what))?;
     let mut bounds = Bounds::point(first);
     for (j, p) in points.iter().enumerate() {
@@ -155,7 +155,7 @@ fn check_points(what: &str, points: &[DVec3]) -> Result<Bounds, FigureError> {
     Ok(bounds)
 }
 
-fn check_box(what: &str, (min, max): (DVec3, DVec3)) -> Result<Bounds, FigureError> {
+pub(crate) fn check_box(what: &str, (min, max): (DVec3, DVec3)) -> Result<Bounds, FigureError> {
     check_point(&format!("{what}.min"), min)?;
     check_point(&format!("{what}.max"), max)?;
     for ((axis, lo), hi) in ['x', 'y', 'z']

@@ -10,6 +10,9 @@
 //! * [`traces()`]: quantities against trial (e.g. a run's diagnostics), one [`Line`] per series,
 //!   solid or dashed, on a fixed linear or a fitted logarithmic [`Scale`], with reference lines;
 //!   one panel per [`TracePanel`].
+//! * Fig. 9, [`unfolding()`]: a Kohonen map's lattice where its neurons point, in both camera
+//!   images and (their gross moves' end points) in side and top view, one column per
+//!   [`UnfoldingStage`] of a run.
 //!
 //! The crate knows nothing about how the data was made (no learner, no arm model): it draws
 //! numbers. It does no I/O either: every figure is returned as the SVG document's text, and the
@@ -51,6 +54,7 @@ mod style;
 #[cfg(test)]
 mod test_data;
 mod traces;
+mod unfolding;
 mod views;
 
 pub use curves::{Band, CurvePanel, learning_curves, learning_curves_against};
@@ -58,6 +62,7 @@ pub use error::FigureError;
 pub use geometry::{PostureStage, Setup, posture_paths, setup};
 pub use sensitivity::{SensitivityRow, sensitivity};
 pub use traces::{Line, Scale, TracePanel, traces};
+pub use unfolding::{LatticeLine, Unfolding, UnfoldingStage, unfolding};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -49,7 +49,7 @@ impl Bounds {
 }
 
 /// Margins and label areas of every geometric chart (the equal-aspect ranges depend on them).
-fn geo_layout<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+pub(crate) fn geo_layout<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(10)
@@ -82,6 +82,14 @@ pub(crate) fn geo_chart<'a, 'b>(
     Ok(chart)
 }
 
+/// The pixel size of a geometric chart's plot in `area`: it depends only on the area and the
+/// label layout, so a throw-away chart tells it.
+pub(crate) fn plot_size(area: &Area<'_>) -> Result<(f64, f64), DrawError> {
+    let probe = geo_layout(area).build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+    let (w, h) = probe.plotting_area().dim_in_pixel();
+    Ok((f64::from(w.max(1)), f64::from(h.max(1))))
+}
+
 /// Axis ranges `[x, z, y]` holding `bounds`, with one metre the same number of pixels on every
 /// axis of both views (`side` shows x-z, `top` shows x-y; x is shared).
 pub(crate) fn equal_aspect(
@@ -89,12 +97,6 @@ pub(crate) fn equal_aspect(
     side: &Area<'_>,
     top: &Area<'_>,
 ) -> Result<[Range<f64>; 3], DrawError> {
-    // The plot size depends only on the area and the label layout, so a throw-away chart tells it.
-    let plot_size = |area: &Area<'_>| -> Result<(f64, f64), DrawError> {
-        let probe = geo_layout(area).build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
-        let (w, h) = probe.plotting_area().dim_in_pixel();
-        Ok((f64::from(w.max(1)), f64::from(h.max(1))))
-    };
     let ((w_side, h_side), (w_top, h_top)) = (plot_size(side)?, plot_size(top)?);
     let span = bounds.max - bounds.min;
     let width = w_side.min(w_top);

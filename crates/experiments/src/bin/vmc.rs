@@ -33,7 +33,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Train one map; write DIR/learning_curve.csv and DIR/map.json.
+    /// Train one map; write DIR/learning_curve.csv and DIR/map.json (and, if asked,
+    /// snapshots.json, viewer.html and the run's figures).
     Train {
         /// The setup (a TOML file, e.g. configs/redundant-5dof.toml).
         #[arg(long)]
@@ -51,6 +52,35 @@ enum Command {
         /// neurons' A_s have lost a direction (the run diagnosed against the model as it goes).
         #[arg(long)]
         diagnostics: bool,
+        /// Keep the map after these trials (e.g. 0,200,1000,10000; 0 is the initial map, k the
+        /// map after k trials; each at most the run's trials, none twice) in
+        /// DIR/snapshots.json: per snapshot every neuron's w, the end point of its gross move,
+        /// and the postures reached for five fixed targets. The run learns the same with and
+        /// without snapshots.
+        #[arg(long, value_delimiter = ',', value_name = "TRIALS")]
+        snapshots: Option<Vec<u64>>,
+        /// Draw the run's figures into PLOT_DIR: learning_curve.svg (error and gross error vs
+        /// trial), postures.svg (postures along the work-space diagonal, as Fig. 3) and, with
+        /// snapshots, fig9_unfolding.svg (the lattice unfolding).
+        #[arg(long, value_name = "PLOT_DIR")]
+        plot: Option<PathBuf>,
+        /// Also write DIR/viewer.html (a self-contained page: the snapshots with a slider, the
+        /// arm's postures, the lattice in both cameras, the learning curve). Without
+        /// --snapshots it keeps 0, 10, 20, 50, 100, 200, 500, ... and the last trial.
+        #[arg(long)]
+        view: bool,
+    },
+    /// Write a self-contained viewer.html of a run written by `vmc train --snapshots` (or
+    /// --view): its snapshots with a slider and a play button, the arm's gross and final
+    /// postures for five fixed targets (side and top view), the lattice in both camera images
+    /// and the learning curve. It needs no network.
+    View {
+        /// The run directory (map.json, snapshots.json, learning_curve.csv).
+        #[arg(long, value_name = "DIR")]
+        run: PathBuf,
+        /// The page to write (default: DIR/viewer.html).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Reach a target with a trained map (learning off); print the posture and the error.
     Reach {
@@ -245,6 +275,9 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             trials,
             out,
             diagnostics,
+            snapshots,
+            plot,
+            view,
         } => {
             let setup = Config::load(&config)?;
             let trials = trials.unwrap_or(setup.config.trials);
@@ -265,18 +298,34 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 (1..=max).contains(&trials),
                 "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
             );
+            let at = match snapshots {
+                Some(list) => Some(experiments::snapshots::validate(&list, trials)?),
+                None => view.then(|| experiments::snapshots::default_trials(trials)),
+            };
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             let pb = bar(trials);
             let params = setup.config.learning.clone();
             let progress = |k| pb.inc(k);
+            // Snapshots are taken by the run's observer: the run is the same without them.
+            let mut recorder = at.map(|at| experiments::snapshots::Recorder::new(&setup, at));
+            let mut snap = |step: &run::Step<'_>| {
+                if let Some(r) = &mut recorder {
+                    r.observe(step);
+                }
+            };
             // With --diagnostics the one run is diagnosed as it goes.
             let (trace, r) = if diagnostics {
-                let (trace, r) = diagnose::trace(&setup, params, seed, trials, &progress)?;
+                let (trace, r) =
+                    diagnose::trace_observed(&setup, params, seed, trials, &progress, snap)?;
                 (Some(trace), r)
             } else {
-                (None, run::train(&setup, params, seed, trials, &progress)?)
+                let r = run::train_observed(&setup, params, seed, trials, &progress, |s, _, _| {
+                    snap(s)
+                })?;
+                (None, r)
             };
+            let snapshots = recorder.map(|rec| rec.finish(&r));
             pb.finish_and_clear();
             tracing::info!(seconds = started.elapsed().as_secs_f64(), "trained");
             // Streamed, as reproduce writes its curves: a long run is never held as text.
@@ -324,6 +373,27 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 write_atomic(&out.join("diagnostics.csv"), |w| {
                     diagnose::write_csv(w, trace.iter().map(|d| (seed, d)))
                 })?;
+            }
+            if let Some(file) = &snapshots {
+                let path = out.join(experiments::snapshots::FILE);
+                write_bytes(&path, serde_json::to_string(file)?.as_bytes())?;
+                println!(
+                    "wrote {} ({} snapshots)",
+                    path.display(),
+                    file.snapshots.len()
+                );
+            }
+            if let Some(dir) = plot {
+                for f in experiments::plots::write(&dir, &setup, &r, snapshots.as_ref())? {
+                    println!("wrote {}", f.display());
+                }
+            }
+            if view {
+                let file = snapshots.as_ref().expect("--view takes snapshots");
+                let html = experiments::viewer::html(&setup, file, &r.errors, &r.errors_gross)?;
+                let path = out.join(experiments::viewer::FILE);
+                write_bytes(&path, html.as_bytes())?;
+                println!("wrote {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -413,6 +483,13 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             trials,
             seed,
         } => soak(&config, trials, seed),
+        Command::View { run, out } => {
+            let html = experiments::viewer::of_run_dir(&run)?;
+            let path = out.unwrap_or_else(|| run.join(experiments::viewer::FILE));
+            write_bytes(&path, html.as_bytes())?;
+            println!("wrote {}", path.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Diagnose { config, seeds, out } => {
             let setup = Config::load(&config)?;
             std::fs::create_dir_all(&out)

@@ -181,8 +181,19 @@ pub fn representative_seed(v: &VariantResult) -> usize {
 
 fn postures_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
     let s = &v.seeds[representative_seed(v)];
-    let paths = path(s);
-    let arm = &v.variant.setup.arm;
+    let setup = &v.variant.setup;
+    postures_view(setup, s.seed, setup.config.trials, path(s))
+}
+
+/// Fig. 3 of one run: its initial and trained map's postures along the work-space diagonal
+/// and the pseudo-inverse reference's; `vmc train --plot` draws it for its run.
+pub fn postures_view(
+    setup: &Setup,
+    seed: u64,
+    trials: u64,
+    paths: &crate::study::Paths,
+) -> Result<String, figures::FigureError> {
+    let arm = &setup.arm;
     let stage = |title: String, p: &PosturePath| PostureStage {
         title,
         // A target the map could not reach (unseen) has no posture to draw.
@@ -194,14 +205,11 @@ fn postures_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
             .collect(),
     };
     let stages = [
-        stage(format!("initial (seed {})", s.seed), &paths.initial),
-        stage(
-            format!("trained, {} trials", v.variant.setup.config.trials),
-            &paths.trained,
-        ),
+        stage(format!("initial (seed {seed})"), &paths.initial),
+        stage(format!("trained, {trials} trials"), &paths.trained),
         stage("pseudo-inverse reference".into(), &paths.pseudo_inverse),
     ];
-    figures::posture_paths(&stages, v.variant.setup.work_space_corners())
+    figures::posture_paths(&stages, setup.work_space_corners())
 }
 
 fn setup_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
@@ -234,4 +242,61 @@ pub fn middle_posture(setup: &Setup) -> Vec<f64> {
     let mut theta = vec![mid(p.yaw), mid(p.shoulder)];
     theta.resize(setup.arm.joint_count(), mid(p.bend));
     theta
+}
+
+/// The trial between [`landmarks::EARLY`] and the end that fig. 9 shows.
+pub const UNFOLDING_MIDDLE: u64 = 1000;
+
+/// The trials fig. 9 shows for a run of `trials` trials: the initial map,
+/// [`landmarks::EARLY`], [`UNFOLDING_MIDDLE`] and the last trial (those within the run).
+pub fn unfolding_trials(trials: u64) -> Vec<u64> {
+    let mut at: Vec<u64> = [0, landmarks::EARLY as u64, UNFOLDING_MIDDLE, trials]
+        .into_iter()
+        .filter(|&t| t <= trials)
+        .collect();
+    at.sort_unstable();
+    at.dedup();
+    at
+}
+
+/// Fig. 9 and the viewer of one run of `new-5dof`: its representative seed
+/// ([`representative_seed`]) trained again, the same run, with snapshots (the suite keeps no
+/// maps): fig. 9's trials and the viewer's ([`crate::snapshots::default_trials`]).
+pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
+    let v = results.get(&NEW_5DOF)?;
+    let stored = &v.seeds[representative_seed(v)];
+    let (setup, seed) = (&v.variant.setup, stored.seed);
+    let trials = setup.config.trials;
+    let fig = unfolding_trials(trials);
+    let mut at = crate::snapshots::default_trials(trials);
+    at.extend(&fig);
+    at.sort_unstable();
+    at.dedup();
+    let (run, file) =
+        crate::snapshots::train(setup, v.variant.params.clone(), seed, trials, at, &|_| {})
+            .map_err(|source| Error::Learner {
+                context: format!("{NEW_5DOF}: seed {seed} again, with snapshots"),
+                source,
+            })?;
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    debug_assert!(
+        same(&run.errors, &stored.errors) && run.errors.len() == stored.errors.len(),
+        "the run trained again is the run"
+    );
+    let svg = crate::snapshots::unfolding_figure(setup, &file, &fig)?;
+    let figure = Figure {
+        file: crate::snapshots::FIGURE,
+        caption: format!(
+            "Fig. 9: the lattice unfolding of {NEW_5DOF}'s median seed (seed {seed}): the \
+             neurons' w with their lattice lines in both camera images, and the end points of \
+             their gross moves in side and top view, at trials {}.",
+            fig.iter()
+                .map(|&t| crate::format::thousands(t))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        svg,
+    };
+    let viewer = crate::viewer::html(setup, &file, &run.errors, &run.errors_gross)?;
+    Ok((figure, viewer))
 }
