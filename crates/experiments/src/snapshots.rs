@@ -102,6 +102,28 @@ pub fn validate(list: &[u64], trials: u64) -> Result<Vec<u64>, Error> {
     Ok(sorted)
 }
 
+/// [`validate`] of the command line's `--snapshots` text, trials separated by commas
+/// (`0,200,1000,10000`).
+///
+/// # Errors
+/// [`Error::Options`] naming `--snapshots` for an item that is not a whole number, and as
+/// [`validate`].
+pub fn parse(list: &str, trials: u64) -> Result<Vec<u64>, Error> {
+    let items = list
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse::<u64>().map_err(|_| {
+                Error::Options(format!(
+                    "--snapshots: {s:?} is not a trial (a whole number, e.g. 0,200,1000)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<u64>, Error>>()?;
+    validate(&items, trials)
+}
+
 /// The snapshots the viewer shows when none are asked for: 0, 10, 20, 50, 100, 200, ... up to
 /// and including `trials`.
 pub fn default_trials(trials: u64) -> Vec<u64> {

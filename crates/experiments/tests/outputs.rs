@@ -109,6 +109,14 @@ fn assert_whole(name: &str, bytes: &[u8]) {
             assert!(!text.contains("**FAIL**"), "a smoke run judges no verdict");
         }
         n if n.ends_with(".svg") => assert!(text.trim_end().ends_with("</svg>"), "{name}"),
+        "viewer.html" => {
+            assert!(text.starts_with("<!DOCTYPE html>"), "{name}");
+            assert!(text.trim_end().ends_with("</html>"), "{name}");
+            assert!(
+                text.contains("const DATA = {\"title\""),
+                "{name}: data embedded"
+            );
+        }
         n => panic!("unexpected output file {n}"),
     }
 }
@@ -123,7 +131,7 @@ fn killed_runs_leave_no_torn_files_and_reruns_overwrite_cleanly() {
     assert!(reproduce(&configs, &base).status().unwrap().success());
     let whole_time = started.elapsed();
     let whole = files(&base);
-    assert_eq!(whole.len(), 16, "{:?}", whole.keys());
+    assert_eq!(whole.len(), 18, "{:?}", whole.keys());
     for (name, bytes) in &whole {
         assert_whole(name, bytes);
     }
@@ -196,7 +204,7 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let one = run("one-thread", "1");
     let two = run("two-threads", "2");
     let again = run("two-threads-again", "2");
-    assert_eq!(one.len(), 16);
+    assert_eq!(one.len(), 18);
     for (name, bytes) in &one {
         assert_eq!(Some(bytes), two.get(name), "{name}: 1 vs 2 threads");
         assert_eq!(

@@ -57,8 +57,8 @@ enum Command {
         /// DIR/snapshots.json: per snapshot every neuron's w, the end point of its gross move,
         /// and the postures reached for five fixed targets. The run learns the same with and
         /// without snapshots.
-        #[arg(long, value_delimiter = ',', value_name = "TRIALS")]
-        snapshots: Option<Vec<u64>>,
+        #[arg(long, value_name = "TRIALS", allow_hyphen_values = true)]
+        snapshots: Option<String>,
         /// Draw the run's figures into PLOT_DIR: learning_curve.svg (error and gross error vs
         /// trial), postures.svg (postures along the work-space diagonal, as Fig. 3) and, with
         /// snapshots, fig9_unfolding.svg (the lattice unfolding).
@@ -299,7 +299,7 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
             );
             let at = match snapshots {
-                Some(list) => Some(experiments::snapshots::validate(&list, trials)?),
+                Some(list) => Some(experiments::snapshots::parse(&list, trials)?),
                 None => view.then(|| experiments::snapshots::default_trials(trials)),
             };
             std::fs::create_dir_all(&out)
