@@ -46,17 +46,20 @@ pub mod format;
 pub mod measure;
 #[cfg(feature = "cli")]
 pub mod output;
+pub mod plots;
 pub mod reach;
 #[cfg(feature = "cli")]
 pub mod report;
 #[cfg(feature = "cli")]
 pub mod reproduce;
 pub mod run;
+pub mod snapshots;
 pub mod stats;
 #[cfg(feature = "cli")]
 pub mod study;
 #[cfg(feature = "cli")]
 pub mod suites;
+pub mod viewer;
 
 pub use error::Error;
 #[cfg(feature = "cli")]
