@@ -85,7 +85,8 @@ fn the_repository_configs_are_valid() {
             assert_eq!(p, goal_babbling::GoalBabblingParams::five_joint_default());
             continue;
         }
-        Config::parse(&text, Path::new(name)).unwrap_or_else(|e| panic!("{e}"));
+        Config::parse(&text, &common::root().join("configs").join(name))
+            .unwrap_or_else(|e| panic!("{e}"));
     }
 }
 

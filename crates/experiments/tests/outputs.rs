@@ -16,9 +16,10 @@ use rand::{RngExt, SeedableRng};
 /// Trials per run in the shortened configs.
 const TRIALS: u64 = 500;
 /// Variants in `learning_curve.csv` (and `learning_curve_robust.csv`), each written once: 4
-/// redundancy + 2 tool pickup + 25 ablation variants, 3 of which are redundancy's; the robustness
-/// suite's bodies are theirs, its long run and the remedy candidates write their own files.
-const VARIANTS: u64 = 28;
+/// redundancy + 2 tool pickup + 27 ablation variants (the two shipped robots among them), 3 of
+/// which are redundancy's; the robustness suite's bodies are theirs, its long run and the remedy
+/// candidates write their own files.
+const VARIANTS: u64 = 30;
 /// Seeds of `--quick`.
 const SEEDS: u64 = 2;
 

@@ -126,6 +126,22 @@ pub const BODIES: [Body; 4] = [
     ),
 ];
 
+/// The shipped robots (URDF arms of the UR5 and Franka Panda families under
+/// `configs/robots/`): `(name, config file, what it is)`, each with the paper's rule and the
+/// project's learning values.
+pub const ROBOTS: [(VariantId, &str, &str); 2] = [
+    (
+        VariantId::fixed("new-ur5"),
+        "ur5.toml",
+        "the UR5-family arm of robots/ur5.urdf (6 joints, 3 redundant), box 0.05 m higher",
+    ),
+    (
+        VariantId::fixed("new-panda"),
+        "panda.toml",
+        "the Panda-family arm of robots/panda.urdf (7 joints, 4 redundant), box 0.1 m higher",
+    ),
+];
+
 /// One camera pans (C10a).
 pub const CAMERA_DRIFT: VariantId = VariantId::fixed("new-5dof-camera-drift");
 /// The same, learning frozen (C10b).
@@ -178,7 +194,7 @@ pub fn body_variants(five: &Setup) -> Result<Vec<Variant>, Error> {
         .collect()
 }
 
-/// The suite's variants, from `redundant-5dof.toml`, `three-link.toml`, `camera-drift.toml` and
+/// The suite's variants, from `redundant-5dof.toml`, `three-link.toml`, `ur5.toml`, `panda.toml`, `camera-drift.toml` and
 /// `base-drift.toml` in `configs`.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     let five = load(configs, FIVE_JOINT_CONFIG)?;
@@ -231,6 +247,11 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         }
     }
     v.extend(body_variants(&five)?);
+    for (id, file, what) in ROBOTS {
+        let mut robot = Variant::with_rule(NAME, id, &load(configs, file)?, Rule::New);
+        robot.change = format!("`{file}`: {what}");
+        v.push(robot);
+    }
     for (id, file, frozen) in DRIFTS {
         let setup = load(configs, file)?;
         if setup.config.drift.is_none() {
@@ -271,6 +292,7 @@ pub fn needs() -> Vec<VariantId> {
         ids.extend(FACTORS.map(|k| knob_variant(knob, k)));
     }
     ids.extend(BODIES.map(|b| b.0));
+    ids.extend(ROBOTS.map(|r| r.0));
     ids.extend(DRIFTS.map(|d| d.0));
     ids
 }
@@ -430,6 +452,10 @@ fn curve_panels(results: &Results) -> Result<Vec<CurvePanel>, Error> {
             &[NEW_5DOF, EQ5_PRINTED, EQ5_FULL, SHARED_RATES],
         )?,
         panel("other bodies", &bodies)?,
+        panel(
+            "shipped robots (URDF)",
+            &[NEW_5DOF, ROBOTS[0].0.clone(), ROBOTS[1].0.clone()],
+        )?,
     ])
 }
 
@@ -540,6 +566,7 @@ pub fn report(results: &Results) -> Result<String, Error> {
     let _ = writeln!(s, "|---|---|---|---|---|");
     let mut ids = TABLED.to_vec();
     ids.extend(BODIES.map(|b| b.0));
+    ids.extend(ROBOTS.map(|r| r.0));
     for id in ids {
         let r = results.get(&id)?;
         let to = r.trials_to_level();

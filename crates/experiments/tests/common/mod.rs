@@ -29,11 +29,13 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 /// The configs of `vmc reproduce`.
-pub const REPRODUCE_CONFIGS: [&str; 7] = [
+pub const REPRODUCE_CONFIGS: [&str; 9] = [
     "robust-5dof.toml",
     "goal-babbling-5dof.toml",
     "redundant-5dof.toml",
     "three-link.toml",
+    "ur5.toml",
+    "panda.toml",
     "tool-pickup.toml",
     "camera-drift.toml",
     "base-drift.toml",
@@ -41,9 +43,17 @@ pub const REPRODUCE_CONFIGS: [&str; 7] = [
 
 /// The configs of `vmc reproduce`, shortened to `trials` trials (the tool pickup and the drift
 /// at half), written into `dir`: a reproduce run of a second or so. Goal Babbling's parameters
-/// (which have no `trials`: its budget is twice the SOM's trials) are copied as they are.
+/// (which have no `trials`: its budget is twice the SOM's trials) are copied as they are, and
+/// so are the robots' URDF files.
 pub fn short_configs(dir: &Path, trials: u64) {
-    std::fs::create_dir_all(dir).unwrap();
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    let robots = root().join("configs").join("robots");
+    for entry in std::fs::read_dir(robots).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "urdf") {
+            std::fs::copy(&path, dir.join("robots").join(path.file_name().unwrap())).unwrap();
+        }
+    }
     let half = toml::Value::Integer(trials as i64 / 2);
     for name in REPRODUCE_CONFIGS {
         let mut t = config_table(name);

@@ -290,7 +290,10 @@ impl<T: Topology> Network<T> {
         let mut theta = Vec::with_capacity(nodes * joints);
         for _ in 0..nodes {
             let posture = init.postures.sample(joints, rng);
-            debug_assert!(kinematics::is_convex(&posture));
+            debug_assert!(
+                !matches!(init.postures, PostureSampler::Convex(_))
+                    || kinematics::is_convex(&posture)
+            );
             theta.extend_from_slice(&posture);
         }
         let s = params.a_init_scale;
