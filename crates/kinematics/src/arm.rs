@@ -78,9 +78,11 @@ impl TryFrom<RawArmDescription> for ArmDescription {
         let yaw_pitch =
             r.base_height.is_some() || r.link_lengths.is_some() || r.joint_limits.is_some();
         if chain && yaw_pitch {
-            return Err("an arm is either a yaw-pitch arm (`base_height`, `link_lengths`, \
+            return Err(
+                "an arm is either a yaw-pitch arm (`base_height`, `link_lengths`, \
                  `joint_limits`) or a chain (`base`, `joints`, `tip`), not both"
-                .into());
+                    .into(),
+            );
         }
         let missing = |f: &str| format!("missing field `{f}`");
         if chain {
@@ -701,7 +703,12 @@ impl YawPitch {
     }
 
     /// What [`YawPitch::box_in_reach`] checks, naming the failing point (the box is valid).
-    fn unreachable_point(&self, min: DVec3, max: DVec3, (r_min, r_max): (f64, f64)) -> Option<DVec3> {
+    fn unreachable_point(
+        &self,
+        min: DVec3,
+        max: DVec3,
+        (r_min, r_max): (f64, f64),
+    ) -> Option<DVec3> {
         let s = self.shoulder();
         let nearest = s.clamp(min, max);
         let far = |lo: f64, hi: f64, c: f64| {

@@ -23,10 +23,7 @@ pub struct Frame {
 impl Frame {
     /// A pure translation.
     pub fn at(xyz: [f64; 3]) -> Frame {
-        Frame {
-            xyz,
-            rpy: [0.0; 3],
-        }
+        Frame { xyz, rpy: [0.0; 3] }
     }
 
     /// The rotation `Rz(yaw) * Ry(pitch) * Rx(roll)`.
@@ -357,7 +354,12 @@ mod tests {
                 joint("a", [0.0, 0.0, 0.1], [0.0, 0.0, 0.0], [0.0, 0.0, 2.0]),
                 joint("b", [0.05, 0.0, 0.2], [0.5, 0.1, -0.7], [0.3, 1.0, -0.2]),
                 joint("c", [0.3, 0.02, 0.0], [-1.2, 0.4, 0.9], [1.0, 1.0, 1.0]),
-                joint("d", [0.0, 0.25, -0.1], [FRAC_PI_2, 0.0, 0.0], [0.0, -1.0, 0.0]),
+                joint(
+                    "d",
+                    [0.0, 0.25, -0.1],
+                    [FRAC_PI_2, 0.0, 0.0],
+                    [0.0, -1.0, 0.0],
+                ),
                 joint("e", [0.1, 0.1, 0.1], [0.0, FRAC_PI_2, 0.3], [1.0, 0.0, 0.0]),
             ],
             tip: Frame::at([0.05, -0.03, 0.12]),
@@ -393,7 +395,10 @@ mod tests {
             if k % 50 == 0 {
                 rpy[1] = if k % 100 == 0 { FRAC_PI_2 } else { -FRAC_PI_2 };
             }
-            let f = Frame { xyz: [1.0, 2.0, 3.0], rpy };
+            let f = Frame {
+                xyz: [1.0, 2.0, 3.0],
+                rpy,
+            };
             let back = Frame::from_parts(f.rotation(), f.translation());
             let d = back.rotation() - f.rotation();
             let err = d.x_axis.length() + d.y_axis.length() + d.z_axis.length();
@@ -417,7 +422,11 @@ mod tests {
                 plus[j] += h;
                 minus[j] -= h;
                 let fd = (chain.end_effector(&plus) - chain.end_effector(&minus)) / (2.0 * h);
-                assert!((fd - jac[j]).length() < 1e-8, "joint {j}: {fd} vs {}", jac[j]);
+                assert!(
+                    (fd - jac[j]).length() < 1e-8,
+                    "joint {j}: {fd} vs {}",
+                    jac[j]
+                );
             }
         }
     }
@@ -457,7 +466,10 @@ mod tests {
         let m = msg(&|d| d.base.rpy[2] = f64::NAN);
         assert!(m.starts_with("base.rpy[2] must be finite"), "{m}");
         let m = msg(&|d| d.joints[1].origin.xyz[0] = f64::NAN);
-        assert!(m.starts_with("joints[1].origin.xyz[0] must be finite"), "{m}");
+        assert!(
+            m.starts_with("joints[1].origin.xyz[0] must be finite"),
+            "{m}"
+        );
         let m = msg(&|d| d.joints[3].name = "b".into());
         assert!(m.starts_with("joints[3].name must be unique"), "{m}");
         assert!(m.contains("joints[1].name"), "{m}");

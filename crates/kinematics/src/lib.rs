@@ -2,16 +2,22 @@
 //! Martinetz, Ritter & Schulten, *Learning of Visuomotor-Coordination of a Robot Arm with
 //! Redundant Degrees of Freedom*.
 //!
-//! The paper's arm has five joints, two of them redundant for a position-only task; we read it
-//! as one yaw joint at the base and four pitch joints in the arm's vertical plane
-//! ([`Arm::paper_five_joint`]). Its predecessors used a three-joint arm ([`Arm::three_joint`]).
+//! An [`Arm`] is of one of two kinds ([`ArmDescription`]):
+//! - the paper's **yaw-pitch arm** ([`YawPitchDescription`]): the paper's arm has five joints,
+//!   two of them redundant for a position-only task; we read it as one yaw joint at the base
+//!   and four pitch joints in the arm's vertical plane ([`Arm::paper_five_joint`]). Its
+//!   predecessors used a three-joint arm ([`Arm::three_joint`]).
+//! - a general **chain** of revolute joints with arbitrary axes and origins
+//!   ([`ChainDescription`]), written by hand or read from a URDF ([`urdf::chain_from_urdf`]).
+//!
 //! This crate gives the end effector's position for given joint angles (what the cameras will
 //! look at), the analytic Jacobian, the reach of the arm (to place a work space inside it), the
-//! paper's tool pickup ([`Arm::with_tool`]), random *convex* initial postures
-//! ([`PostureSampler`], [`is_convex`]) and, kept apart in [`mod@reference`], a damped-least-squares
+//! paper's tool pickup ([`Arm::with_tool`]), random initial postures ([`PostureSampler`]:
+//! the paper's *convex* ones, [`ConvexPostures`] and [`is_convex`], or ones around a home
+//! posture, [`HomePostures`]) and, kept apart in [`mod@reference`], a damped-least-squares
 //! solver to compare the learner against.
 //!
-//! # Conventions
+//! # Conventions of the yaw-pitch arm
 //! - `n >= 2` joints. Joint 0 is a yaw about the world z axis (z up): `theta[0] = 0` puts the
 //!   arm's plane along +x, positive turns toward +y. Joints `1..n` pitch about horizontal axes
 //!   perpendicular to that plane.
@@ -22,6 +28,16 @@
 //!   elevation is `phi_k = theta[1] + ... + theta[k + 1]`.
 //! - In the plane `r = sum l_k cos phi_k`, `z = base_height + sum l_k sin phi_k`; in the world
 //!   `x = r cos theta[0]`, `y = r sin theta[0]`. Angles in radians, lengths in metres.
+//!
+//! # Conventions of a chain
+//! - URDF's: each joint has an `origin` [`Frame`] relative to the previous joint's frame
+//!   (rotated by that joint's angle) or, for joint 0, to the `base` frame in the world (z up);
+//!   `rpy` is fixed-axis roll-pitch-yaw, `R = Rz(yaw) Ry(pitch) Rx(roll)`. Joint `i` turns by
+//!   `theta[i]` counter-clockwise about its unit `axis` (in its own frame, after the origin).
+//!   The end effector is the `tip` frame's origin, relative to the last joint's frame.
+//! - Every joint has limits; the shoulder is joint 0's origin, [`Arm::base_height`] its z,
+//!   [`Arm::link_lengths`] the (posture-independent) distances from joint to joint and to the
+//!   tip, and [`Arm::box_in_reach`] a sampled check that honours the limits.
 //!
 //! # Example
 //! ```
@@ -42,12 +58,45 @@
 //! assert!(arm.end_effector(&theta).distance(target) < 1e-6);
 //! ```
 //!
+//! # Example: a chain from URDF
+//! ```
+//! use kinematics::{Arm, DVec3, urdf::chain_from_urdf};
+//!
+//! let urdf = r#"<robot name="two">
+//!   <link name="base"/><link name="upper"/><link name="lower"/><link name="hand"/>
+//!   <joint name="yaw" type="revolute">
+//!     <parent link="base"/><child link="upper"/>
+//!     <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+//!     <limit lower="-3" upper="3" effort="1" velocity="1"/>
+//!   </joint>
+//!   <joint name="pitch" type="revolute">
+//!     <parent link="upper"/><child link="lower"/>
+//!     <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
+//!     <limit lower="-1.5" upper="1.5" effort="1" velocity="1"/>
+//!   </joint>
+//!   <joint name="wrist" type="fixed">
+//!     <parent link="lower"/><child link="hand"/><origin xyz="0 0 0.4"/>
+//!   </joint>
+//! </robot>"#;
+//! let arm = Arm::new(chain_from_urdf(urdf, "base", "hand").unwrap()).unwrap();
+//! assert_eq!(arm.joint_count(), 2);
+//! // Upright: 0.3 + 0.2 + 0.4 above the base.
+//! assert!((arm.end_effector(&[0.0, 0.0]) - DVec3::new(0.0, 0.0, 0.9)).length() < 1e-12);
+//! // Pitched a quarter turn about +y: the last 0.4 m point along +x.
+//! let p = arm.end_effector(&[0.0, std::f64::consts::FRAC_PI_2]);
+//! assert!((p - DVec3::new(0.4, 0.0, 0.5)).length() < 1e-12);
+//! ```
+//!
+//! The repository ships `configs/robots/ur5.urdf` (`base_link` to `tool0`) and
+//! `configs/robots/panda.urdf` (`panda_link0` to `panda_link8` or `panda_hand_tcp`).
+//!
 //! # What this crate does not know
 //! Cameras, images, the work space, the learning network and its rules: those belong to other
-//! crates. It models positions only (no orientation, dynamics, collisions or self-collision);
-//! joint limits are optional and only [`Arm::within_limits`] and the reference solver look at
-//! them ([`Arm::can_reach`] and [`Arm::box_in_reach`] ignore them). It prints, reads and times
-//! nothing.
+//! crates. It models positions only (no orientation, dynamics, collisions or self-collision).
+//! A yaw-pitch arm's joint limits are optional and only [`Arm::within_limits`] and the
+//! reference solver look at them ([`Arm::can_reach`] and [`Arm::box_in_reach`] ignore them); a
+//! chain's are required and its reach checks honour them. It reads no files (URDF comes in as
+//! text), and prints and times nothing.
 
 mod arm;
 mod chain;

@@ -79,9 +79,11 @@ impl TryFrom<RawSampler> for PostureSampler {
         let home = r.home.is_some() || r.spread.is_some() || r.limits.is_some();
         let convex = r.yaw.is_some() || r.shoulder.is_some() || r.bend.is_some();
         if home && convex {
-            return Err("postures are either convex (`yaw`, `shoulder`, `bend`) or around a \
+            return Err(
+                "postures are either convex (`yaw`, `shoulder`, `bend`) or around a \
                  home posture (`home`, `spread`, `limits`), not both"
-                .into());
+                    .into(),
+            );
         }
         let missing = |f: &str| format!("missing field `{f}`");
         let sampler = if home {
@@ -416,7 +418,9 @@ mod home_tests {
     #[test]
     fn home_validation_names_the_field() {
         let e = |home: Vec<f64>, spread: f64, limits: Vec<[f64; 2]>| {
-            HomePostures::new(home, spread, limits).unwrap_err().to_string()
+            HomePostures::new(home, spread, limits)
+                .unwrap_err()
+                .to_string()
         };
         let m = e(vec![0.0, 2.0], 0.1, vec![[-1.0, 1.0]; 2]);
         assert!(m.starts_with("home[1] must be within"), "{m}");

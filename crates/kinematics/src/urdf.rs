@@ -109,10 +109,9 @@ pub fn chain_from_urdf(
                 }
                 let origin = match pending.take() {
                     None => origin,
-                    Some((r, p)) => Frame::from_parts(
-                        r * origin.rotation(),
-                        p + r * origin.translation(),
-                    ),
+                    Some((r, p)) => {
+                        Frame::from_parts(r * origin.rotation(), p + r * origin.translation())
+                    }
                 };
                 joints.push(JointDescription {
                     name: joint.name.clone(),
@@ -165,9 +164,8 @@ pub fn chain_from_urdf(
 /// The URDF joint behind a validation error of `joints[i]...`, else the tip.
 fn invalid_joint_name(chain: &ChainDescription, e: &KinematicsError) -> String {
     let field = match e {
-        KinematicsError::InvalidValue { field, .. } | KinematicsError::WrongLength { field, .. } => {
-            field.as_str()
-        }
+        KinematicsError::InvalidValue { field, .. }
+        | KinematicsError::WrongLength { field, .. } => field.as_str(),
         _ => "",
     };
     field
@@ -237,15 +235,17 @@ mod tests {
             ));
             let e = chain_from_urdf(&text, "a", "b").unwrap_err();
             let m = e.to_string();
-            assert!(m.contains(&format!("`j_{kind}`")) && m.contains(says), "{m}");
+            assert!(
+                m.contains(&format!("`j_{kind}`")) && m.contains(says),
+                "{m}"
+            );
         }
     }
 
     #[test]
     fn missing_limit_is_an_error() {
-        let text = robot(
-            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/></joint>"#,
-        );
+        let text =
+            robot(r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/></joint>"#);
         let m = chain_from_urdf(&text, "a", "b").unwrap_err().to_string();
         assert!(m.contains("`r`") && m.contains("<limit"), "{m}");
     }
@@ -257,14 +257,35 @@ mod tests {
                <joint name="s" type="revolute"><parent link="a"/><child link="c"/>{LIM}</joint>"#
         ));
         let e = chain_from_urdf(&text, "a", "nope").unwrap_err();
-        assert!(matches!(e, KinematicsError::UnknownLink { role: "tip_link", .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                KinematicsError::UnknownLink {
+                    role: "tip_link",
+                    ..
+                }
+            ),
+            "{e}"
+        );
         assert!(e.to_string().contains("`nope`"), "{e}");
         let e = chain_from_urdf(&text, "base", "b").unwrap_err();
-        assert!(matches!(e, KinematicsError::UnknownLink { role: "base_link", .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                KinematicsError::UnknownLink {
+                    role: "base_link",
+                    ..
+                }
+            ),
+            "{e}"
+        );
         // Upside down, on a sibling branch, and the same link twice.
         for (base, tip) in [("b", "a"), ("b", "c"), ("a", "a")] {
             let e = chain_from_urdf(&text, base, tip).unwrap_err();
-            assert!(matches!(e, KinematicsError::NotBelow { .. }), "{base} {tip}: {e}");
+            assert!(
+                matches!(e, KinematicsError::NotBelow { .. }),
+                "{base} {tip}: {e}"
+            );
         }
     }
 

@@ -113,7 +113,9 @@ fn ur5_dh(theta: &[f64]) -> DVec3 {
 fn panda_dh(theta: &[f64]) -> DVec3 {
     let a = [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088];
     let d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0];
-    let alpha = [0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2];
+    let alpha = [
+        0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2,
+    ];
     let mut t = DMat4::IDENTITY;
     for i in 0..7 {
         t = t
@@ -180,7 +182,10 @@ fn against_k(file: &str, base: &str, tip: &str, seed: u64) {
         let t = rel.translation.vector;
         let theirs = DVec3::new(t.x, t.y, t.z);
         let ours = arm.end_effector(&theta);
-        assert!((ours - theirs).length() < 1e-12, "{file} {theta:?}: {ours} vs {theirs}");
+        assert!(
+            (ours - theirs).length() < 1e-12,
+            "{file} {theta:?}: {ours} vs {theirs}"
+        );
     }
 }
 
@@ -201,7 +206,16 @@ fn panda_matches_k() {
 fn urdf_errors_name_the_problem() {
     let text = std::fs::read_to_string(robots().join("panda.urdf")).unwrap();
     let e = chain_from_urdf(&text, "panda_link0", "panda_hand_tpc").unwrap_err();
-    assert!(matches!(e, KinematicsError::UnknownLink { role: "tip_link", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            KinematicsError::UnknownLink {
+                role: "tip_link",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = chain_from_urdf(&text, "panda_link8", "panda_link0").unwrap_err();
     assert!(matches!(e, KinematicsError::NotBelow { .. }), "{e}");
     let e = chain_from_urdf(&text, "panda_link7", "panda_hand_tcp").unwrap_err();
@@ -213,8 +227,14 @@ fn urdf_errors_name_the_problem() {
     );
     let e = chain_from_urdf(&continuous, "panda_link0", "panda_link8").unwrap_err();
     let m = e.to_string();
-    assert!(m.contains("`panda_joint7`") && m.contains("continuous"), "{m}");
-    assert!(m.contains("needs joint limits") && m.contains("revolute"), "{m}");
+    assert!(
+        m.contains("`panda_joint7`") && m.contains("continuous"),
+        "{m}"
+    );
+    assert!(
+        m.contains("needs joint limits") && m.contains("revolute"),
+        "{m}"
+    );
     for kind in ["prismatic", "floating", "planar"] {
         let t = text.replacen(
             r#"<joint name="panda_joint3" type="revolute">"#,
@@ -224,7 +244,10 @@ fn urdf_errors_name_the_problem() {
         let m = chain_from_urdf(&t, "panda_link0", "panda_link8")
             .unwrap_err()
             .to_string();
-        assert!(m.contains("`panda_joint3`") && m.contains(kind), "{kind}: {m}");
+        assert!(
+            m.contains("`panda_joint3`") && m.contains(kind),
+            "{kind}: {m}"
+        );
     }
 }
 
@@ -318,7 +341,10 @@ fn home_postures_for_the_panda() {
         assert!(arm.within_limits(&theta));
         assert!(theta.iter().zip(&home).all(|(t, h)| (t - h).abs() <= 0.3));
     }
-    assert!(HomePostures::within(limits, &[0.0; 7], 0.3).is_err(), "q4 = 0 is out");
+    assert!(
+        HomePostures::within(limits, &[0.0; 7], 0.3).is_err(),
+        "q4 = 0 is out"
+    );
 }
 
 #[derive(serde::Deserialize, serde::Serialize, Debug, PartialEq)]

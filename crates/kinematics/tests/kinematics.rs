@@ -238,11 +238,12 @@ fn with_base_height_moves_the_shoulder() {
 
 #[test]
 fn errors_name_the_field() {
-    let desc = |base_height: f64, links: Vec<f64>, limits: Option<Vec<[f64; 2]>>| YawPitchDescription {
-        base_height,
-        link_lengths: links,
-        joint_limits: limits,
-    };
+    let desc =
+        |base_height: f64, links: Vec<f64>, limits: Option<Vec<[f64; 2]>>| YawPitchDescription {
+            base_height,
+            link_lengths: links,
+            joint_limits: limits,
+        };
     let msg = |d: YawPitchDescription| Arm::new(d).unwrap_err().to_string();
     assert_eq!(
         msg(desc(0.3, vec![0.3, 0.2, -1.0], None)),
@@ -377,11 +378,13 @@ fn description() -> impl Strategy<Value = YawPitchDescription> {
         prop::collection::vec(wide_f64(), 0..7),
         prop::option::of(prop::collection::vec([wide_f64(), wide_f64()], 0..8)),
     )
-        .prop_map(|(base_height, link_lengths, joint_limits)| YawPitchDescription {
-            base_height,
-            link_lengths,
-            joint_limits,
-        })
+        .prop_map(
+            |(base_height, link_lengths, joint_limits)| YawPitchDescription {
+                base_height,
+                link_lengths,
+                joint_limits,
+            },
+        )
 }
 
 fn is_valid(d: &YawPitchDescription) -> bool {

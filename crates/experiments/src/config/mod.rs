@@ -531,8 +531,7 @@ impl Setup {
         fraction: f64,
     ) -> Result<Arm, kinematics::KinematicsError> {
         let rise = fraction * drift.base_height_fraction * self.arm.total_length();
-        self.arm
-            .with_base_height(self.arm.base_height() + rise)
+        self.arm.with_base_height(self.arm.base_height() + rise)
     }
 
     fn drifted_eyes(
