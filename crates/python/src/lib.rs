@@ -100,7 +100,8 @@ impl PySetup {
     /// Setup.from_str(text, name="<string>") -> Setup
     ///
     /// Parses and validates a config from TOML text; `name` stands for the file in error
-    /// messages. Raises ValueError if it is not a valid config.
+    /// messages, and a URDF file the config names is read relative to `name`'s directory (the
+    /// current directory for "<string>"). Raises ValueError if it is not a valid config.
     #[staticmethod]
     #[pyo3(signature = (text, name = "<string>"))]
     fn from_str(text: &str, name: &str) -> PyResult<Self> {
