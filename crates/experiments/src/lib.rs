@@ -46,6 +46,7 @@ pub mod format;
 pub mod measure;
 #[cfg(feature = "cli")]
 pub mod output;
+#[cfg(feature = "cli")]
 pub mod plots;
 pub mod reach;
 #[cfg(feature = "cli")]
@@ -53,12 +54,14 @@ pub mod report;
 #[cfg(feature = "cli")]
 pub mod reproduce;
 pub mod run;
+#[cfg(feature = "cli")]
 pub mod snapshots;
 pub mod stats;
 #[cfg(feature = "cli")]
 pub mod study;
 #[cfg(feature = "cli")]
 pub mod suites;
+#[cfg(feature = "cli")]
 pub mod viewer;
 
 pub use error::Error;
