@@ -207,7 +207,7 @@ pub fn postures_view(
     let stages = [
         stage(format!("initial (seed {seed})"), &paths.initial),
         stage(format!("trained, {trials} trials"), &paths.trained),
-        stage("pseudo-inverse reference".into(), &paths.pseudo_inverse),
+        stage("pseudo-inverse".into(), &paths.pseudo_inverse),
     ];
     figures::posture_paths(&stages, setup.work_space_corners())
 }
