@@ -15,9 +15,10 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let before = names.len();
     names.dedup();
     assert_eq!(names.len(), before, "a variant runs twice");
-    // 28 of the paper's suites, the long run and the remedy candidates.
+    // 30 of the paper's suites (the two shipped robots among them), the long run and the remedy
+    // candidates.
     let candidates = experiments::suites::remedies::candidates().len();
-    assert_eq!(all.len(), 28 + 1 + candidates);
+    assert_eq!(all.len(), 30 + 1 + candidates);
     let get = |name: &str| all.iter().find(|v| v.id.as_str() == name).unwrap();
     assert_eq!(
         get("new-5dof").suites,
@@ -50,7 +51,7 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     assert_eq!(get("new-5dof-eq5-full").suites, ["ablations"]);
 
     let alone = variants_of(&[Suite::Ablations], &configs).unwrap();
-    assert_eq!(alone.len(), 25);
+    assert_eq!(alone.len(), 27, "25 ablations and the two shipped robots");
     let new5 = alone.iter().find(|v| v.id.as_str() == "new-5dof").unwrap();
     assert_eq!(new5.suites, ["ablations"]);
     assert!(!new5.posture_paths);
