@@ -680,26 +680,11 @@ impl YawPitch {
         ((longest - others).max(0.0), self.total_length)
     }
 
-    fn box_in_reach(&self, min: DVec3, max: DVec3, (r_min, r_max): (f64, f64)) -> bool {
-        if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
-            return false;
-        }
-        let s = self.shoulder();
-        let nearest = s.clamp(min, max);
-        // Farthest corner: on each axis, the face farther from the shoulder.
-        let far = |lo: f64, hi: f64, c: f64| {
-            if (c - lo).abs() >= (hi - c).abs() {
-                lo
-            } else {
-                hi
-            }
-        };
-        let farthest = DVec3::new(
-            far(min.x, max.x, s.x),
-            far(min.y, max.y, s.y),
-            far(min.z, max.z, s.z),
-        );
-        nearest.distance(s) >= r_min && farthest.distance(s) <= r_max
+    fn box_in_reach(&self, min: DVec3, max: DVec3, shell: (f64, f64)) -> bool {
+        min.is_finite()
+            && max.is_finite()
+            && min.cmple(max).all()
+            && self.unreachable_point(min, max, shell).is_none()
     }
 
     /// What [`YawPitch::box_in_reach`] checks, naming the failing point (the box is valid).
