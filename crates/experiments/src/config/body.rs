@@ -16,8 +16,8 @@
 use std::path::Path;
 
 use kinematics::{
-    ArmDescription, ChainDescription, ConvexPostures, Frame, HomePostures, JointDescription,
-    PostureSampler, YawPitchDescription,
+    ArmDescription, ChainDescription, Frame, HomePostures, JointDescription, PostureSampler,
+    YawPitchDescription,
 };
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -92,16 +92,6 @@ const FORMS: &str = "write the arm in one form: `base_height` and `link_lengths`
                      with `tip` (a serial chain)";
 
 impl ArmConfig {
-    /// The paper's yaw-and-pitch arm in this form.
-    pub fn yaw_pitch(d: &YawPitchDescription) -> ArmConfig {
-        ArmConfig {
-            base_height: Some(d.base_height),
-            link_lengths: Some(d.link_lengths.clone()),
-            joint_limits: d.joint_limits.clone(),
-            ..ArmConfig::default()
-        }
-    }
-
     /// Replaces a `urdf` reference by the chain it names, read with `read` (a path relative to
     /// the config's directory in, the file's text out).
     pub(super) fn resolve_urdf(
@@ -211,16 +201,6 @@ impl ArmConfig {
 }
 
 impl PostureConfig {
-    /// The paper's convex postures in this form.
-    pub fn convex(p: &ConvexPostures) -> PostureConfig {
-        PostureConfig {
-            yaw: Some(p.yaw),
-            shoulder: Some(p.shoulder),
-            bend: Some(p.bend),
-            ..PostureConfig::default()
-        }
-    }
-
     /// The sampler for `arm` (its joint count and limits), validated.
     pub(super) fn sampler(&self, arm: &kinematics::Arm) -> Result<PostureSampler, Problem> {
         let convex = self.yaw.is_some() || self.shoulder.is_some() || self.bend.is_some();
