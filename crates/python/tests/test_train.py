@@ -103,14 +103,20 @@ def test_the_gil_is_released_while_training(paper):
     t.start()
     try:
         time.sleep(0.05)
-        before, started = ticks, time.perf_counter()
-        vs.train(paper, seed=0, trials=20_000)
-        during, seconds = ticks - before, time.perf_counter() - started
+        # Machines differ tenfold in speed: lengthen the run until it is long enough to tell.
+        trials = 20_000
+        while True:
+            before, started = ticks, time.perf_counter()
+            vs.train(paper, seed=0, trials=trials)
+            during, seconds = ticks - before, time.perf_counter() - started
+            if seconds > 0.2 or trials >= 2_560_000:
+                break
+            trials *= 2
     finally:
         stop.set()
         t.join()
     # Held for the whole run, the thread could tick only at the two ends (a few ticks at most).
-    assert seconds > 0.1, "the run is too short to tell"
+    assert seconds > 0.2, "the run is too short to tell"
     assert during >= max(20, 0.1 * seconds / 0.001), (during, seconds)
 
 
