@@ -1,6 +1,6 @@
 //! General chains: the paper's arm as a chain, the shipped URDFs against hand-computed DH
-//! kinematics and against an independent implementation (openrr's `k` crate), reach, tools,
-//! serde and property tests of validation.
+//! kinematics (the robots' published parameters, written here independently of the URDF files),
+//! reach, tools, serde and property tests of validation.
 
 use glam::{DMat4, DVec3};
 use kinematics::urdf::chain_from_urdf;
@@ -108,23 +108,26 @@ fn ur5_dh(theta: &[f64]) -> DVec3 {
     t.transform_point3(DVec3::ZERO)
 }
 
-/// Modified (Craig) DH: `Rx(alpha) Tx(a) Rz(theta) Tz(d)` per row, as Franka writes it, then
-/// the flange.
-fn panda_dh(theta: &[f64]) -> DVec3 {
+/// Modified (Craig) DH: `Rx(alpha) Tx(a) Rz(theta) Tz(d)` per row, as Franka writes it, for
+/// the rows (joints) from `first` (0-based) on, then a point `tip_z` along the last z axis (the
+/// flange is at 0.107, the hand's TCP 0.1034 further). Franka's link frames are its DH frames,
+/// so the chain from link `first` starts with row `first`.
+fn panda_dh(first: usize, theta: &[f64], tip_z: f64) -> DVec3 {
     let a = [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088];
     let d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0];
     let alpha = [
         0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2,
     ];
+    assert_eq!(first + theta.len(), 7);
     let mut t = DMat4::IDENTITY;
-    for i in 0..7 {
+    for (i, &q) in (first..7).zip(theta) {
         t = t
             * DMat4::from_rotation_x(alpha[i])
             * DMat4::from_translation(DVec3::new(a[i], 0.0, 0.0))
-            * DMat4::from_rotation_z(theta[i])
+            * DMat4::from_rotation_z(q)
             * DMat4::from_translation(DVec3::new(0.0, 0.0, d[i]));
     }
-    t.transform_point3(DVec3::new(0.0, 0.0, 0.107))
+    t.transform_point3(DVec3::new(0.0, 0.0, tip_z))
 }
 
 #[test]
@@ -154,52 +157,18 @@ fn panda_zero_posture_and_dh() {
     assert!((p - DVec3::new(0.088, 0.0, 0.8226)).length() < 1e-12, "{p}");
     assert_eq!(flange.joint_limits().unwrap()[3], [-3.0718, -0.0698]);
     assert_eq!(flange.joint_limits().unwrap()[5], [-0.0175, 3.7525]);
+    // The flange, the hand's TCP (a fixed joint folded into the tip) and a chain that starts
+    // below the robot's root (the joints above it are not part of the arm).
+    let from_link2 = urdf_arm("panda.urdf", "panda_link2", "panda_hand_tcp");
+    assert_eq!(from_link2.joint_count(), 5);
     let mut rng = ChaCha8Rng::seed_from_u64(6);
-    for _ in 0..200 {
-        let theta = random_within(flange.joint_limits().unwrap(), &mut rng);
-        let (a, b) = (flange.end_effector(&theta), panda_dh(&theta));
-        assert!((a - b).length() < 1e-12, "{theta:?}: {a} vs {b}");
+    for (arm, first, tip_z) in [(&flange, 0, 0.107), (&tcp, 0, 0.2104), (&from_link2, 2, 0.2104)] {
+        for _ in 0..200 {
+            let theta = random_within(arm.joint_limits().unwrap(), &mut rng);
+            let (a, b) = (arm.end_effector(&theta), panda_dh(first, &theta, tip_z));
+            assert!((a - b).length() < 1e-12, "{theta:?}: {a} vs {b}");
+        }
     }
-}
-
-/// Our chain against openrr's `k`, which parses the URDF itself, at random postures within
-/// the limits: the tip's position relative to the base link.
-fn against_k(file: &str, base: &str, tip: &str, seed: u64) {
-    let arm = urdf_arm(file, base, tip);
-    let robot = k::Chain::<f64>::from_urdf_file(robots().join(file)).unwrap();
-    let serial = k::SerialChain::from_end(robot.find_link(tip).unwrap());
-    // Joints above the base link come first in k's chain from the root: set them anyhow.
-    let above = serial.dof() - arm.joint_count();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    for _ in 0..300 {
-        let theta = random_within(arm.joint_limits().unwrap(), &mut rng);
-        let mut all: Vec<f64> = (0..above).map(|_| rng.random_range(-0.5..0.5)).collect();
-        all.extend(&theta);
-        serial.set_joint_positions(&all).unwrap();
-        serial.update_transforms();
-        let base_pose = robot.find_link(base).unwrap().world_transform().unwrap();
-        let rel = base_pose.inverse() * serial.end_transform();
-        let t = rel.translation.vector;
-        let theirs = DVec3::new(t.x, t.y, t.z);
-        let ours = arm.end_effector(&theta);
-        assert!(
-            (ours - theirs).length() < 1e-12,
-            "{file} {theta:?}: {ours} vs {theirs}"
-        );
-    }
-}
-
-#[test]
-fn ur5_matches_k() {
-    against_k("ur5.urdf", "base_link", "tool0", 1);
-}
-
-#[test]
-fn panda_matches_k() {
-    against_k("panda.urdf", "panda_link0", "panda_link8", 2);
-    against_k("panda.urdf", "panda_link0", "panda_hand_tcp", 3);
-    // A chain that starts below the robot's root: fixed and revolute joints above are skipped.
-    against_k("panda.urdf", "panda_link2", "panda_hand_tcp", 4);
 }
 
 #[test]
