@@ -40,6 +40,8 @@
 #[cfg(feature = "cli")]
 pub mod claims;
 pub mod config;
+#[cfg(feature = "cli")]
+pub mod curves;
 pub mod diagnose;
 mod error;
 pub mod format;

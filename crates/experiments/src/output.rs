@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use parquet::errors::ParquetError;
+
 use crate::Error;
+use crate::curves::{self, CurveFormat, CurveRun, ParquetOptions};
 use crate::measure::{error_at, final_error, mean_over};
 use crate::study::{Results, SeedResult, VariantId, VariantResult};
 use crate::suites::redundancy::landmarks;
@@ -82,15 +85,50 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 /// bounds the memory held (about 0.5 MB per seed of 10 000 trials).
 const CSV_BATCH: usize = 16;
 
-/// `learning_curve.csv`: one row per variant, seed and trial, for the variants that write
-/// curves ([`crate::study::Variant::curves`]); which suites use a variant is in `summary.json`.
-pub fn write_learning_curves(path: &Path, results: &Results) -> Result<(), Error> {
+/// The learning curves (`learning_curve.parquet` or `.csv`, see [`crate::curves`]): one row per
+/// variant, seed and trial, for the variants that write curves
+/// ([`crate::study::Variant::curves`]); which suites use a variant is in `summary.json`.
+pub fn write_learning_curves(
+    path: &Path,
+    results: &Results,
+    format: CurveFormat,
+) -> Result<(), Error> {
     // Variant by variant, seed by seed.
     let runs: Vec<(&VariantResult, &SeedResult)> = results
         .iter()
         .filter(|r| r.variant.curves)
         .flat_map(|r| r.seeds.iter().map(move |s| (r, s)))
         .collect();
+    match format {
+        CurveFormat::Csv => write_learning_curves_csv(path, &runs),
+        CurveFormat::Parquet => {
+            let runs: Vec<CurveRun<'_>> = runs
+                .iter()
+                .map(|&(r, s)| CurveRun {
+                    variant: r.variant.id.as_str(),
+                    seed: s.seed,
+                    errors: &s.errors,
+                    errors_gross: &s.errors_gross,
+                })
+                .collect();
+            write_atomic(path, |w| {
+                curves::write_parquet(w, &runs, ParquetOptions::REPRODUCE).map_err(|e| match e {
+                    ParquetError::External(e) => match e.downcast::<io::Error>() {
+                        Ok(e) => *e,
+                        Err(e) => io::Error::other(e),
+                    },
+                    e => io::Error::other(e),
+                })
+            })
+        }
+    }
+}
+
+/// `learning_curve.csv`: the rows of `runs`, formatted in parallel a batch of seeds at a time.
+fn write_learning_curves_csv(
+    path: &Path,
+    runs: &[(&VariantResult, &SeedResult)],
+) -> Result<(), Error> {
     write_atomic(path, |w| {
         let mut header = csv::Writer::from_writer(Vec::new());
         header.write_record(["variant", "seed", "trial", "error", "error_gross"])?;

@@ -20,7 +20,7 @@ use crate::suites::redundancy::landmarks::{LATE, REPORT};
 pub struct VariantInfo {
     /// Its suites (one run serves all).
     pub suites: Vec<&'static str>,
-    /// Its name (the `variant` column of `learning_curve.csv`).
+    /// Its name (the `variant` column of the learning-curve files).
     pub name: String,
     /// The config file it comes from.
     pub config: String,
@@ -36,20 +36,34 @@ pub struct VariantInfo {
     pub curves: bool,
 }
 
+/// The per-trial learning-curve files, in `summary.json`.
+#[derive(Serialize)]
+pub struct CurvesInfo {
+    /// The files: the paper's rule's, then the robust recipe's (if run).
+    pub files: Vec<&'static str>,
+    /// Their columns, in order: one row per variant, seed and trial; errors are fractions of
+    /// `D`, NaN where the target was not seen.
+    pub columns: [&'static str; 5],
+    /// How the two error columns are stored: `float32` (Parquet) or float64 (CSV).
+    pub errors: &'static str,
+}
+
 /// `summary.json`.
 #[derive(Serialize)]
 pub struct Summary {
-    /// The claims table, the paper's rule (`learning_curve.csv`).
+    /// The claims table, the paper's rule (`learning_curve.parquet`).
     pub claims: Vec<Claim>,
-    /// The same claims for the robust recipe (`learning_curve_robust.csv`).
+    /// The same claims for the robust recipe (`learning_curve_robust.parquet`).
     pub claims_robust: Vec<Claim>,
     /// The robust recipe's remedies (`configs/robust-5dof.toml`), added to every variant of
     /// the suites judged twice.
     pub robust_remedies: Option<visuomotor::Remedies>,
-    /// The variants run, in the order of `learning_curve.csv`.
+    /// The variants run, in the order of the learning-curve files.
     pub variants: Vec<VariantInfo>,
     /// The config files used, by file name, as parsed (variants' changes are in `variants`).
     pub config: BTreeMap<String, Config>,
+    /// The per-trial learning-curve files, if written.
+    pub curves: Option<CurvesInfo>,
     /// The seeds, `0 .. N`.
     pub seeds: u64,
     /// Whether the verdicts are judged: a run of fewer than [`JUDGED_FROM`] seeds is a smoke
@@ -168,6 +182,18 @@ pub fn render(
             s,
             "\nThe analysis of the committed run's failures is in `docs/reproduction/README.md`; \
              the seed-by-seed values are in `summary.json` (`per_seed`)."
+        );
+    }
+    if let Some(c) = &summary.curves {
+        let files: Vec<String> = c.files.iter().map(|f| format!("`{f}`")).collect();
+        let _ = writeln!(
+            s,
+            "\nThe per-trial learning curves: {} (the paper's rule, then the robust recipe), \
+             one row per variant, seed and trial, columns `{}` (errors as fractions of `D`, \
+             NaN where the target was not seen; stored as {}).",
+            files.join(" and "),
+            c.columns.join("`, `"),
+            c.errors
         );
     }
     let _ = writeln!(s, "\n## Figures\n");

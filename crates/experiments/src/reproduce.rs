@@ -9,6 +9,7 @@ use visuomotor::Remedies;
 
 use crate::Error;
 use crate::config::Config;
+use crate::curves::{self, CurveFormat};
 use crate::output::{
     write_bytes, write_candidates, write_learning_curves, write_long_runs, write_postures,
 };
@@ -27,9 +28,10 @@ pub struct Options {
     pub seeds: u64,
     /// The suites to run.
     pub suites: Vec<Suite>,
-    /// Whether to write the per-trial learning curves (`learning_curve.csv`,
-    /// `learning_curve_robust.csv`: about 400 MB each for 20 seeds).
-    pub curves: bool,
+    /// The per-trial learning curves' format, if they are written (`learning_curve.parquet`
+    /// and `learning_curve_robust.parquet`, about 40 MB each for 20 seeds; as CSV about 400 MB
+    /// each).
+    pub curves: Option<CurveFormat>,
 }
 
 /// The variants of `suites`, each run once: a variant two suites need (`new-5dof` is in the
@@ -212,11 +214,16 @@ pub fn reproduce(
     }
     claims.sort_by_key(|c| claim_order(&c.id));
     claims_robust.sort_by_key(|c| claim_order(&c.id));
-    if opts.curves {
-        write_learning_curves(&opts.out.join("learning_curve.csv"), &results)?;
-    }
-    if opts.curves && robust.is_some() {
-        write_learning_curves(&opts.out.join("learning_curve_robust.csv"), &robust_results)?;
+    let mut curve_files = Vec::new();
+    if let Some(format) = opts.curves {
+        for (robust_file, r) in [(false, &results), (true, &robust_results)] {
+            if robust_file && robust.is_none() {
+                continue;
+            }
+            let file = format.file_name(robust_file);
+            write_learning_curves(&opts.out.join(file), r, format)?;
+            curve_files.push(file);
+        }
     }
     if opts.suites.contains(&Suite::Robustness) {
         write_long_runs(
@@ -257,6 +264,11 @@ pub fn reproduce(
             })
             .collect(),
         config,
+        curves: opts.curves.map(|format| report::CurvesInfo {
+            files: curve_files,
+            columns: curves::COLUMNS,
+            errors: format.errors_stored_as(),
+        }),
         seeds: opts.seeds,
         judged: opts.seeds >= report::JUDGED_FROM,
         commit: commit(),

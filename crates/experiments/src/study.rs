@@ -31,7 +31,7 @@ impl VariantId {
     pub fn made(name: String) -> Self {
         Self(Cow::Owned(name))
     }
-    /// The name in output files (the `variant` column of `learning_curve.csv`).
+    /// The name in output files (the `variant` column of the learning-curve files).
     pub fn as_str(&self) -> &str {
         &self.0
     }

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use experiments::config::Config;
+use experiments::curves::CurveFormat;
 use experiments::output::{write_atomic, write_bytes};
 use experiments::reproduce;
 use experiments::run;
@@ -128,9 +129,11 @@ enum Command {
         /// A smoke run: 2 seeds.
         #[arg(long)]
         quick: bool,
-        /// The per-trial learning curves: `csv` (learning_curve.csv and
-        /// learning_curve_robust.csv, about 400 MB each for 20 seeds) or `none`.
-        #[arg(long, default_value = "csv", value_parser = ["csv", "none"])]
+        /// The per-trial learning curves (columns variant, seed, trial, error, error_gross):
+        /// `parquet` (learning_curve.parquet and learning_curve_robust.parquet, zstd, errors
+        /// stored as float32, about 40 MB each for 20 seeds), `csv` (learning_curve.csv and
+        /// learning_curve_robust.csv, full f64 precision, about 400 MB each) or `none`.
+        #[arg(long, default_value = "parquet", value_parser = ["parquet", "csv", "none"])]
         curves: String,
         /// The directory holding the configs.
         #[arg(long, default_value = "configs")]
@@ -504,7 +507,11 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
             configs,
         } => {
             let opts = reproduce::Options {
-                curves: curves == "csv",
+                curves: match curves.as_str() {
+                    "parquet" => Some(CurveFormat::Parquet),
+                    "csv" => Some(CurveFormat::Csv),
+                    _ => None,
+                },
                 out,
                 configs,
                 seeds: if quick { 2 } else { seeds },

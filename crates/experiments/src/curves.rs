@@ -1,0 +1,248 @@
+//! The per-trial learning curves of `vmc reproduce`: one row per variant, seed and trial,
+//! `variant,seed,trial,error,error_gross` (errors are fractions of the work space's size `D`,
+//! NaN where the target was not seen), as Apache Parquet (the default) or CSV.
+//!
+//! The Parquet file ([`write_parquet`]) has one row group per variant, written seed by seed from
+//! the runs' own error vectors (no row is held twice), and these columns, every one `REQUIRED`
+//! and zstd-compressed:
+//!
+//! | column | physical type | encoding |
+//! |---|---|---|
+//! | `variant` | `BYTE_ARRAY` (`UTF8`) | dictionary |
+//! | `seed` | `INT64` | `DELTA_BINARY_PACKED` |
+//! | `trial` | `INT64` | `DELTA_BINARY_PACKED` |
+//! | `error`, `error_gross` | `FLOAT` (f32, [`CurveFloats::F32`]) | `BYTE_STREAM_SPLIT` |
+//!
+//! The errors are stored as float32: rounded to nearest, a relative change of at most 2^-24
+//! (about 6e-8), NaN kept. As f64 the file would take about twice the bytes (the mantissas are
+//! noise that neither the byte split nor zstd can shrink); the measurements are in the README.
+//! The bytes depend only on the runs: no time stamp, a fixed `created_by`.
+
+use std::io::Write;
+
+use parquet::basic::{Compression, Encoding, ZstdLevel};
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, FloatType, Int64Type};
+use parquet::errors::ParquetError;
+use parquet::file::properties::{WriterProperties, WriterVersion};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::parser::parse_message_type;
+use parquet::schema::types::ColumnPath;
+
+/// The learning-curve files' columns, in order.
+pub const COLUMNS: [&str; 5] = ["variant", "seed", "trial", "error", "error_gross"];
+
+/// The file format of the per-trial learning curves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveFormat {
+    /// `learning_curve.parquet`: see the module docs.
+    Parquet,
+    /// `learning_curve.csv`: full f64 precision (Rust's shortest round-trip digits), about 66
+    /// bytes per row.
+    Csv,
+}
+
+impl CurveFormat {
+    /// The file name of the paper's rule's curves; the robust recipe's add `_robust`.
+    pub fn file_name(self, robust: bool) -> &'static str {
+        match (self, robust) {
+            (Self::Parquet, false) => "learning_curve.parquet",
+            (Self::Parquet, true) => "learning_curve_robust.parquet",
+            (Self::Csv, false) => "learning_curve.csv",
+            (Self::Csv, true) => "learning_curve_robust.csv",
+        }
+    }
+
+    /// How the errors are stored, in words (for `summary.json` and the report).
+    pub fn errors_stored_as(self) -> &'static str {
+        match self {
+            Self::Parquet => "float32",
+            Self::Csv => "float64 (shortest round-trip decimal)",
+        }
+    }
+}
+
+/// The physical type of the Parquet file's two error columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveFloats {
+    /// `FLOAT`: what `vmc reproduce` writes.
+    F32,
+    /// `DOUBLE`: the runs' numbers to the bit; kept to measure what float32 saves.
+    F64,
+}
+
+/// How a Parquet learning-curve file is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParquetOptions {
+    /// The error columns' type.
+    pub floats: CurveFloats,
+    /// The zstd level (1 ..= 22) of every column.
+    pub zstd_level: i32,
+}
+
+impl ParquetOptions {
+    /// What `vmc reproduce` writes: float32 errors, zstd level 9 (the level past which the
+    /// default run's files shrank by less than 1%; see the README).
+    pub const REPRODUCE: Self = Self {
+        floats: CurveFloats::F32,
+        zstd_level: 9,
+    };
+}
+
+/// One seed's curve: the rows `(variant, seed, t, errors[t], errors_gross[t])`.
+#[derive(Clone, Copy, Debug)]
+pub struct CurveRun<'a> {
+    /// The variant's name.
+    pub variant: &'a str,
+    /// The seed.
+    pub seed: u64,
+    /// Per-trial error after the fine move, fraction of `D`.
+    pub errors: &'a [f64],
+    /// Per-trial error after the gross move, fraction of `D` (as long as `errors`).
+    pub errors_gross: &'a [f64],
+}
+
+/// Values handed to a column writer at once: bounds the memory of the conversions.
+const CHUNK: usize = 8192;
+
+/// The Parquet schema, with the error columns' type.
+fn schema(floats: CurveFloats) -> String {
+    let float = match floats {
+        CurveFloats::F32 => "FLOAT",
+        CurveFloats::F64 => "DOUBLE",
+    };
+    format!(
+        "message learning_curve {{
+            REQUIRED BYTE_ARRAY variant (UTF8);
+            REQUIRED INT64 seed;
+            REQUIRED INT64 trial;
+            REQUIRED {float} error;
+            REQUIRED {float} error_gross;
+        }}"
+    )
+}
+
+/// The writer's properties: see the module docs.
+fn properties(options: ParquetOptions) -> Result<WriterProperties, ParquetError> {
+    let mut b = WriterProperties::builder()
+        .set_writer_version(WriterVersion::PARQUET_1_0)
+        .set_created_by(concat!("vmc ", env!("CARGO_PKG_VERSION"), " (parquet-rs)").into())
+        .set_compression(Compression::ZSTD(ZstdLevel::try_new(options.zstd_level)?))
+        .set_dictionary_enabled(false);
+    for (column, encoding) in [
+        ("seed", Encoding::DELTA_BINARY_PACKED),
+        ("trial", Encoding::DELTA_BINARY_PACKED),
+        ("error", Encoding::BYTE_STREAM_SPLIT),
+        ("error_gross", Encoding::BYTE_STREAM_SPLIT),
+    ] {
+        b = b.set_column_encoding(ColumnPath::from(column), encoding);
+    }
+    Ok(b.set_column_dictionary_enabled(ColumnPath::from("variant"), true)
+        .build())
+}
+
+/// Writes `runs` as a Parquet file into `w`: one row group per variant (consecutive runs of one
+/// name), seed by seed, in the order given.
+///
+/// # Errors
+/// The writer's (an I/O error of `w` among them), or a seed or trial past `i64::MAX`.
+pub fn write_parquet<W: Write + Send>(
+    w: W,
+    runs: &[CurveRun<'_>],
+    options: ParquetOptions,
+) -> Result<(), ParquetError> {
+    if let Some(r) = runs.iter().find(|r| r.errors.len() != r.errors_gross.len()) {
+        return Err(ParquetError::General(format!(
+            "{} seed {}: {} errors but {} gross errors",
+            r.variant,
+            r.seed,
+            r.errors.len(),
+            r.errors_gross.len()
+        )));
+    }
+    let schema = parse_message_type(&schema(options.floats))?;
+    let mut file = SerializedFileWriter::new(w, schema.into(), properties(options)?.into())?;
+    for group in runs.chunk_by(|a, b| a.variant == b.variant) {
+        let mut rows = file.next_row_group()?;
+        let mut k = 0;
+        while let Some(mut col) = rows.next_column()? {
+            match k {
+                0 => {
+                    let name = ByteArray::from(group[0].variant);
+                    let typed = col.typed::<ByteArrayType>();
+                    for r in group {
+                        let n = r.errors.len();
+                        let names = vec![name.clone(); n.min(CHUNK)];
+                        for from in (0..n).step_by(CHUNK) {
+                            typed.write_batch(&names[..CHUNK.min(n - from)], None, None)?;
+                        }
+                    }
+                }
+                1 | 2 => {
+                    let typed = col.typed::<Int64Type>();
+                    let mut values = Vec::with_capacity(CHUNK);
+                    for r in group {
+                        let seed = to_i64(r.seed)?;
+                        for from in (0..r.errors.len()).step_by(CHUNK) {
+                            let to = (from + CHUNK).min(r.errors.len());
+                            values.clear();
+                            if k == 1 {
+                                values.resize(to - from, seed);
+                            } else {
+                                for t in from..to {
+                                    values.push(to_i64(t as u64)?);
+                                }
+                            }
+                            typed.write_batch(&values, None, None)?;
+                        }
+                    }
+                }
+                _ => {
+                    let parts = group
+                        .iter()
+                        .map(|r| if k == 3 { r.errors } else { r.errors_gross });
+                    write_floats(&mut col, parts, options.floats)?;
+                }
+            }
+            col.close()?;
+            k += 1;
+        }
+        rows.close()?;
+    }
+    file.close()?;
+    Ok(())
+}
+
+/// One error column of a row group.
+fn write_floats<'a>(
+    col: &mut parquet::file::writer::SerializedColumnWriter<'_>,
+    parts: impl Iterator<Item = &'a [f64]>,
+    floats: CurveFloats,
+) -> Result<(), ParquetError> {
+    match floats {
+        CurveFloats::F64 => {
+            let typed = col.typed::<DoubleType>();
+            for part in parts {
+                for chunk in part.chunks(CHUNK) {
+                    typed.write_batch(chunk, None, None)?;
+                }
+            }
+        }
+        CurveFloats::F32 => {
+            let typed = col.typed::<FloatType>();
+            let mut values = Vec::with_capacity(CHUNK);
+            for part in parts {
+                for chunk in part.chunks(CHUNK) {
+                    values.clear();
+                    // Round to nearest; NaN stays NaN.
+                    values.extend(chunk.iter().map(|&e| e as f32));
+                    typed.write_batch(&values, None, None)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn to_i64(v: u64) -> Result<i64, ParquetError> {
+    i64::try_from(v).map_err(|_| ParquetError::General(format!("{v} does not fit an INT64")))
+}
