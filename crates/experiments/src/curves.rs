@@ -14,8 +14,10 @@
 //! | `error`, `error_gross` | `FLOAT` (f32, [`CurveFloats::F32`]) | `BYTE_STREAM_SPLIT` |
 //!
 //! The errors are stored as float32: rounded to nearest, a relative change of at most 2^-24
-//! (about 6e-8), NaN kept. As f64 the file would take about twice the bytes (the mantissas are
-//! noise that neither the byte split nor zstd can shrink); the measurements are in the README.
+//! (about 6e-8), NaN kept. On the default run (6.4 M rows a file) that is 6.7 bytes per row; as
+//! f64 it was 13.8 (the mantissas are noise that neither the byte split nor zstd can shrink:
+//! float32 errors compress by only 16%), over the 10. `examples/curve_sizes.rs` measures
+//! both from a CSV file.
 //! The bytes depend only on the runs: no time stamp, a fixed `created_by`.
 
 use std::io::Write;
@@ -80,11 +82,12 @@ pub struct ParquetOptions {
 }
 
 impl ParquetOptions {
-    /// What `vmc reproduce` writes: float32 errors, zstd level 9 (the level past which the
-    /// default run's files shrank by less than 1%; see the README).
+    /// What `vmc reproduce` writes: float32 errors, zstd level 3 (zstd's own default: on the
+    /// default run 1.1% smaller than level 1 at the same speed; level 9 saves 0.25% more in
+    /// three times the time; see the README).
     pub const REPRODUCE: Self = Self {
         floats: CurveFloats::F32,
-        zstd_level: 9,
+        zstd_level: 3,
     };
 }
 
@@ -245,4 +248,53 @@ fn write_floats<'a>(
 
 fn to_i64(v: u64) -> Result<i64, ParquetError> {
     i64::try_from(v).map_err(|_| ParquetError::General(format!("{v} does not fit an INT64")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run<'a>(variant: &'a str, seed: u64, e: &'a [f64], g: &'a [f64]) -> CurveRun<'a> {
+        CurveRun {
+            variant,
+            seed,
+            errors: e,
+            errors_gross: g,
+        }
+    }
+
+    #[test]
+    fn the_same_runs_give_the_same_bytes_and_float32_about_half_of_float64() {
+        let e: Vec<f64> = (0..30_000)
+            .map(|t| 0.5 / (1.0 + t as f64) * (1.0 + (t as f64 * 0.7).sin() * 0.3))
+            .collect();
+        let g: Vec<f64> = e.iter().map(|x| 3.0 * x).collect();
+        let runs = [run("a", 0, &e, &g), run("a", 1, &g, &e), run("b", 0, &e, &e)];
+        let write = |options| {
+            let mut bytes = Vec::new();
+            write_parquet(&mut bytes, &runs, options).unwrap();
+            bytes
+        };
+        let f32 = write(ParquetOptions::REPRODUCE);
+        assert_eq!(f32, write(ParquetOptions::REPRODUCE));
+        let f64 = write(ParquetOptions {
+            floats: CurveFloats::F64,
+            ..ParquetOptions::REPRODUCE
+        });
+        assert!(f32.starts_with(b"PAR1") && f32.ends_with(b"PAR1"));
+        assert!(f32.len() * 3 < f64.len() * 2, "{} vs {}", f32.len(), f64.len());
+    }
+
+    #[test]
+    fn mismatched_lengths_and_bad_levels_are_errors() {
+        let (e, g) = ([0.1, 0.2], [0.3]);
+        let err = write_parquet(Vec::new(), &[run("a", 7, &e, &g)], ParquetOptions::REPRODUCE)
+            .unwrap_err();
+        assert!(err.to_string().contains("a seed 7: 2 errors but 1"), "{err}");
+        let bad = ParquetOptions {
+            zstd_level: 99,
+            ..ParquetOptions::REPRODUCE
+        };
+        assert!(write_parquet(Vec::new(), &[run("a", 7, &e, &e)], bad).is_err());
+    }
 }

@@ -15,7 +15,7 @@ use rand::{RngExt, SeedableRng};
 
 /// Trials per run in the shortened configs.
 const TRIALS: u64 = 500;
-/// Variants in `learning_curve.csv` (and `learning_curve_robust.csv`), each written once: 4
+/// Variants in `learning_curve.parquet` (and `learning_curve_robust.parquet`), each written once: 4
 /// redundancy + 2 tool pickup + 27 ablation variants (the two shipped robots among them), 3 of
 /// which are redundancy's; the robustness suite's bodies are theirs, its long run and the remedy
 /// candidates write their own files.
@@ -45,8 +45,22 @@ fn reproduce(configs: &Path, out: &Path) -> std::process::Command {
     c
 }
 
-/// A whole, parseable file: CSVs with every row, JSON that parses, SVGs that close.
+/// A whole, parseable file: Parquet and CSVs with every row, JSON that parses, SVGs that close.
 fn assert_whole(name: &str, bytes: &[u8]) {
+    if name.ends_with(".parquet") {
+        assert!(
+            matches!(name, "learning_curve.parquet" | "learning_curve_robust.parquet"),
+            "unexpected output file {name}"
+        );
+        let curves = common::read_parquet_curves(bytes);
+        assert_eq!(curves.row_groups as u64, VARIANTS, "{name}: one per variant");
+        assert_eq!(
+            curves.rows.len() as u64,
+            VARIANTS * SEEDS * TRIALS,
+            "{name}"
+        );
+        return;
+    }
     let text = std::str::from_utf8(bytes).unwrap_or_else(|_| panic!("{name} is not UTF-8"));
     let rows = |text: &str| {
         let mut r = csv::Reader::from_reader(text.as_bytes());
@@ -100,6 +114,15 @@ fn assert_whole(name: &str, bytes: &[u8]) {
         "summary.json" => {
             let v: serde_json::Value = serde_json::from_str(text).expect("summary.json parses");
             assert!(v["claims"].is_array() && v["commit"].is_string(), "{name}");
+            assert_eq!(
+                v["curves"],
+                serde_json::json!({
+                    "files": ["learning_curve.parquet", "learning_curve_robust.parquet"],
+                    "columns": ["variant", "seed", "trial", "error", "error_gross"],
+                    "errors": "float32",
+                }),
+                "{name}: the default curves"
+            );
         }
         "report.md" => {
             assert!(text.starts_with('#') && text.ends_with('\n'), "{name}");
@@ -108,6 +131,10 @@ fn assert_whole(name: &str, bytes: &[u8]) {
                 "--quick says it is a smoke run"
             );
             assert!(!text.contains("**FAIL**"), "a smoke run judges no verdict");
+            assert!(
+                text.contains("`learning_curve.parquet` and `learning_curve_robust.parquet`"),
+                "{name} names the curve files"
+            );
         }
         n if n.ends_with(".svg") => assert!(text.trim_end().ends_with("</svg>"), "{name}"),
         "viewer.html" => {
@@ -206,6 +233,9 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let two = run("two-threads", "2");
     let again = run("two-threads-again", "2");
     assert_eq!(one.len(), 18);
+    for curves in ["learning_curve.parquet", "learning_curve_robust.parquet"] {
+        assert!(one.contains_key(curves), "{curves} is compared too");
+    }
     for (name, bytes) in &one {
         assert_eq!(Some(bytes), two.get(name), "{name}: 1 vs 2 threads");
         assert_eq!(
@@ -264,5 +294,105 @@ fn curves_none_skips_the_per_trial_files() {
         "{:?}",
         written.keys()
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The default curves (Parquet) hold the CSV's rows: the same variants, seeds and trials, the
+/// errors rounded to float32 and nothing else; the claims' measures computed from them agree
+/// with the run's own f64 errors; and the format changes no other file.
+#[test]
+fn parquet_curves_are_the_csv_rows_as_float32() {
+    use experiments::measure::final_error;
+    use experiments::stats::median;
+
+    let dir = common::scratch("curves-parquet");
+    let configs = dir.join("configs");
+    common::short_configs(&configs, TRIALS);
+    let run = |name: &str, curves: &[&str]| {
+        let out = dir.join(name);
+        let status = reproduce(&configs, &out)
+            .args(["--suite", "tool-pickup"])
+            .args(curves)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        files(&out)
+    };
+    let pq = run("parquet", &[]);
+    let csv = run("csv", &["--curves", "csv"]);
+
+    for (file, robust) in [("learning_curve", false), ("learning_curve_robust", true)] {
+        let want = common::read_csv_curves(&csv[&format!("{file}.csv")]);
+        let got = common::read_parquet_curves(&pq[&format!("{file}.parquet")]);
+        let columns: Vec<(&str, &str, &str)> = got
+            .columns
+            .iter()
+            .map(|(n, p, l)| (n.as_str(), p.as_str(), l.as_str()))
+            .collect();
+        assert_eq!(
+            columns,
+            [
+                ("variant", "BYTE_ARRAY", "Some(String)"),
+                ("seed", "INT64", "None"),
+                ("trial", "INT64", "None"),
+                ("error", "FLOAT", "None"),
+                ("error_gross", "FLOAT", "None"),
+            ]
+        );
+        // The tool-pickup suite: new-5dof-tool and old-5dof-tool.
+        assert_eq!(got.row_groups, 2, "{file}: one row group per variant");
+        assert_eq!(got.rows.len() as u64, 2 * SEEDS * TRIALS, "{file}");
+        assert_eq!(got.rows.len(), want.len(), "{file}");
+        let mut nan = 0;
+        for (g, w) in got.rows.iter().zip(&want) {
+            assert_eq!((&g.0, g.1, g.2), (&w.0, w.1, w.2), "{file}");
+            for (pq, f64) in [(g.3, w.3), (g.4, w.4)] {
+                // Round to nearest float32; NaN where the target was not seen stays NaN.
+                let float32 = f64 as f32;
+                assert!(
+                    pq.to_bits() == f64::from(float32).to_bits() || (pq.is_nan() && f64.is_nan()),
+                    "{file} {w:?}: {pq} is not {f64} as float32"
+                );
+                nan += usize::from(f64.is_nan());
+            }
+        }
+        // A claim-like statistic: per variant, the median over seeds of the final error (the
+        // mean of the last 100 trials), from the file and from the run's f64 errors.
+        let mut by_run: BTreeMap<(String, u64), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+        for (g, w) in got.rows.iter().zip(&want) {
+            let e = by_run.entry((g.0.clone(), g.1)).or_default();
+            e.0.push(g.3);
+            e.1.push(w.3);
+        }
+        let mut variants: BTreeMap<&str, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+        for ((variant, _), (pq, f64)) in &by_run {
+            let v = variants.entry(variant.as_str()).or_default();
+            v.0.push(final_error(pq));
+            v.1.push(final_error(f64));
+        }
+        assert_eq!(variants.len(), 2);
+        for (variant, (pq, f64)) in &variants {
+            let (a, b) = (median(pq), median(f64));
+            assert!(b.is_finite() && b > 0.0, "{variant}: {b}");
+            let relative = (a - b).abs() / b;
+            assert!(
+                relative <= 1e-6,
+                "{file} {variant}: median final error {a} from the Parquet file vs {b}: {relative:e}"
+            );
+            eprintln!("{file} {variant}: relative difference {relative:e}");
+        }
+        eprintln!("{file}: {nan} NaN errors kept; robust: {robust}");
+    }
+    // Everything else is the same, but for the report and summary naming the curve files.
+    let others = |f: &BTreeMap<String, Vec<u8>>| -> BTreeMap<String, Vec<u8>> {
+        f.iter()
+            .filter(|(n, _)| {
+                !n.starts_with("learning_curve") && *n != "summary.json" && *n != "report.md"
+            })
+            .map(|(n, b)| (n.clone(), b.clone()))
+            .collect()
+    };
+    assert!(!others(&pq).is_empty());
+    assert!(others(&pq) == others(&csv), "the curve format changes no other file");
     std::fs::remove_dir_all(&dir).unwrap();
 }
