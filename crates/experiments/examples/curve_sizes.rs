@@ -10,9 +10,15 @@ use experiments::curves::{CurveFloats, CurveRun, ParquetOptions, write_parquet};
 
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
-    let path = args.next().context("usage: curve_sizes FILE.csv [LEVEL...]")?;
+    let path = args
+        .next()
+        .context("usage: curve_sizes FILE.csv [LEVEL...]")?;
     let levels: Vec<i32> = args.map(|a| a.parse()).collect::<Result<_, _>>()?;
-    let levels = if levels.is_empty() { vec![1, 3, 9, 19] } else { levels };
+    let levels = if levels.is_empty() {
+        vec![1, 3, 9, 19]
+    } else {
+        levels
+    };
     // (variant, seed) -> errors, gross errors, in file order.
     let mut runs: Vec<(String, u64, Vec<f64>, Vec<f64>)> = Vec::new();
     let mut csv = csv::Reader::from_path(&path).with_context(|| format!("cannot read {path}"))?;

@@ -8,7 +8,7 @@
 //!
 //! | column | physical type | encoding |
 //! |---|---|---|
-//! | `variant` | `BYTE_ARRAY` (`UTF8`) | dictionary |
+//! | `variant` | `BYTE_ARRAY` (`STRING`, converted type `UTF8`) | dictionary |
 //! | `seed` | `INT64` | `DELTA_BINARY_PACKED` |
 //! | `trial` | `INT64` | `DELTA_BINARY_PACKED` |
 //! | `error`, `error_gross` | `FLOAT` (f32, [`CurveFloats::F32`]) | `BYTE_STREAM_SPLIT` |
@@ -115,7 +115,7 @@ fn schema(floats: CurveFloats) -> String {
     };
     format!(
         "message learning_curve {{
-            REQUIRED BYTE_ARRAY variant (UTF8);
+            REQUIRED BYTE_ARRAY variant (STRING);
             REQUIRED INT64 seed;
             REQUIRED INT64 trial;
             REQUIRED {float} error;
@@ -139,8 +139,10 @@ fn properties(options: ParquetOptions) -> Result<WriterProperties, ParquetError>
     ] {
         b = b.set_column_encoding(ColumnPath::from(column), encoding);
     }
-    Ok(b.set_column_dictionary_enabled(ColumnPath::from("variant"), true)
-        .build())
+    Ok(
+        b.set_column_dictionary_enabled(ColumnPath::from("variant"), true)
+            .build(),
+    )
 }
 
 /// Writes `runs` as a Parquet file into `w`: one row group per variant (consecutive runs of one
@@ -269,7 +271,11 @@ mod tests {
             .map(|t| 0.5 / (1.0 + t as f64) * (1.0 + (t as f64 * 0.7).sin() * 0.3))
             .collect();
         let g: Vec<f64> = e.iter().map(|x| 3.0 * x).collect();
-        let runs = [run("a", 0, &e, &g), run("a", 1, &g, &e), run("b", 0, &e, &e)];
+        let runs = [
+            run("a", 0, &e, &g),
+            run("a", 1, &g, &e),
+            run("b", 0, &e, &e),
+        ];
         let write = |options| {
             let mut bytes = Vec::new();
             write_parquet(&mut bytes, &runs, options).unwrap();
@@ -282,15 +288,27 @@ mod tests {
             ..ParquetOptions::REPRODUCE
         });
         assert!(f32.starts_with(b"PAR1") && f32.ends_with(b"PAR1"));
-        assert!(f32.len() * 3 < f64.len() * 2, "{} vs {}", f32.len(), f64.len());
+        assert!(
+            f32.len() * 3 < f64.len() * 2,
+            "{} vs {}",
+            f32.len(),
+            f64.len()
+        );
     }
 
     #[test]
     fn mismatched_lengths_and_bad_levels_are_errors() {
         let (e, g) = ([0.1, 0.2], [0.3]);
-        let err = write_parquet(Vec::new(), &[run("a", 7, &e, &g)], ParquetOptions::REPRODUCE)
-            .unwrap_err();
-        assert!(err.to_string().contains("a seed 7: 2 errors but 1"), "{err}");
+        let err = write_parquet(
+            Vec::new(),
+            &[run("a", 7, &e, &g)],
+            ParquetOptions::REPRODUCE,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().contains("a seed 7: 2 errors but 1"),
+            "{err}"
+        );
         let bad = ParquetOptions {
             zstd_level: 99,
             ..ParquetOptions::REPRODUCE

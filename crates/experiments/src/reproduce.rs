@@ -29,7 +29,7 @@ pub struct Options {
     /// The suites to run.
     pub suites: Vec<Suite>,
     /// The per-trial learning curves' format, if they are written (`learning_curve.parquet`
-    /// and `learning_curve_robust.parquet`, about 40 MB each for 20 seeds; as CSV about 400 MB
+    /// and `learning_curve_robust.parquet`, about 43 MB each for 20 seeds; as CSV about 400 MB
     /// each).
     pub curves: Option<CurveFormat>,
 }

@@ -49,11 +49,17 @@ fn reproduce(configs: &Path, out: &Path) -> std::process::Command {
 fn assert_whole(name: &str, bytes: &[u8]) {
     if name.ends_with(".parquet") {
         assert!(
-            matches!(name, "learning_curve.parquet" | "learning_curve_robust.parquet"),
+            matches!(
+                name,
+                "learning_curve.parquet" | "learning_curve_robust.parquet"
+            ),
             "unexpected output file {name}"
         );
         let curves = common::read_parquet_curves(bytes);
-        assert_eq!(curves.row_groups as u64, VARIANTS, "{name}: one per variant");
+        assert_eq!(
+            curves.row_groups as u64, VARIANTS,
+            "{name}: one per variant"
+        );
         assert_eq!(
             curves.rows.len() as u64,
             VARIANTS * SEEDS * TRIALS,
@@ -332,11 +338,11 @@ fn parquet_curves_are_the_csv_rows_as_float32() {
         assert_eq!(
             columns,
             [
-                ("variant", "BYTE_ARRAY", "Some(String)"),
-                ("seed", "INT64", "None"),
-                ("trial", "INT64", "None"),
-                ("error", "FLOAT", "None"),
-                ("error_gross", "FLOAT", "None"),
+                ("variant", "BYTE_ARRAY", "Some(String) UTF8"),
+                ("seed", "INT64", "None NONE"),
+                ("trial", "INT64", "None NONE"),
+                ("error", "FLOAT", "None NONE"),
+                ("error_gross", "FLOAT", "None NONE"),
             ]
         );
         // The tool-pickup suite: new-5dof-tool and old-5dof-tool.
@@ -393,6 +399,9 @@ fn parquet_curves_are_the_csv_rows_as_float32() {
             .collect()
     };
     assert!(!others(&pq).is_empty());
-    assert!(others(&pq) == others(&csv), "the curve format changes no other file");
+    assert!(
+        others(&pq) == others(&csv),
+        "the curve format changes no other file"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -131,7 +131,7 @@ enum Command {
         quick: bool,
         /// The per-trial learning curves (columns variant, seed, trial, error, error_gross):
         /// `parquet` (learning_curve.parquet and learning_curve_robust.parquet, zstd, errors
-        /// stored as float32, about 40 MB each for 20 seeds), `csv` (learning_curve.csv and
+        /// stored as float32, about 43 MB each for 20 seeds), `csv` (learning_curve.csv and
         /// learning_curve_robust.csv, full f64 precision, about 400 MB each) or `none`.
         #[arg(long, default_value = "parquet", value_parser = ["parquet", "csv", "none"])]
         curves: String,

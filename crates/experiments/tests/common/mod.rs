@@ -103,7 +103,7 @@ pub fn vmc_ok_or_message(args: &[&str]) -> Output {
 pub type CurveRow = (String, u64, u64, f64, f64);
 
 /// A learning-curve Parquet file read back with the `parquet` crate's row iterator: its
-/// columns (name, physical type, logical type), row groups, and rows (the float32 errors
+/// columns (name, physical type, logical and converted type), row groups, and rows (the float32 errors
 /// widened to f64, which is exact).
 pub struct ParquetCurves {
     pub columns: Vec<(String, String, String)>,
@@ -127,7 +127,7 @@ pub fn read_parquet_curves(bytes: &[u8]) -> ParquetCurves {
             (
                 c.name().to_owned(),
                 c.physical_type().to_string(),
-                format!("{:?}", c.logical_type_ref()),
+                format!("{:?} {}", c.logical_type_ref(), c.converted_type()),
             )
         })
         .collect();
