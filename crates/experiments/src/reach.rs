@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use serde::Serialize;
-use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord};
+use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord, Verdict};
 
 use crate::Error;
 use crate::config::{Config, Setup};
@@ -21,11 +21,16 @@ pub struct Map {
     pub setup: Setup,
     /// Warnings about the map itself (it did not converge).
     pub warnings: Vec<String>,
+    /// Where the map comes from, as its file says (absent in maps written before maps described
+    /// themselves).
+    pub origin: Option<Origin>,
+    /// Its trainer's verdict, as its file says (absent: not judged).
+    pub verdict: Option<Verdict>,
 }
 
-/// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, `vmc`'s
-/// version and commit.
-pub fn origin(setup: &Setup, seed: u64, trials: u64, commit: &str) -> Result<Origin, Error> {
+/// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, and the
+/// trainer's name (`vmc`'s is [`vmc_trainer`]).
+pub fn origin(setup: &Setup, seed: u64, trials: u64, trainer: &str) -> Result<Origin, Error> {
     Ok(Origin {
         setup: toml::to_string(&setup.config).map_err(|e| Error::Map {
             path: PathBuf::from("map.json"),
@@ -33,15 +38,21 @@ pub fn origin(setup: &Setup, seed: u64, trials: u64, commit: &str) -> Result<Ori
         })?,
         seed,
         trials,
-        trainer: format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION")),
+        trainer: trainer.to_owned(),
     })
 }
 
+/// `vmc`'s name in a map's [`Origin`]: `vmc VERSION (COMMIT)`.
+pub fn vmc_trainer(commit: &str) -> String {
+    format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION"))
+}
+
 /// The map file of a finished run: the trained network, its [`Origin`] and its
-/// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it.
-pub fn map_file(setup: &Setup, run: &Run, commit: &str) -> Result<MapFile, Error> {
+/// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it (`trainer`: the
+/// trainer's name in the origin, `vmc`'s is [`vmc_trainer`]).
+pub fn map_file(setup: &Setup, run: &Run, trainer: &str) -> Result<MapFile, Error> {
     let mut file = run.trained.to_map_file();
-    file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, commit)?);
+    file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, trainer)?);
     file.verdict = crate::diagnose::verdict(setup, run);
     Ok(file)
 }
@@ -105,19 +116,8 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
             given
         }
     };
-    let mut warnings = Vec::new();
-    if let Some(v) = file.verdict.as_ref().filter(|v| !v.converged) {
-        warnings.push(format!(
-            "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
-             its reaches may be far off",
-            100.0 * v.final_error,
-            100.0 * v.level,
-            v.cause
-                .as_ref()
-                .map(|c| format!(": {c}"))
-                .unwrap_or_default()
-        ));
-    }
+    let warnings = map_warnings(file.verdict.as_ref());
+    let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
     let network = Network::from_map_file(file).map_err(|e| problem(e.to_string()))?;
     if network.joints() != setup.arm.joint_count() {
         return Err(problem(format!(
@@ -131,7 +131,30 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
         network,
         setup,
         warnings,
+        origin,
+        verdict,
     })
+}
+
+/// The warnings about a map with this verdict: one if it did not converge (with the cause its
+/// trainer found), none if it did or was not judged.
+pub fn map_warnings(verdict: Option<&Verdict>) -> Vec<String> {
+    verdict
+        .filter(|v| !v.converged)
+        .map(|v| {
+            format!(
+                "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
+                 its reaches may be far off",
+                100.0 * v.final_error,
+                100.0 * v.level,
+                v.cause
+                    .as_ref()
+                    .map(|c| format!(": {c}"))
+                    .unwrap_or_default()
+            )
+        })
+        .into_iter()
+        .collect()
 }
 
 /// One reach, as `vmc reach --json` writes it.

@@ -342,7 +342,11 @@ fn run_cli(cli: Cli) -> anyhow::Result<ExitCode> {
                 out.display()
             );
             // The verdict travels with the map, so that `vmc reach` can warn its users.
-            let file = experiments::reach::map_file(&setup, &r, &experiments::reproduce::commit())?;
+            let file = experiments::reach::map_file(
+                &setup,
+                &r,
+                &experiments::reach::vmc_trainer(&experiments::reproduce::commit()),
+            )?;
             match &file.verdict {
                 Some(v) if v.converged => println!(
                     "converged: the final error is at most {:.0}% of D",
