@@ -162,7 +162,11 @@ fn panda_zero_posture_and_dh() {
     let from_link2 = urdf_arm("panda.urdf", "panda_link2", "panda_hand_tcp");
     assert_eq!(from_link2.joint_count(), 5);
     let mut rng = ChaCha8Rng::seed_from_u64(6);
-    for (arm, first, tip_z) in [(&flange, 0, 0.107), (&tcp, 0, 0.2104), (&from_link2, 2, 0.2104)] {
+    for (arm, first, tip_z) in [
+        (&flange, 0, 0.107),
+        (&tcp, 0, 0.2104),
+        (&from_link2, 2, 0.2104),
+    ] {
         for _ in 0..200 {
             let theta = random_within(arm.joint_limits().unwrap(), &mut rng);
             let (a, b) = (arm.end_effector(&theta), panda_dh(first, &theta, tip_z));
