@@ -29,27 +29,20 @@ pub fn chain_from_urdf(
     base_link: &str,
     tip_link: &str,
 ) -> Result<ChainDescription, KinematicsError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Urdf {
-        message: e.to_string(),
-    })?;
+    let robot = parse(text)?;
     let is_link = |name: &str| {
-        robot.links.iter().any(|l| l.name == name)
+        robot.links.iter().any(|l| l == name)
             || robot
                 .joints
                 .iter()
-                .any(|j| j.parent.link == name || j.child.link == name)
+                .any(|j| j.parent == name || j.child == name)
     };
     for (role, link) in [("base_link", base_link), ("tip_link", tip_link)] {
         if !is_link(link) {
             return Err(KinematicsError::UnknownLink {
                 role,
                 link: link.to_owned(),
-                known: robot
-                    .links
-                    .iter()
-                    .map(|l| l.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                known: robot.links.join(", "),
             });
         }
     }
@@ -68,17 +61,17 @@ pub fn chain_from_urdf(
         let joint = robot
             .joints
             .iter()
-            .find(|j| j.child.link == link)
+            .find(|j| j.child == link)
             .ok_or_else(not_below)?;
         path.push(joint);
-        link = &joint.parent.link;
+        link = &joint.parent;
     }
     if path.is_empty() {
         return Err(not_below());
     }
     path.reverse();
 
-    let bad = |joint: &urdf_rs::Joint, problem: String| KinematicsError::UrdfJoint {
+    let bad = |joint: &Joint, problem: String| KinematicsError::UrdfJoint {
         joint: joint.name.clone(),
         problem,
     };
@@ -87,19 +80,15 @@ pub fn chain_from_urdf(
     // so that a revolute joint's origin is copied exactly rather than recomposed.
     let mut pending: Option<(DMat3, DVec3)> = None;
     for joint in path {
-        let origin = Frame {
-            xyz: *joint.origin.xyz,
-            rpy: *joint.origin.rpy,
-        };
-        use urdf_rs::JointType as T;
-        match joint.joint_type {
-            T::Fixed => {
+        let origin = joint.origin.clone();
+        match joint.kind.as_str() {
+            "fixed" => {
                 let (r, p) = pending.unwrap_or((DMat3::IDENTITY, DVec3::ZERO));
                 pending = Some((r * origin.rotation(), p + r * origin.translation()));
             }
-            T::Revolute => {
-                let [lower, upper] = [joint.limit.lower, joint.limit.upper];
-                // urdf-rs reads a missing <limit> as lower = upper = 0.
+            "revolute" => {
+                // The spec's defaults for a <limit> without lower or upper are 0.
+                let [lower, upper] = joint.limit.unwrap_or([0.0, 0.0]);
                 if lower == 0.0 && upper == 0.0 {
                     return Err(bad(
                         joint,
@@ -116,11 +105,11 @@ pub fn chain_from_urdf(
                 joints.push(JointDescription {
                     name: joint.name.clone(),
                     origin,
-                    axis: *joint.axis.xyz,
+                    axis: joint.axis,
                     limits: [lower, upper],
                 });
             }
-            T::Continuous => {
+            "continuous" => {
                 return Err(bad(
                     joint,
                     "is continuous (unlimited), but the learner needs joint limits; make it \
@@ -128,13 +117,10 @@ pub fn chain_from_urdf(
                         .into(),
                 ));
             }
-            ref other => {
+            other => {
                 return Err(bad(
                     joint,
-                    format!(
-                        "is {}, but only revolute and fixed joints are supported",
-                        format!("{other:?}").to_lowercase()
-                    ),
+                    format!("is {other}, but only revolute and fixed joints are supported"),
                 ));
             }
         }
@@ -159,6 +145,146 @@ pub fn chain_from_urdf(
         problem: format!("gives an invalid chain: {e}"),
     })?;
     Ok(chain)
+}
+
+/// The kinematic part of a URDF, as written: its links' names and its joints.
+struct Robot {
+    links: Vec<String>,
+    joints: Vec<Joint>,
+}
+
+/// A URDF `<joint>`, with the spec's defaults filled in.
+struct Joint {
+    name: String,
+    /// The `type` attribute: `revolute`, `fixed`, `continuous`, `prismatic`, ...
+    kind: String,
+    parent: String,
+    child: String,
+    origin: Frame,
+    axis: [f64; 3],
+    /// `<limit lower upper>`, where the joint has a `<limit>`.
+    limit: Option<[f64; 2]>,
+}
+
+fn urdf_error(message: String) -> KinematicsError {
+    KinematicsError::Urdf { message }
+}
+
+/// An error at `node`'s line.
+fn at(
+    doc: &roxmltree::Document<'_>,
+    node: roxmltree::Node<'_, '_>,
+    problem: &str,
+) -> KinematicsError {
+    let row = doc.text_pos_at(node.range().start).row;
+    urdf_error(format!("line {row}: {problem}"))
+}
+
+fn attribute<'a>(
+    doc: &roxmltree::Document<'_>,
+    node: roxmltree::Node<'a, '_>,
+    name: &str,
+) -> Result<&'a str, KinematicsError> {
+    node.attribute(name).ok_or_else(|| {
+        at(
+            doc,
+            node,
+            &format!("<{}> has no `{name}` attribute", node.tag_name().name()),
+        )
+    })
+}
+
+/// `N` numbers separated by white space in attribute `name` of `node`, or `default` where the
+/// attribute is missing.
+fn numbers<const N: usize>(
+    doc: &roxmltree::Document<'_>,
+    node: roxmltree::Node<'_, '_>,
+    name: &str,
+    default: [f64; N],
+) -> Result<[f64; N], KinematicsError> {
+    let Some(text) = node.attribute(name) else {
+        return Ok(default);
+    };
+    let parsed: Vec<f64> = text
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .unwrap_or_default();
+    parsed.try_into().map_err(|_| {
+        let form = match N {
+            1 => "a number".to_owned(),
+            _ => format!("{N} numbers separated by spaces"),
+        };
+        let tag = node.tag_name().name();
+        at(
+            doc,
+            node,
+            &format!("<{tag} {name}=\"{text}\"> must be {form}"),
+        )
+    })
+}
+
+/// The links and joints of a URDF's `<robot>`; everything else (visuals, collisions, inertia,
+/// materials, transmissions, plugins) is skipped.
+fn parse(text: &str) -> Result<Robot, KinematicsError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| urdf_error(e.to_string()))?;
+    let root = doc.root_element();
+    if !root.has_tag_name("robot") {
+        return Err(at(
+            &doc,
+            root,
+            &format!(
+                "the root element is <{}>, not <robot>",
+                root.tag_name().name()
+            ),
+        ));
+    }
+    let mut robot = Robot {
+        links: Vec::new(),
+        joints: Vec::new(),
+    };
+    for node in root.children().filter(roxmltree::Node::is_element) {
+        if node.has_tag_name("link") {
+            robot.links.push(attribute(&doc, node, "name")?.to_owned());
+        } else if node.has_tag_name("joint") {
+            let name = attribute(&doc, node, "name")?;
+            let element = |tag: &str| node.children().find(|c| c.has_tag_name(tag));
+            let link = |tag: &str| match element(tag) {
+                Some(e) => attribute(&doc, e, "link"),
+                None => Err(at(
+                    &doc,
+                    node,
+                    &format!("joint `{name}` has no <{tag} link=\"..\">"),
+                )),
+            };
+            let origin = match element("origin") {
+                Some(o) => Frame {
+                    xyz: numbers(&doc, o, "xyz", [0.0; 3])?,
+                    rpy: numbers(&doc, o, "rpy", [0.0; 3])?,
+                },
+                None => Frame::default(),
+            };
+            robot.joints.push(Joint {
+                name: name.to_owned(),
+                kind: attribute(&doc, node, "type")?.to_owned(),
+                parent: link("parent")?.to_owned(),
+                child: link("child")?.to_owned(),
+                origin,
+                axis: match element("axis") {
+                    Some(a) => numbers(&doc, a, "xyz", [1.0, 0.0, 0.0])?,
+                    None => [1.0, 0.0, 0.0],
+                },
+                limit: match element("limit") {
+                    Some(l) => Some([
+                        numbers(&doc, l, "lower", [0.0])?[0],
+                        numbers(&doc, l, "upper", [0.0])?[0],
+                    ]),
+                    None => None,
+                },
+            });
+        }
+    }
+    Ok(robot)
 }
 
 /// The URDF joint behind a validation error of `joints[i]...`, else the tip.
@@ -295,6 +421,38 @@ mod tests {
         assert!(matches!(e, KinematicsError::Urdf { .. }), "{e}");
         let e = chain_from_urdf("not xml at all", "a", "b").unwrap_err();
         assert!(matches!(e, KinematicsError::Urdf { .. }), "{e}");
+    }
+
+    #[test]
+    fn bad_attributes_name_the_line_and_the_expected_form() {
+        let cases = [
+            (
+                r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>
+                 <origin xyz="0 0"/>{LIM}</joint>"#,
+                r#"line 5: <origin xyz="0 0"> must be 3 numbers separated by spaces"#,
+            ),
+            (
+                r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>
+                 <limit lower="-1" upper="one"/></joint>"#,
+                r#"line 5: <limit upper="one"> must be a number"#,
+            ),
+            (
+                r#"<joint name="r"><parent link="a"/><child link="b"/>{LIM}</joint>"#,
+                "line 4: <joint> has no `type` attribute",
+            ),
+            (
+                r#"<joint name="r" type="revolute"><child link="b"/>{LIM}</joint>"#,
+                r#"line 4: joint `r` has no <parent link="..">"#,
+            ),
+        ];
+        for (joint, says) in cases {
+            let text = robot(&joint.replace("{LIM}", LIM));
+            let e = chain_from_urdf(&text, "a", "b").unwrap_err();
+            assert!(matches!(e, KinematicsError::Urdf { .. }), "{e}");
+            assert!(e.to_string().contains(says), "{e}");
+        }
+        let e = chain_from_urdf("<model name=\"x\"/>", "a", "b").unwrap_err();
+        assert!(e.to_string().contains("not <robot>"), "{e}");
     }
 
     #[test]
