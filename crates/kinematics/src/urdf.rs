@@ -80,7 +80,7 @@ pub fn chain_from_urdf(
     // so that a revolute joint's origin is copied exactly rather than recomposed.
     let mut pending: Option<(DMat3, DVec3)> = None;
     for joint in path {
-        let origin = joint.origin.clone();
+        let origin = joint.origin;
         match joint.kind.as_str() {
             "fixed" => {
                 let (r, p) = pending.unwrap_or((DMat3::IDENTITY, DVec3::ZERO));
