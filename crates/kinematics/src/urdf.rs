@@ -227,9 +227,19 @@ fn numbers<const N: usize>(
 /// The links and joints of a URDF's `<robot>`; everything else (visuals, collisions, inertia,
 /// materials, transmissions, plugins) is skipped.
 fn parse(text: &str) -> Result<Robot, KinematicsError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| urdf_error(e.to_string()))?;
+    // Some exporters write a DOCTYPE; roxmltree refuses one unless asked.
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(text, options)
+        .map_err(|e| urdf_error(e.to_string()))?;
+    // Elements by local name: a default namespace (Drake's URDFs have one) changes nothing.
+    let is = |node: roxmltree::Node<'_, '_>, tag: &str| {
+        node.is_element() && node.tag_name().name() == tag
+    };
     let root = doc.root_element();
-    if !root.has_tag_name("robot") {
+    if !is(root, "robot") {
         return Err(at(
             &doc,
             root,
@@ -244,11 +254,11 @@ fn parse(text: &str) -> Result<Robot, KinematicsError> {
         joints: Vec::new(),
     };
     for node in root.children().filter(roxmltree::Node::is_element) {
-        if node.has_tag_name("link") {
+        if is(node, "link") {
             robot.links.push(attribute(&doc, node, "name")?.to_owned());
-        } else if node.has_tag_name("joint") {
+        } else if is(node, "joint") {
             let name = attribute(&doc, node, "name")?;
-            let element = |tag: &str| node.children().find(|c| c.has_tag_name(tag));
+            let element = |tag: &str| node.children().find(|&c| is(c, tag));
             let link = |tag: &str| match element(tag) {
                 Some(e) => attribute(&doc, e, "link"),
                 None => Err(at(
@@ -453,6 +463,24 @@ mod tests {
         }
         let e = chain_from_urdf("<model name=\"x\"/>", "a", "b").unwrap_err();
         assert!(e.to_string().contains("not <robot>"), "{e}");
+    }
+
+    #[test]
+    fn a_default_namespace_and_a_doctype_are_read() {
+        let text = robot(&format!(
+            r#"<joint name="r" type="revolute"><parent link="a"/><child link="b"/>{LIM}</joint>"#
+        ))
+        .replace(
+            "<?xml version=\"1.0\"?>",
+            "<?xml version=\"1.0\"?>\n<!DOCTYPE robot>",
+        )
+        .replace(
+            "<robot name=\"t\">",
+            "<robot name=\"t\" xmlns=\"http://drake.mit.edu\">",
+        );
+        assert!(text.contains("DOCTYPE") && text.contains("xmlns"));
+        let c = chain_from_urdf(&text, "a", "b").unwrap();
+        assert_eq!(c.joints[0].limits, [-1.0, 1.0]);
     }
 
     #[test]
