@@ -26,7 +26,9 @@ use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, FloatType, Int64Type};
 use parquet::errors::ParquetError;
 use parquet::file::properties::{WriterProperties, WriterVersion};
-use parquet::file::writer::SerializedFileWriter;
+use parquet::file::writer::{
+    SerializedColumnWriter, SerializedFileWriter, SerializedRowGroupWriter,
+};
 use parquet::schema::parser::parse_message_type;
 use parquet::schema::types::ColumnPath;
 
@@ -168,48 +170,15 @@ pub fn write_parquet<W: Write + Send>(
     let mut file = SerializedFileWriter::new(w, schema.into(), properties(options)?.into())?;
     for group in runs.chunk_by(|a, b| a.variant == b.variant) {
         let mut rows = file.next_row_group()?;
-        let mut k = 0;
-        while let Some(mut col) = rows.next_column()? {
-            match k {
-                0 => {
-                    let name = ByteArray::from(group[0].variant);
-                    let typed = col.typed::<ByteArrayType>();
-                    for r in group {
-                        let n = r.errors.len();
-                        let names = vec![name.clone(); n.min(CHUNK)];
-                        for from in (0..n).step_by(CHUNK) {
-                            typed.write_batch(&names[..CHUNK.min(n - from)], None, None)?;
-                        }
-                    }
-                }
-                1 | 2 => {
-                    let typed = col.typed::<Int64Type>();
-                    let mut values = Vec::with_capacity(CHUNK);
-                    for r in group {
-                        let seed = to_i64(r.seed)?;
-                        for from in (0..r.errors.len()).step_by(CHUNK) {
-                            let to = (from + CHUNK).min(r.errors.len());
-                            values.clear();
-                            if k == 1 {
-                                values.resize(to - from, seed);
-                            } else {
-                                for t in from..to {
-                                    values.push(to_i64(t as u64)?);
-                                }
-                            }
-                            typed.write_batch(&values, None, None)?;
-                        }
-                    }
-                }
-                _ => {
-                    let parts = group
-                        .iter()
-                        .map(|r| if k == 3 { r.errors } else { r.errors_gross });
-                    write_floats(&mut col, parts, options.floats)?;
-                }
-            }
-            col.close()?;
-            k += 1;
+        // The schema's five columns, in order.
+        write_names(next_column(&mut rows)?, group)?;
+        write_int64(next_column(&mut rows)?, group, |r, _| to_i64(r.seed))?;
+        write_int64(next_column(&mut rows)?, group, |_, t| to_i64(t as u64))?;
+        for gross in [false, true] {
+            let parts = group
+                .iter()
+                .map(|r| if gross { r.errors_gross } else { r.errors });
+            write_floats(next_column(&mut rows)?, parts, options.floats)?;
         }
         rows.close()?;
     }
@@ -217,9 +186,55 @@ pub fn write_parquet<W: Write + Send>(
     Ok(())
 }
 
+/// The row group's next column; the writer's error if the schema has no more.
+fn next_column<'a, W: Write + Send>(
+    rows: &'a mut SerializedRowGroupWriter<'_, W>,
+) -> Result<SerializedColumnWriter<'a>, ParquetError> {
+    rows.next_column()?
+        .ok_or_else(|| ParquetError::General("the schema has fewer columns than written".into()))
+}
+
+/// The `variant` column of a row group: each run's name, once per trial.
+fn write_names(
+    mut col: SerializedColumnWriter<'_>,
+    group: &[CurveRun<'_>],
+) -> Result<(), ParquetError> {
+    let name = ByteArray::from(group[0].variant);
+    let typed = col.typed::<ByteArrayType>();
+    for r in group {
+        let n = r.errors.len();
+        let names = vec![name.clone(); n.min(CHUNK)];
+        for from in (0..n).step_by(CHUNK) {
+            typed.write_batch(&names[..CHUNK.min(n - from)], None, None)?;
+        }
+    }
+    col.close()
+}
+
+/// An INT64 column of a row group: `value(run, trial)` for every trial of every run.
+fn write_int64(
+    mut col: SerializedColumnWriter<'_>,
+    group: &[CurveRun<'_>],
+    value: impl Fn(&CurveRun<'_>, usize) -> Result<i64, ParquetError>,
+) -> Result<(), ParquetError> {
+    let typed = col.typed::<Int64Type>();
+    let mut values = Vec::with_capacity(CHUNK);
+    for r in group {
+        for from in (0..r.errors.len()).step_by(CHUNK) {
+            let to = (from + CHUNK).min(r.errors.len());
+            values.clear();
+            for t in from..to {
+                values.push(value(r, t)?);
+            }
+            typed.write_batch(&values, None, None)?;
+        }
+    }
+    col.close()
+}
+
 /// One error column of a row group.
 fn write_floats<'a>(
-    col: &mut parquet::file::writer::SerializedColumnWriter<'_>,
+    mut col: SerializedColumnWriter<'_>,
     parts: impl Iterator<Item = &'a [f64]>,
     floats: CurveFloats,
 ) -> Result<(), ParquetError> {
@@ -245,7 +260,7 @@ fn write_floats<'a>(
             }
         }
     }
-    Ok(())
+    col.close()
 }
 
 fn to_i64(v: u64) -> Result<i64, ParquetError> {
