@@ -1,6 +1,6 @@
 //! Goal Babbling on the project's paper setup: median reach error over development seeds.
 //!
-//! Trains a [`Learner`] on `visuomotor::PaperSetup` (the 5-joint arm, the two cameras, the work
+//! Trains a [`Learner`] on `world::PaperWorld` (the 5-joint arm, the two cameras, the work
 //! space of `configs/redundant-5dof.toml`) with the parameters of
 //! `configs/goal-babbling-5dof.toml`, one seed after another, and measures at a few movement
 //! counts the mean reach error over 200 test targets of the work space (drawn from their own
@@ -45,7 +45,7 @@ use std::time::Instant;
 use goal_babbling::{GoalBabblingParams, Learner, PrototypeSite};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Eyes, PaperSetup};
+use world::{Eyes, PaperWorld};
 
 /// Movement counts at which the reach is measured.
 const CHECKPOINTS: [u64; 7] = [0, 500, 1000, 2000, 5000, 10_000, 20_000];
@@ -116,7 +116,7 @@ fn parse_args() -> Options {
 }
 
 /// Mean reach error over `targets` as a fraction of `D`: (without, with the fine move).
-fn errors(learner: &Learner, setup: &PaperSetup, targets: &[glam::DVec3]) -> (f64, f64) {
+fn errors(learner: &Learner, setup: &PaperWorld, targets: &[glam::DVec3]) -> (f64, f64) {
     let d = setup.work_space.linear_dimension();
     let (mut plain, mut fine) = (0.0, 0.0);
     for &p in targets {
@@ -140,7 +140,7 @@ fn quantile(xs: &[f64], q: f64) -> f64 {
 
 fn main() {
     let opts = parse_args();
-    let setup = PaperSetup::new();
+    let setup = PaperWorld::new();
     let checkpoints: Vec<u64> = CHECKPOINTS
         .iter()
         .copied()

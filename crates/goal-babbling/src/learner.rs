@@ -2,7 +2,7 @@
 //! the reach with and without visual feedback.
 
 use rand::{Rng, RngExt};
-use visuomotor::{Arm, Eyes, WorkSpace};
+use world::{Body, Eyes, WorkSpace};
 
 use crate::llm::LocalLinearMap;
 use crate::noise::ExplorationNoise;
@@ -113,7 +113,7 @@ struct Previous {
     posture: Vec<f64>,
 }
 
-/// Online Goal Babbling on an [`Arm`] seen by [`Eyes`]: the inverse estimate, the exploration
+/// Online Goal Babbling on a [`Body`] seen by [`Eyes`]: the inverse estimate, the exploration
 /// noise, the goal sequence and the counters.
 ///
 /// Driven from outside one arm movement at a time ([`Learner::step`]) or many
@@ -148,7 +148,7 @@ impl Learner {
     /// Invalid `params` ([`GoalBabblingParams::validate`]); an arm whose joint count is not
     /// `q_home`'s ([`GoalBabblingError::JointCount`]); a home posture the eyes cannot see
     /// ([`GoalBabblingError::HomeUnseen`]).
-    pub fn new<A: Arm, E: Eyes, R: Rng + ?Sized>(
+    pub fn new<A: Body, E: Eyes, R: Rng + ?Sized>(
         params: GoalBabblingParams,
         arm: &A,
         eyes: &E,
@@ -234,7 +234,7 @@ impl Learner {
     ///
     /// # Errors
     /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count.
-    pub fn reach_corrected<A: Arm, E: Eyes>(
+    pub fn reach_corrected<A: Body, E: Eyes>(
         &self,
         arm: &A,
         eyes: &E,
@@ -261,7 +261,7 @@ impl Learner {
     ///
     /// # Errors
     /// As [`Learner::step`]; the movements before the failing one are kept.
-    pub fn babble<A: Arm, E: Eyes, R: Rng + ?Sized>(
+    pub fn babble<A: Body, E: Eyes, R: Rng + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,
@@ -291,7 +291,7 @@ impl Learner {
     /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count
     /// (nothing moves); [`GoalBabblingError::NoVisibleTarget`] if [`MAX_TARGET_DRAWS`] targets
     /// in a row were unseen.
-    pub fn step<A: Arm, E: Eyes, R: Rng + ?Sized>(
+    pub fn step<A: Body, E: Eyes, R: Rng + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,
@@ -377,7 +377,7 @@ impl Learner {
         })
     }
 
-    fn goal_movement<A: Arm, E: Eyes>(&mut self, arm: &A, eyes: &E, goal: [f64; 4]) -> StepRecord {
+    fn goal_movement<A: Body, E: Eyes>(&mut self, arm: &A, eyes: &E, goal: [f64; 4]) -> StepRecord {
         let mut inserted = self.params.prototype_site == PrototypeSite::Goal && self.insert(goal);
         let mut posture = self.map.output(&goal);
         self.noise.add_to(&goal, &mut posture);
@@ -411,7 +411,7 @@ impl Learner {
         }
     }
 
-    fn home_movement<A: Arm, E: Eyes>(
+    fn home_movement<A: Body, E: Eyes>(
         &mut self,
         arm: &A,
         eyes: &E,
@@ -513,7 +513,7 @@ fn joint_step(q: &[f64], q_prev: &[f64]) -> Vec<f64> {
     q.iter().zip(q_prev).map(|(a, b)| a - b).collect()
 }
 
-fn check_joints<A: Arm>(params: &GoalBabblingParams, arm: &A) -> Result<(), GoalBabblingError> {
+fn check_joints<A: Body>(params: &GoalBabblingParams, arm: &A) -> Result<(), GoalBabblingError> {
     let (want, got) = (params.joint_count(), arm.joint_count());
     if want == got {
         Ok(())

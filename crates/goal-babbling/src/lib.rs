@@ -3,12 +3,12 @@
 //! high dimensions", ICDL 2011) as a baseline learner on the project's arm and cameras.
 //!
 //! The learner knows no geometry. Its goal space is the 4-D retina space `x = (u1, v1, u2, v2)`
-//! of [`visuomotor::Eyes`] (targets are what the eyes see), its action space the joint space of
-//! [`visuomotor::Arm`]. It learns an inverse estimate `g: x* -> q` directly, from its own
+//! of [`world::Eyes`] (targets are what the eyes see), its action space the joint space of
+//! [`world::Body`]. It learns an inverse estimate `g: x* -> q` directly, from its own
 //! goal-directed movements:
 //!
 //! 1. **goals**: straight lines in retina coordinates between targets drawn from the
-//!    [`visuomotor::WorkSpace`] box and seen by the eyes, `steps_per_line` goals a line; after a
+//!    [`world::WorkSpace`] box and seen by the eyes, `steps_per_line` goals a line; after a
 //!    line, with probability `p_home`, a return to the home posture `q^home` (a line in joint space
 //!    of `home_steps` movements);
 //! 2. **one arm movement a goal**: `q_t = g(x*_t) + E_t(x*_t)`, the estimate plus exploratory noise
@@ -31,9 +31,9 @@
 //! ```
 //! use goal_babbling::{GoalBabblingParams, Learner};
 //! use rand::SeedableRng;
-//! use visuomotor::{Eyes, PaperSetup};
+//! use world::{Eyes, PaperWorld};
 //!
-//! let setup = PaperSetup::new();
+//! let setup = PaperWorld::new();
 //! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100);
 //! let params = GoalBabblingParams::five_joint_default(); // configs/goal-babbling-5dof.toml
 //! let mut learner = Learner::new(params, &setup.arm, &setup.eyes, &mut rng).unwrap();

@@ -3,10 +3,10 @@
 use goal_babbling::{GoalBabblingParams, Learner, StepRecord};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::PaperSetup;
+use world::PaperWorld;
 
 fn run(seed: u64, movements: usize) -> (Learner, Vec<StepRecord>) {
-    let setup = PaperSetup::new();
+    let setup = PaperWorld::new();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut learner = Learner::new(
         GoalBabblingParams::five_joint_default(),

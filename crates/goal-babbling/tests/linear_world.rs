@@ -7,7 +7,7 @@ use glam::{DMat3, DVec3};
 use goal_babbling::{GoalBabblingError, GoalBabblingParams, Learner, MoveKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Arm, Eyes, WorkSpace};
+use world::{Body, Eyes, WorkSpace};
 
 #[derive(Clone)]
 struct LinearArm {
@@ -16,7 +16,7 @@ struct LinearArm {
     p: DMat3,
 }
 
-impl Arm for LinearArm {
+impl Body for LinearArm {
     fn joint_count(&self) -> usize {
         3
     }
@@ -247,7 +247,7 @@ fn an_arm_of_the_wrong_size_is_an_error() {
     );
     let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
     struct TwoJoints;
-    impl Arm for TwoJoints {
+    impl Body for TwoJoints {
         fn joint_count(&self) -> usize {
             2
         }

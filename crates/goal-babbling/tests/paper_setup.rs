@@ -1,4 +1,4 @@
-//! Goal Babbling on the project's real setup (`visuomotor::PaperSetup`: the 5-joint arm, the two
+//! Goal Babbling on the project's real setup (`world::PaperWorld`: the 5-joint arm, the two
 //! cameras, the work space), judged on the median of three development seeds.
 //!
 //! The thresholds were fixed before the first run of this test and are not to be loosened: after
@@ -10,14 +10,14 @@
 use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Eyes, PaperSetup};
+use world::{Eyes, PaperWorld};
 
 const MOVEMENTS: u64 = 5000;
 const SEEDS: [u64; 3] = [200, 201, 202];
 const TEST_TARGETS: usize = 100;
 
 /// The mean reach error over `targets` as a fraction of `D`: (without, with the fine move).
-fn errors(learner: &Learner, setup: &PaperSetup, targets: &[glam::DVec3]) -> (f64, f64) {
+fn errors(learner: &Learner, setup: &PaperWorld, targets: &[glam::DVec3]) -> (f64, f64) {
     let d = setup.work_space.linear_dimension();
     let (mut plain, mut corrected) = (0.0, 0.0);
     for &p in targets {
@@ -39,7 +39,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 
 #[test]
 fn the_reach_error_falls_below_five_percent_of_d() {
-    let setup = PaperSetup::new();
+    let setup = PaperWorld::new();
     let (mut before, mut after, mut after_fine) = (Vec::new(), Vec::new(), Vec::new());
     for seed in SEEDS {
         let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);

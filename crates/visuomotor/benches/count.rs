@@ -17,7 +17,8 @@ use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use world::WorkSpace;
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)

@@ -13,7 +13,8 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::Neighbourhood;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use world::WorkSpace;
 
 /// Trials timed between two restores of the snapshot.
 const BLOCK: u64 = 64;

@@ -28,9 +28,9 @@
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
 //! whose optimal-step descent eq. (3) is.
 //!
-//! The world is behind two small traits, [`Arm`] and [`Eyes`], and the map's neighbourhood behind
-//! [`Topology`]; implementations for the [`kinematics`] arm, the [`stereo_vision`] camera pair and
-//! the [`som_lattice`] lattice are provided. The controller never touches geometry: a tool pickup
+//! The world is behind the two small traits of the [`world`] crate, [`world::Body`] and
+//! [`world::Eyes`], and the map's neighbourhood behind [`Topology`] (implemented for the
+//! [`som_lattice`] lattice). The controller never touches geometry: a tool pickup
 //! or a camera drift is a change to the world between trials.
 //!
 //! [`PaperSetup`] holds the project's setup of the paper's experiment (arm, cameras, work space,
@@ -62,14 +62,12 @@ mod network;
 mod paper;
 mod params;
 mod topology;
-mod world;
 
 pub use map_file::{FORMAT_VERSION, MapFile, Origin, Verdict};
 pub use network::{Init, Network, Skip, Stats, TrialRecord};
 pub use paper::PaperSetup;
 pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};
-pub use world::{Arm, Eyes, WorkSpace};
 
 /// What can go wrong building, configuring or loading a network.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -4,10 +4,13 @@
 
 use rand::Rng;
 
-use crate::{Init, LatticeTopology, LearningParams, Network, VisuomotorError, WorkSpace};
+use world::{PaperWorld, WorkSpace};
 
-/// The 5-joint arm, the camera pair, the work space, the initial postures and the 7 x 12 x 4
-/// lattice of the paper's experiment, as this project chose them where the paper is silent.
+use crate::{Init, LatticeTopology, LearningParams, Network, VisuomotorError};
+
+/// The world of the paper's experiment ([`PaperWorld`]: the 5-joint arm, the camera pair, the
+/// work space) with the map's initial postures and its 7 x 12 x 4 lattice, as this project chose
+/// them where the paper is silent.
 #[derive(Clone, Debug)]
 pub struct PaperSetup {
     /// [`kinematics::Arm::paper_five_joint`].
@@ -31,10 +34,15 @@ impl Default for PaperSetup {
 impl PaperSetup {
     /// The setup.
     pub fn new() -> Self {
+        let PaperWorld {
+            arm,
+            eyes,
+            work_space,
+        } = PaperWorld::new();
         Self {
-            arm: kinematics::Arm::paper_five_joint(),
-            eyes: stereo_vision::StereoPair::paper_default(),
-            work_space: WorkSpace::paper_default(),
+            arm,
+            eyes,
+            work_space,
             postures: LearningParams::paper_postures(),
             lattice: som_lattice::Lattice::new(&[7, 12, 4]).expect("a valid lattice"),
         }

@@ -7,9 +7,8 @@ use std::cell::{Cell, RefCell};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{
-    Arm, Eyes, Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord, WorkSpace,
-};
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
+use world::{Body, Eyes, WorkSpace};
 
 fn network(rng: &mut ChaCha8Rng) -> Network {
     network_with(rng, LearningParams::paper_default())
@@ -40,7 +39,7 @@ fn a_bits(net: &Network) -> Vec<u64> {
 
 /// An arm frozen in place: whatever the posture, the end effector stays at one seen point.
 struct Frozen(DVec3);
-impl Arm for Frozen {
+impl Body for Frozen {
     fn joint_count(&self) -> usize {
         5
     }
@@ -101,7 +100,7 @@ struct Hostile {
     rng: RefCell<ChaCha8Rng>,
     calls: Cell<u64>,
 }
-impl Arm for Hostile {
+impl Body for Hostile {
     fn joint_count(&self) -> usize {
         self.inner.joint_count()
     }

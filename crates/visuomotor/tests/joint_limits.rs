@@ -4,7 +4,8 @@
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace};
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use world::WorkSpace;
 
 /// The paper's arm with limits that the initial postures press against (the convex sampler
 /// draws yaws in `[-pi/3, pi/3]` and bends down to `-pi/2`) but that leave the work space

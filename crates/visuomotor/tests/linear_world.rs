@@ -3,16 +3,15 @@
 
 use glam::DVec3;
 use rand::SeedableRng;
-use visuomotor::{
-    Arm, Eq5Reading, Eyes, Init, LatticeTopology, LearningParams, Network, TrialRecord, WorkSpace,
-};
+use visuomotor::{Eq5Reading, Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use world::{Body, Eyes, WorkSpace};
 
 /// `x = x0 + M theta`, with 3 joints (not redundant) or 5 (redundant).
 struct LinearArm {
     m: Vec<DVec3>,
 }
 
-impl Arm for LinearArm {
+impl Body for LinearArm {
     fn joint_count(&self) -> usize {
         self.m.len()
     }

@@ -7,7 +7,8 @@ use kinematics::{Arm, PostureSampler};
 use serde::{Deserialize, Serialize};
 use som_lattice::Lattice;
 use stereo_vision::{StereoDescription, StereoPair};
-use visuomotor::{LearningParams, WorkSpace};
+use visuomotor::LearningParams;
+use world::WorkSpace;
 
 mod body;
 mod parse;
@@ -298,8 +299,13 @@ impl Config {
             e => invalid("cameras", e.to_string()),
         })?;
         self.work_space.validate().map_err(|e| {
-            let (field, message) = visuomotor_field("work_space", e);
-            invalid(&field, message)
+            invalid(
+                &format!("work_space.min[{0}] / max[{0}]", e.axis),
+                format!(
+                    "expected finite numbers with min < max, got {} / {}",
+                    e.min, e.max
+                ),
+            )
         })?;
         let lattice = Lattice::new(&self.lattice.shape)
             .map_err(|e| invalid("lattice.shape", e.to_string()))?;

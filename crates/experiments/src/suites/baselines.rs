@@ -52,7 +52,8 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use visuomotor::{Eyes, LearningParams, Rule};
+use visuomotor::{LearningParams, Rule};
+use world::Eyes;
 
 use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF};
 use super::tool_pickup::{self, NEW_TOOL};
@@ -189,7 +190,7 @@ impl GbSetup {
     /// The parameters for a body: the 5-joint ones with [`home_for`] its joint count.
     pub fn params_for(&self, setup: &Setup) -> GoalBabblingParams {
         let mut p = self.params.clone();
-        p.q_home = home_for(&p.q_home, visuomotor::Arm::joint_count(&setup.arm));
+        p.q_home = home_for(&p.q_home, setup.arm.joint_count());
         p
     }
 
@@ -315,7 +316,7 @@ fn path_j(
     setup: &Setup,
 ) -> Result<(f64, f64), goal_babbling::GoalBabblingError> {
     let targets = setup.config.work_space.diagonal(PATH_POINTS);
-    let n = visuomotor::Arm::joint_count(&setup.arm);
+    let n = setup.arm.joint_count();
     let (mut gross, mut fine) = (Vec::new(), Vec::new());
     for &x in &targets {
         match setup.eyes.see(x) {

@@ -13,7 +13,7 @@ use crate::VisuomotorError;
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, LearningParams, Rule};
 use crate::topology::{LatticeTopology, Topology};
-use crate::world::{Arm, Eyes, WorkSpace};
+use world::{Body, Eyes, WorkSpace};
 
 /// Why a trial was skipped. A skipped trial leaves the network untouched (but for its counters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -393,7 +393,7 @@ impl<T: Topology> Network<T> {
     ///
     /// When `v_i` is unseen the arm stays there (no fine move without `v_i`): `rec.theta_fine`
     /// and `rec.x_fine` say so.
-    fn gross_move<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    fn gross_move<A: Body + ?Sized, E: Eyes + ?Sized>(
         &self,
         arm: &A,
         eyes: &E,
@@ -428,7 +428,7 @@ impl<T: Topology> Network<T> {
 
     /// The fine move after a seen gross move, eq. (1): `theta_s + A_s (u - v_i)`, seen at `v_f`
     /// (the old rule: `A_s (u - w_s)`).
-    fn fine_move<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    fn fine_move<A: Body + ?Sized, E: Eyes + ?Sized>(
         &self,
         arm: &A,
         eyes: &E,
@@ -454,7 +454,7 @@ impl<T: Topology> Network<T> {
     /// `dtheta`, scaled into the trust region ([`equations::trust_region`]), plus exploration
     /// noise; then, with a probe, the learning-only second move `A_s (u - v_f) + xi`. The
     /// executed moves are kept in the scratch for eq. (3).
-    fn fine_move_remedied<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    fn fine_move_remedied<A: Body + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,
@@ -517,7 +517,7 @@ impl<T: Topology> Network<T> {
     ///
     /// When a move is not seen, `rec` still holds the posture the arm took (after an unseen
     /// gross move, the gross posture: there is no fine move without `v_i`).
-    pub fn reach<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    pub fn reach<A: Body + ?Sized, E: Eyes + ?Sized>(
         &self,
         arm: &A,
         eyes: &E,
@@ -550,7 +550,7 @@ impl<T: Topology> Network<T> {
     ///   with step 1 and no damping), so that `A* dv` is the executed move;
     /// - eq. (5)'s `theta*` is clamped into the limits, so eq. (6), a convex step toward it,
     ///   keeps every `theta_r` that starts within them within them.
-    pub fn learn<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    pub fn learn<A: Body + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,

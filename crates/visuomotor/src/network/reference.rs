@@ -9,13 +9,13 @@ use super::{Network, Skip, TrialRecord, add_normals, remedy_rng};
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, Rule};
 use crate::topology::Topology;
-use crate::world::{Arm, Eyes};
+use world::{Body, Eyes};
 
 impl<T: Topology> Network<T> {
     /// [`Network::learn`], plainly. In the truncated mode a neuron skips eqs. (4) and (6) when
     /// `h'_rs < cutoff` and the Kohonen step when `h_rs < cutoff`: that is what the mode is (see
     /// [`crate::Neighbourhood::Truncated`]), and what the fused pass does.
-    pub(super) fn learn_reference<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    pub(super) fn learn_reference<A: Body + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,
@@ -132,7 +132,7 @@ impl<T: Topology> Network<T> {
     /// `dtheta` clamped by the trust region, exploration noise, the fine move; then the probe.
     /// The executed moves are returned in `dtheta` and `dtheta_probe`.
     #[allow(clippy::too_many_arguments)]
-    fn reach_remedied<A: Arm + ?Sized, E: Eyes + ?Sized>(
+    fn reach_remedied<A: Body + ?Sized, E: Eyes + ?Sized>(
         &mut self,
         arm: &A,
         eyes: &E,

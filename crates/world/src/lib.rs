@@ -1,23 +1,40 @@
-//! The world the controller acts in, seen only through two small traits.
+//! The world as a learner sees it: a [`Body`] that takes a posture, a pair of [`Eyes`] that see
+//! a point, and the [`WorkSpace`] its targets are drawn from.
 //!
-//! The controller never touches geometry: it asks an [`Arm`] to take a posture and an [`Eyes`]
-//! to say where a point appears on the two retinas. The true 3-D positions pass through the
-//! trial record only so that an experiment can measure the error; the learner never reads them.
+//! A learner (the Kohonen-map controller of `visuomotor`, the Goal Babbling baseline of
+//! `goal-babbling`) never touches geometry: it asks a body to take a posture and the eyes to say
+//! where a point appears on the two retinas. The true 3-D positions reach the caller only so that
+//! it can measure an error; a learner never reads them. A tool pickup or a camera drift is
+//! another body or another pair of eyes from some trial on.
+//!
+//! Implementations for the simulated arm ([`kinematics::Arm`]) and camera pair
+//! ([`stereo_vision::StereoPair`]) are provided, and [`PaperWorld`] holds the project's setup of
+//! the paper's experiment:
+//!
+//! ```
+//! use world::{Body, Eyes, PaperWorld};
+//!
+//! let world = PaperWorld::new();
+//! let tip = world.arm.end_effector(&[0.0, 0.6, -0.9, -0.6, -0.3]);
+//! assert!(world.eyes.see(tip).is_some());
+//! let centre = world.work_space.centre();
+//! assert!(world.eyes.see(centre).is_some());
+//! ```
+//!
+//! No I/O, printing or clock; randomness only from the caller's RNG.
 
 use glam::DVec3;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
-use crate::VisuomotorError;
-
 /// A body that takes a posture: joint angles in, end-effector position out.
-pub trait Arm {
+pub trait Body {
     /// The number of joints `n` (the length of every posture).
     fn joint_count(&self) -> usize;
     /// Where the end effector is when the joints are at `theta` (`theta.len() == joint_count()`).
     fn end_effector(&self, theta: &[f64]) -> DVec3;
-    /// The `[lo, hi]` range of every joint, radians, if the arm has limits. The controller
-    /// never sends a posture outside them (see [`crate::Network::learn`] for the rule).
+    /// The `[lo, hi]` range of every joint, radians, if the body has limits. A learner never
+    /// sends a posture outside them.
     fn joint_limits(&self) -> Option<&[[f64; 2]]> {
         None
     }
@@ -30,7 +47,7 @@ pub trait Eyes {
     fn see(&self, point: DVec3) -> Option<[f64; 4]>;
 }
 
-impl Arm for kinematics::Arm {
+impl Body for kinematics::Arm {
     fn joint_count(&self) -> usize {
         kinematics::Arm::joint_count(self)
     }
@@ -48,7 +65,7 @@ impl Eyes for stereo_vision::StereoPair {
     }
 }
 
-impl<T: Arm + ?Sized> Arm for &T {
+impl<T: Body + ?Sized> Body for &T {
     fn joint_count(&self) -> usize {
         (**self).joint_count()
     }
@@ -66,6 +83,20 @@ impl<T: Eyes + ?Sized> Eyes for &T {
     }
 }
 
+/// A work space that cannot be: its corners are not finite, or not ordered.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "work_space.min[{axis}] / max[{axis}]: expected finite numbers with min < max, got {min} / {max}"
+)]
+pub struct WorkSpaceError {
+    /// The axis (0 = x, 1 = y, 2 = z).
+    pub axis: usize,
+    /// The corner's smaller coordinate on that axis.
+    pub min: f64,
+    /// The corner's larger coordinate on that axis.
+    pub max: f64,
+}
+
 /// The work space: an axis-aligned box of targets in front of the arm.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -78,7 +109,7 @@ pub struct WorkSpace {
 
 impl WorkSpace {
     /// A box from its two corners; every coordinate finite and `min < max` on every axis.
-    pub fn new(min: [f64; 3], max: [f64; 3]) -> Result<Self, VisuomotorError> {
+    pub fn new(min: [f64; 3], max: [f64; 3]) -> Result<Self, WorkSpaceError> {
         let ws = Self { min, max };
         ws.validate()?;
         Ok(ws)
@@ -93,15 +124,11 @@ impl WorkSpace {
     }
 
     /// Checks that the corners are finite and ordered.
-    pub fn validate(&self) -> Result<(), VisuomotorError> {
+    pub fn validate(&self) -> Result<(), WorkSpaceError> {
         for axis in 0..3 {
-            let (lo, hi) = (self.min[axis], self.max[axis]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(VisuomotorError::Invalid {
-                    field: format!("work_space.min[{axis}] / max[{axis}]"),
-                    expected: "finite numbers with min < max".into(),
-                    got: format!("{lo} / {hi}"),
-                });
+            let (min, max) = (self.min[axis], self.max[axis]);
+            if !(min.is_finite() && max.is_finite() && min < max) {
+                return Err(WorkSpaceError { axis, min, max });
             }
         }
         Ok(())
@@ -117,7 +144,13 @@ impl WorkSpace {
         DVec3::from_array(self.max)
     }
 
-    /// The linear dimension `D` of the spec (§4): the longest edge of the box.
+    /// The centre of the box.
+    pub fn centre(&self) -> DVec3 {
+        self.min_corner().lerp(self.max_corner(), 0.5)
+    }
+
+    /// The linear dimension `D`: the longest edge of the box. Errors are reported as fractions
+    /// of it.
     pub fn linear_dimension(&self) -> f64 {
         let e = self.max_corner() - self.min_corner();
         e.max_element()
@@ -150,6 +183,37 @@ impl WorkSpace {
                 if i & 4 == 0 { self.min[2] } else { self.max[2] },
             )
         })
+    }
+}
+
+/// The world of the paper's experiment as this project chose it where the paper is silent: the
+/// 5-joint arm ([`kinematics::Arm::paper_five_joint`]), the camera pair
+/// ([`stereo_vision::StereoPair::paper_default`]) and the work space
+/// ([`WorkSpace::paper_default`]); `configs/redundant-5dof.toml` restates it.
+#[derive(Clone, Debug)]
+pub struct PaperWorld {
+    /// The arm.
+    pub arm: kinematics::Arm,
+    /// The cameras.
+    pub eyes: stereo_vision::StereoPair,
+    /// The box of targets.
+    pub work_space: WorkSpace,
+}
+
+impl Default for PaperWorld {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl PaperWorld {
+    /// The world.
+    pub fn new() -> Self {
+        Self {
+            arm: kinematics::Arm::paper_five_joint(),
+            eyes: stereo_vision::StereoPair::paper_default(),
+            work_space: WorkSpace::paper_default(),
+        }
     }
 }
 
@@ -188,8 +252,27 @@ mod tests {
     }
 
     #[test]
-    fn rejects_empty_or_nan_box() {
-        assert!(WorkSpace::new([0.0; 3], [1.0, 0.0, 1.0]).is_err());
-        assert!(WorkSpace::new([f64::NAN, 0.0, 0.0], [1.0; 3]).is_err());
+    fn rejects_empty_or_nan_box_naming_the_axis() {
+        let e = WorkSpace::new([0.0; 3], [1.0, 0.0, 1.0]).unwrap_err();
+        assert_eq!(e.axis, 1);
+        assert_eq!(
+            e.to_string(),
+            "work_space.min[1] / max[1]: expected finite numbers with min < max, got 0 / 0"
+        );
+        assert_eq!(
+            WorkSpace::new([f64::NAN, 0.0, 0.0], [1.0; 3])
+                .unwrap_err()
+                .axis,
+            0
+        );
+    }
+
+    #[test]
+    fn the_paper_world_sees_its_work_space() {
+        let w = PaperWorld::new();
+        for c in w.work_space.corners() {
+            assert!(w.eyes.see(c).is_some(), "{c}");
+        }
+        assert_eq!(w.arm.joint_count(), 5);
     }
 }
