@@ -64,7 +64,7 @@ mod params;
 mod topology;
 
 pub use map_file::{FORMAT_VERSION, MapFile, Origin, Verdict};
-pub use network::{Init, Network, Skip, Stats, TrialRecord};
+pub use network::{Corrections, Init, Network, Reaching, Skip, Stats, Stop, TrialRecord};
 pub use paper::PaperSetup;
 pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};

@@ -733,7 +733,10 @@ pub struct Init<'a> {
     pub postures: &'a PostureSampler,
 }
 
+mod corrections;
 mod fused;
+
+pub use corrections::{Corrections, Reaching, Stop};
 #[cfg(test)]
 mod reference;
 #[cfg(test)]
