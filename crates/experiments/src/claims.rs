@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::stats::Spread;
+use runs::stats::Spread;
 
 /// Which side of the threshold passes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -3,12 +3,15 @@
 
 use std::path::PathBuf;
 
-use crate::config::ConfigError;
+use runs::config::ConfigError;
 
-/// What can go wrong in a study: a config, the learner, the model-based reference, a figure or
-/// an output file, or a suite that reads a variant no suite declares.
+/// What can go wrong in a study: a run, a config, the learner, the model-based reference, a
+/// figure or an output file, or a suite that reads a variant no suite declares.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// One run failed (its config, its files, ...).
+    #[error(transparent)]
+    Run(#[from] runs::Error),
     /// A config file cannot be used.
     #[error(transparent)]
     Config(#[from] ConfigError),
@@ -45,7 +48,6 @@ pub enum Error {
         source: kinematics::KinematicsError,
     },
     /// A figure cannot be drawn from its data.
-    #[cfg(feature = "cli")]
     #[error("{file}: cannot draw")]
     Figure {
         /// The figure's file name.
@@ -90,14 +92,6 @@ pub enum Error {
         file: String,
         /// The paper's config file.
         paper: &'static str,
-    },
-    /// A map file (or a targets file) cannot be used.
-    #[error("{}: {message}", path.display())]
-    Map {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong, and what to do.
-        message: String,
     },
     /// The study's options are out of range.
     #[error("{0}")]

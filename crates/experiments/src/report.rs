@@ -8,12 +8,12 @@ use serde::Serialize;
 use visuomotor::Rule;
 
 use crate::claims::Claim;
-use crate::config::Config;
-use crate::format::{level, num, pct, trials};
-use crate::measure::LEVEL;
-use crate::stats::{Spread, median};
 use crate::study::Results;
 use crate::suites::redundancy::landmarks::{LATE, REPORT};
+use runs::config::Config;
+use runs::format::{level, num, pct, trials};
+use runs::measure::LEVEL;
+use runs::stats::{Spread, median};
 
 /// What a variant is, in `summary.json`.
 #[derive(Serialize)]

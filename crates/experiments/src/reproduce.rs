@@ -7,15 +7,15 @@ use std::path::{Path, PathBuf};
 
 use visuomotor::Remedies;
 
+use runs::files::write_bytes;
+
 use crate::Error;
-use crate::config::Config;
 use crate::curves::{self, CurveFormat};
-use crate::output::{
-    write_bytes, write_candidates, write_learning_curves, write_long_runs, write_postures,
-};
+use crate::output::{write_candidates, write_learning_curves, write_long_runs, write_postures};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Results, Variant};
 use crate::suites::{Figure, Suite, baselines, redundancy, remedies, robustness};
+use runs::config::Config;
 
 /// What to reproduce and where.
 #[derive(Clone, Debug)]
@@ -81,7 +81,7 @@ pub fn robust_remedies(configs: &Path) -> Result<Remedies, Error> {
 }
 
 /// The whole reproduction: runs, files, figures and the claims. `total` is told the number of
-/// trials to run, then `progress(k)` the trials done, in batches ([`crate::run::PROGRESS_EVERY`]).
+/// trials to run, then `progress(k)` the trials done, in batches ([`runs::training::PROGRESS_EVERY`]).
 ///
 /// The variants of every suite but the remedy candidates run twice: with the paper's rule, and
 /// with the robust recipe ([`robust_remedies`]); each claim is judged for both.
@@ -151,8 +151,8 @@ pub fn reproduce(
                 recipe,
                 variant = %r.variant.id,
                 seeds = r.seeds.len(),
-                median_final_error = crate::stats::median(&finals),
-                below_level = finals.iter().filter(|&&e| e < crate::measure::LEVEL).count(),
+                median_final_error = runs::stats::median(&finals),
+                below_level = finals.iter().filter(|&&e| e < runs::measure::LEVEL).count(),
                 "variant done"
             );
         }
@@ -192,7 +192,7 @@ pub fn reproduce(
         // Fig. 9 and the viewer: the median seed of the paper's 5-joint variant, again.
         let (fig9, viewer) = redundancy::unfolding_run(&results)?;
         figures.push(fig9);
-        write_bytes(&opts.out.join(crate::viewer::FILE), viewer.as_bytes())?;
+        write_bytes(&opts.out.join(runs::viewer::FILE), viewer.as_bytes())?;
         write_postures(
             &opts.out.join("postures.csv"),
             results.get(&redundancy::NEW_5DOF)?,
@@ -271,7 +271,7 @@ pub fn reproduce(
         }),
         seeds: opts.seeds,
         judged: opts.seeds >= report::JUDGED_FROM,
-        commit: commit(),
+        commit: runs::maps::commit(),
     };
     write_bytes(
         &opts.out.join("summary.json"),
@@ -304,15 +304,4 @@ fn claim_order(id: &str) -> (String, u32, String) {
         .take_while(char::is_ascii_digit)
         .collect();
     (letters, digits.parse().unwrap_or(u32::MAX), id.to_owned())
-}
-
-/// The commit of the working tree (`git rev-parse HEAD`), or `unknown`.
-pub fn commit() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-        .unwrap_or_else(|| "unknown".into())
 }

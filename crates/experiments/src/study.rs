@@ -10,10 +10,10 @@ use rayon::prelude::*;
 use visuomotor::{LearningParams, Remedies, Rule, Stats};
 
 use crate::Error;
-use crate::config::Setup;
-use crate::diagnose::{self, Diagnosis};
-use crate::measure::{self, LEVEL, PATH_POINTS, PosturePath};
-use crate::run;
+use runs::config::Setup;
+use runs::diagnose::{self, Diagnosis};
+use runs::measure::{self, LEVEL, Paths, paths_of};
+use runs::training;
 
 /// A variant's name: declared once, as a constant or by one function, by the suite that owns
 /// the variant, and used by every measure that reads its results, so that a misspelt name
@@ -62,7 +62,7 @@ pub struct Variant {
     pub change: String,
     /// The seeds it runs on.
     pub seeds: SeedSet,
-    /// Whether to diagnose each seed's trained map ([`crate::diagnose`]: the collapsed share of
+    /// Whether to diagnose each seed's trained map ([`runs::diagnose`]: the collapsed share of
     /// `J_v A_s`, the map's order) against the model.
     pub diagnose: bool,
     /// Whether its per-trial errors go into the learning-curve file (the long runs and the
@@ -121,17 +121,6 @@ impl Variant {
         v.params.remedies = remedies;
         v
     }
-}
-
-/// The three posture paths of a run (Fig. 3).
-#[derive(Clone, Debug)]
-pub struct Paths {
-    /// The network at initialisation.
-    pub initial: PosturePath,
-    /// The trained network.
-    pub trained: PosturePath,
-    /// The model-based reference (resolved-rate IK from the trained network's first posture).
-    pub pseudo_inverse: PosturePath,
 }
 
 /// What one seed of a variant produced.
@@ -226,29 +215,6 @@ pub fn check_needs(
     }
 }
 
-/// A run's posture paths along the work-space diagonal (Fig. 3): the initial and the trained
-/// map's, and the pseudo-inverse reference's.
-pub fn paths_of(setup: &Setup, run: &run::Run) -> Result<Paths, kinematics::KinematicsError> {
-    let initial = measure::network_path(setup, &run.initial, PATH_POINTS);
-    let trained = measure::network_path(setup, &run.trained, PATH_POINTS);
-    // The reference starts where the trained map starts (or, if the map cannot reach the
-    // first target, where it first can), so that the two paths are comparable.
-    let finite = |p: &&Vec<f64>| p.iter().all(|x| x.is_finite());
-    let start = trained
-        .postures
-        .iter()
-        .chain(&initial.postures)
-        .find(finite)
-        .cloned()
-        .unwrap_or_else(|| vec![0.0; setup.arm.joint_count()]);
-    let pseudo_inverse = measure::pseudo_inverse_path(setup, &start, PATH_POINTS)?;
-    Ok(Paths {
-        initial,
-        trained,
-        pseudo_inverse,
-    })
-}
-
 /// Runs one seed of a variant.
 pub fn run_seed(
     variant: &Variant,
@@ -258,13 +224,12 @@ pub fn run_seed(
     let setup = &variant.setup;
     let trials = setup.config.trials;
     let context = || format!("{}: seed {seed}", variant.id);
-    let run =
-        run::train(setup, variant.params.clone(), seed, trials, progress).map_err(|source| {
-            Error::Learner {
-                context: context(),
-                source,
-            }
-        })?;
+    let run = training::train(setup, variant.params.clone(), seed, trials, progress).map_err(
+        |source| Error::Learner {
+            context: context(),
+            source,
+        },
+    )?;
     let paths = if variant.posture_paths {
         Some(paths_of(setup, &run).map_err(|source| Error::Reference {
             context: context(),

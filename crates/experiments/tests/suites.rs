@@ -1,14 +1,14 @@
 //! The suites' variants: names unique, shared variants run once and belong to every suite that
 //! names them.
 
-mod common;
+use std::path::Path;
 
 use experiments::Suite;
 use experiments::reproduce::variants_of;
 
 #[test]
 fn shared_variants_run_once_for_every_suite_that_needs_them() {
-    let configs = common::root().join("configs");
+    let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
     let all = variants_of(&Suite::ALL, &configs).unwrap();
     let mut names: Vec<&str> = all.iter().map(|v| v.id.as_str()).collect();
     names.sort_unstable();

@@ -1,17 +1,15 @@
 //! `visuomotor_som`: the visuomotor controller from Python, NumPy in and out.
 //!
-//! A front end like `vmc`, at the `experiments` layer: configs are loaded and validated by
-//! `experiments::config`, runs are `experiments::run`'s (the same seed gives the same map and
+//! A front end like `vmc`, over the `runs` crate: configs are loaded and validated by
+//! `runs::config`, training is `runs::trainer::train` (the same seed gives the same map and
 //! learning curve as `vmc train`, to the bit), map files are `vmc`'s `map.json` (origin and
-//! verdict included), reaches are `experiments::reach`'s. This crate only converts: Python
+//! verdict included), reaches are `runs::maps`'. This crate only converts: Python
 //! objects and NumPy arrays in, typed errors to Python exceptions, NumPy arrays out. Training
 //! and reaching run with the GIL released.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-use experiments::config::{Config, ConfigError, MAX_TRIALS};
-use experiments::{reach, run};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyReadonlyArrayDyn,
@@ -20,6 +18,9 @@ use numpy::{
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use runs::config::{Config, ConfigError, MAX_TRIALS};
+use runs::maps as reach;
+use runs::trainer::{self, Keep};
 
 /// The paper's setup, `configs/redundant-5dof.toml`, as shipped.
 const PAPER_TOML: &str = include_str!("../../../configs/redundant-5dof.toml");
@@ -46,12 +47,12 @@ fn config_error(e: ConfigError) -> PyErr {
     }
 }
 
-/// An `experiments` error: a file that cannot be read or written raises `OSError` (or
+/// A `runs` error: a file that cannot be read or written raises `OSError` (or
 /// `FileNotFoundError`), a file or setup that cannot be used `ValueError`.
-fn experiments_error(e: experiments::Error) -> PyErr {
+fn runs_error(e: runs::Error) -> PyErr {
     match e {
-        experiments::Error::Config(c) => config_error(c),
-        experiments::Error::Io { ref source, .. } => {
+        runs::Error::Config(c) => config_error(c),
+        runs::Error::Io { ref source, .. } => {
             let not_found = source.kind() == std::io::ErrorKind::NotFound;
             let message = format!("{:#}", anyhow::Error::from(e));
             if not_found {
@@ -72,7 +73,7 @@ fn experiments_error(e: experiments::Error) -> PyErr {
 /// at fault, what is accepted). A Setup is immutable; its array properties return copies.
 #[pyclass(name = "Setup", module = "visuomotor_som", frozen)]
 struct PySetup {
-    inner: experiments::config::Setup,
+    inner: runs::config::Setup,
 }
 
 impl PySetup {
@@ -233,9 +234,7 @@ impl PyMap {
     /// file this version reads (truncated, a non-finite number, no setup, ...).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let map = py
-            .detach(|| reach::load(&path, None))
-            .map_err(experiments_error)?;
+        let map = py.detach(|| reach::load(&path, None)).map_err(runs_error)?;
         Ok(Self { map, curve: None })
     }
 
@@ -245,22 +244,7 @@ impl PyMap {
     /// TOML, seed, trials, trainer; its verdict), atomically: a temporary file beside it,
     /// renamed over it.
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        let json = self.file().to_json();
-        let name = path
-            .file_name()
-            .ok_or_else(|| PyValueError::new_err(format!("{}: not a file name", path.display())))?;
-        let mut tmp_name = std::ffi::OsString::from(".");
-        tmp_name.push(name);
-        tmp_name.push(".tmp");
-        let tmp = path.with_file_name(tmp_name);
-        let io = |action: &str, p: &Path, e: std::io::Error| {
-            PyOSError::new_err(format!("cannot {action} {}: {e}", p.display()))
-        };
-        std::fs::write(&tmp, json.as_bytes()).map_err(|e| io("write", &tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io("write", &path, e)
-        })
+        runs::files::write_bytes(&path, self.file().to_json().as_bytes()).map_err(runs_error)
     }
 
     /// to_json() -> str
@@ -608,27 +592,37 @@ fn train(
             p.bind(py).get_type().name()?
         )));
     }
-    let params = setup.config.learning.clone();
     let trained = py.detach(|| {
-        let flow = run::train_checked(setup, params, seed, trials, CHECK_EVERY, |done| {
-            let checked = Python::attach(|py| {
-                if let Some(p) = &progress {
-                    p.call1(py, (done, trials))?;
+        let flow = trainer::train(
+            setup,
+            seed,
+            trials,
+            &Keep::default(),
+            TRAINER,
+            CHECK_EVERY,
+            |done| {
+                let checked = Python::attach(|py| {
+                    if let Some(p) = &progress {
+                        p.call1(py, (done, trials))?;
+                    }
+                    py.check_signals()
+                });
+                match checked {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => ControlFlow::Break(e),
                 }
-                py.check_signals()
-            });
-            match checked {
-                Ok(()) => ControlFlow::Continue(()),
-                Err(e) => ControlFlow::Break(e),
+            },
+        )
+        .map_err(|e| match e {
+            runs::Error::Learner { source, .. } => {
+                PyValueError::new_err(format!("the learner refused the setup: {source}"))
             }
-        })
-        .map_err(|e| PyValueError::new_err(format!("the learner refused the setup: {e}")))?;
-        let r = match flow {
-            ControlFlow::Continue(r) => r,
-            ControlFlow::Break(e) => return Err(e),
-        };
-        let file = reach::map_file(setup, &r, TRAINER).map_err(experiments_error)?;
-        Ok((r, file))
+            e => runs_error(e),
+        })?;
+        match flow {
+            ControlFlow::Continue(t) => Ok((t.run, t.map)),
+            ControlFlow::Break(e) => Err(e),
+        }
     })?;
     let (r, file) = trained;
     let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
@@ -659,6 +653,6 @@ fn visuomotor_som(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyReaches>()?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("LEVEL", experiments::measure::LEVEL)?;
+    m.add("LEVEL", runs::measure::LEVEL)?;
     Ok(())
 }

@@ -14,14 +14,14 @@ use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_J
 use super::{Figure, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
-use crate::config::{Config, Drift, Setup};
-use crate::format::{band_of, level, pct, thousands, trials};
-use crate::measure::{
-    DRIFT_WINDOW, FINAL_WINDOW, LEVEL, drift_errors, drift_window, spread_ratio, trials_ratio,
-};
-use crate::stats::Spread;
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel, SensitivityRow};
+use runs::config::{Config, Drift, Setup};
+use runs::format::{band_of, level, pct, thousands, trials};
+use runs::measure::{
+    DRIFT_WINDOW, FINAL_WINDOW, LEVEL, drift_errors, drift_window, spread_ratio, trials_ratio,
+};
+use runs::stats::Spread;
 
 /// The suite's name in output files.
 pub const NAME: &str = "ablations";

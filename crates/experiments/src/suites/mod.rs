@@ -6,10 +6,10 @@ use std::path::Path;
 
 use crate::Error;
 use crate::claims::Claim;
-use crate::config::{Config, Setup};
-use crate::stats::Spread;
 use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
+use runs::config::{Config, Setup};
+use runs::stats::Spread;
 use visuomotor::Remedies;
 
 pub mod ablations;

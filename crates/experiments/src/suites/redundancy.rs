@@ -9,11 +9,12 @@ use visuomotor::Rule;
 use super::{Figure, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
-use crate::config::Setup;
-use crate::measure::{PATH_POINTS, PosturePath, error_at, window_words};
-use crate::stats::median;
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
-use figures::{self, CurvePanel, PostureStage};
+use figures::{self, CurvePanel};
+use runs::measure::{PATH_POINTS, error_at, window_words};
+use runs::plots::{postures_view, setup_view};
+use runs::snapshots::unfolding_trials;
+use runs::stats::median;
 
 /// The suite's name in output files.
 pub const NAME: &str = "redundancy";
@@ -32,7 +33,7 @@ pub const NEW_3DOF: VariantId = VariantId::fixed("new-3dof");
 /// 3 joints, old rule.
 pub const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
 
-pub use crate::measure::landmarks;
+pub use runs::measure::landmarks;
 
 /// The suite's variants.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
@@ -53,7 +54,7 @@ pub fn needs() -> Vec<VariantId> {
     vec![NEW_5DOF, OLD_5DOF, NEW_3DOF, OLD_3DOF]
 }
 
-fn path(s: &SeedResult) -> &crate::study::Paths {
+fn path(s: &SeedResult) -> &runs::measure::Paths {
     s.paths.as_ref().expect("new-5dof measures posture paths")
 }
 
@@ -185,99 +186,27 @@ fn postures_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
     postures_view(setup, s.seed, setup.config.trials, path(s))
 }
 
-/// Fig. 3 of one run: its initial and trained map's postures along the work-space diagonal
-/// and the pseudo-inverse reference's; `vmc train --plot` draws it for its run.
-pub fn postures_view(
-    setup: &Setup,
-    seed: u64,
-    trials: u64,
-    paths: &crate::study::Paths,
-) -> Result<String, figures::FigureError> {
-    let arm = &setup.arm;
-    let stage = |title: String, p: &PosturePath| PostureStage {
-        title,
-        // A target the map could not reach (unseen) has no posture to draw.
-        postures: p
-            .postures
-            .iter()
-            .filter(|t| t.iter().all(|x| x.is_finite()))
-            .map(|t| arm.joint_positions(t))
-            .collect(),
-    };
-    let stages = [
-        stage(format!("initial (seed {seed})"), &paths.initial),
-        stage(format!("trained, {trials} trials"), &paths.trained),
-        stage("pseudo-inverse".into(), &paths.pseudo_inverse),
-    ];
-    figures::posture_paths(&stages, setup.work_space_corners())
-}
-
 fn setup_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
     let paths = path(&v.seeds[representative_seed(v)]);
     let mid = paths.trained.postures.len() / 2;
     setup_view(&v.variant.setup, &paths.trained.postures[mid])
 }
 
-/// Fig. 1 of any setup: the arm at `posture`, the cameras and the work space (side and top
-/// view); `vmc check --plot` draws it for a config.
-pub fn setup_view(setup: &Setup, posture: &[f64]) -> Result<String, figures::FigureError> {
-    let eyes = &setup.eyes;
-    let look = |d: &stereo_vision::CameraDescription| glam::DVec3::from_array(d.look_at);
-    let desc = eyes.description();
-    figures::setup(&figures::Setup {
-        arm: setup.arm.joint_positions(posture),
-        cameras: vec![
-            ("camera 1".into(), eyes.left.position(), look(&desc.left)),
-            ("camera 2".into(), eyes.right.position(), look(&desc.right)),
-        ],
-        work_space: setup.work_space_corners(),
-    })
-}
-
-/// A posture to show a setup in: the middle of each range of the config's initial postures
-/// (convex: yaw, shoulder, then every bend; around a home posture: the home posture).
-pub fn middle_posture(setup: &Setup) -> Vec<f64> {
-    match &setup.postures {
-        kinematics::PostureSampler::Convex(p) => {
-            let mid = |r: [f64; 2]| 0.5 * (r[0] + r[1]);
-            let mut theta = vec![mid(p.yaw), mid(p.shoulder)];
-            theta.resize(setup.arm.joint_count(), mid(p.bend));
-            theta
-        }
-        kinematics::PostureSampler::Home(h) => h.home.clone(),
-    }
-}
-
-/// The trial between [`landmarks::EARLY`] and the end that fig. 9 shows.
-pub const UNFOLDING_MIDDLE: u64 = 1000;
-
-/// The trials fig. 9 shows for a run of `trials` trials: the initial map,
-/// [`landmarks::EARLY`], [`UNFOLDING_MIDDLE`] and the last trial (those within the run).
-pub fn unfolding_trials(trials: u64) -> Vec<u64> {
-    let mut at: Vec<u64> = [0, landmarks::EARLY as u64, UNFOLDING_MIDDLE, trials]
-        .into_iter()
-        .filter(|&t| t <= trials)
-        .collect();
-    at.sort_unstable();
-    at.dedup();
-    at
-}
-
 /// Fig. 9 and the viewer of one run of `new-5dof`: its representative seed
 /// ([`representative_seed`]) trained again, the same run, with snapshots (the suite keeps no
-/// maps): fig. 9's trials and the viewer's ([`crate::snapshots::default_trials`]).
+/// maps): fig. 9's trials and the viewer's ([`runs::snapshots::default_trials`]).
 pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
     let v = results.get(&NEW_5DOF)?;
     let stored = &v.seeds[representative_seed(v)];
     let (setup, seed) = (&v.variant.setup, stored.seed);
     let trials = setup.config.trials;
     let fig = unfolding_trials(trials);
-    let mut at = crate::snapshots::default_trials(trials);
+    let mut at = runs::snapshots::default_trials(trials);
     at.extend(&fig);
     at.sort_unstable();
     at.dedup();
     let (run, file) =
-        crate::snapshots::train(setup, v.variant.params.clone(), seed, trials, at, &|_| {})
+        runs::snapshots::train(setup, v.variant.params.clone(), seed, trials, at, &|_| {})
             .map_err(|source| Error::Learner {
                 context: format!("{NEW_5DOF}: seed {seed} again, with snapshots"),
                 source,
@@ -287,20 +216,20 @@ pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
         same(&run.errors, &stored.errors) && run.errors.len() == stored.errors.len(),
         "the run trained again is the run"
     );
-    let svg = crate::snapshots::unfolding_figure(setup, &file, &fig)?;
+    let svg = runs::snapshots::unfolding_figure(setup, &file, &fig)?;
     let figure = Figure {
-        file: crate::snapshots::FIGURE,
+        file: runs::snapshots::FIGURE,
         caption: format!(
             "Fig. 9: the lattice unfolding of {NEW_5DOF}'s median seed (seed {seed}): the \
              neurons' w with their lattice lines in both camera images, and the end points of \
              their gross moves in side and top view, at trials {}.",
             fig.iter()
-                .map(|&t| crate::format::thousands(t))
+                .map(|&t| runs::format::thousands(t))
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
         svg,
     };
-    let viewer = crate::viewer::html(setup, &file, &run.errors, &run.errors_gross)?;
+    let viewer = runs::viewer::html(setup, &file, &run.errors, &run.errors_gross)?;
     Ok((figure, viewer))
 }

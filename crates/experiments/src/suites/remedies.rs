@@ -15,10 +15,10 @@ use super::load;
 use super::redundancy::{FIVE_JOINT_CONFIG, landmarks};
 use super::robustness::ROBUST_CONFIG;
 use crate::Error;
-use crate::format::{level, pct};
-use crate::measure::{FINAL_WINDOW, LEVEL};
-use crate::stats::Spread;
 use crate::study::{FIRST_DEVELOPMENT_SEED, Results, SeedSet, Variant, VariantId};
+use runs::format::{level, pct};
+use runs::measure::{FINAL_WINDOW, LEVEL};
+use runs::stats::Spread;
 
 /// The suite's name in output files.
 pub const NAME: &str = "remedies";

@@ -16,12 +16,12 @@ use super::redundancy::{FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, THREE_JOINT_CONFI
 use super::{Figure, ablations, band, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
-use crate::diagnose;
-use crate::format::{band_of, level, pct, thousands};
-use crate::measure::{FINAL_WINDOW, LEVEL, mean_over};
-use crate::stats::Spread;
 use crate::study::{Results, SeedResult, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
+use runs::diagnose;
+use runs::format::{band_of, level, pct, thousands};
+use runs::measure::{FINAL_WINDOW, LEVEL, mean_over};
+use runs::stats::Spread;
 
 /// The suite's name in output files.
 pub const NAME: &str = "robustness";
@@ -324,7 +324,7 @@ pub fn report(paper: &Results, robust: &Results) -> Result<String, Error> {
 }
 
 /// Every seed that did not converge, on any body, with either recipe: its final error and what
-/// the diagnosis of its trained map points at ([`crate::diagnose::cause`]).
+/// the diagnosis of its trained map points at ([`runs::diagnose::cause`]).
 fn diagnosis_table(s: &mut String, paper: &Results, robust: &Results) -> Result<(), Error> {
     let level = level();
     let _ = writeln!(
@@ -348,7 +348,7 @@ fn diagnosis_table(s: &mut String, paper: &Results, robust: &Results) -> Result<
         for id in bodies() {
             let r = results.get(&id)?;
             for x in &r.seeds {
-                let e = crate::measure::final_error(&x.errors);
+                let e = runs::measure::final_error(&x.errors);
                 if e < LEVEL {
                     continue;
                 }

@@ -8,10 +8,10 @@ use visuomotor::Rule;
 use super::{curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
-use crate::config::ToolPickup;
-use crate::measure::{Pickup, pickup, pickup_windows};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::CurvePanel;
+use runs::config::ToolPickup;
+use runs::measure::{Pickup, pickup, pickup_windows};
 
 /// The suite's name in output files.
 pub const NAME: &str = "tool_pickup";

@@ -1,0 +1,47 @@
+//! One run of the visuomotor controller of Martinetz, Ritter & Schulten: a TOML config turned
+//! into a world ([`config`]), a seeded training run ([`training`]) with its measures
+//! ([`measure`]) and its diagnosis against the model it learns ([`diagnose`]), written into a
+//! directory ([`files`], [`snapshots`], [`plots`], [`viewer`]), and a saved map used to reach
+//! ([`maps`]). The `vmc` command line and the Python module are thin faces over this crate; the
+//! reproduction's suites (crate `experiments`) run many of its runs.
+//!
+//! Configs and maps are parsed from text, so files stay yours to read:
+//!
+//! ```
+//! use std::path::Path;
+//! use runs::{config::Config, maps, training};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let toml = include_str!("../../../configs/redundant-5dof.toml");
+//! let setup = Config::parse(toml, Path::new("redundant-5dof.toml"))?;
+//! let seed = 7;
+//! let r = training::train(&setup, setup.config.learning.clone(), seed, 3000, &|_| ())?;
+//!
+//! // The map file holds the network, its setup, the seed and the verdict.
+//! let json = maps::map_file(&setup, &r, "example")?.to_json();
+//! let map = maps::from_json(&json, Path::new("map.json"), None)?;
+//! let out = maps::reach(&map, [0.5, 0.1, 0.1])?;
+//! assert_eq!(out.final_posture.len(), setup.arm.joint_count());
+//! assert!(out.error_fraction_of_d < 0.05, "{out:?}");
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! This crate and the crates above it are the only ones that do I/O; below it everything
+//! computes and returns values. It logs through `tracing` and never prints.
+
+pub mod config;
+pub mod diagnose;
+mod error;
+pub mod files;
+pub mod format;
+pub mod maps;
+pub mod measure;
+pub mod plots;
+pub mod snapshots;
+pub mod stats;
+pub mod trainer;
+pub mod training;
+pub mod viewer;
+
+pub use error::Error;

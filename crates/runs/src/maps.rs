@@ -1,0 +1,288 @@
+//! A trained map used from a program (`vmc reach`): the map file with the setup it was trained
+//! on, one reach per target, and the warnings a user needs (an unconverged map, a target outside
+//! the trained work space, below the table or out of the arm's reach).
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use serde::Serialize;
+use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord, Verdict};
+
+use crate::Error;
+use crate::config::{Config, Setup};
+use crate::training::Run;
+
+/// A map and the world it reaches in.
+pub struct Map {
+    /// The trained network.
+    pub network: Network<LatticeTopology>,
+    /// The setup: the map's own, or the `--config` given instead (checked to have the same arm
+    /// and cameras).
+    pub setup: Setup,
+    /// Warnings about the map itself (it did not converge).
+    pub warnings: Vec<String>,
+    /// Where the map comes from, as its file says (absent in maps written before maps described
+    /// themselves).
+    pub origin: Option<Origin>,
+    /// Its trainer's verdict, as its file says (absent: not judged).
+    pub verdict: Option<Verdict>,
+}
+
+/// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, and the
+/// trainer's name (`vmc`'s is [`vmc_trainer`]).
+pub fn origin(setup: &Setup, seed: u64, trials: u64, trainer: &str) -> Result<Origin, Error> {
+    Ok(Origin {
+        setup: toml::to_string(&setup.config).map_err(|e| Error::Map {
+            path: PathBuf::from("map.json"),
+            message: format!("cannot write the setup as TOML: {e}"),
+        })?,
+        seed,
+        trials,
+        trainer: trainer.to_owned(),
+    })
+}
+
+/// `vmc`'s name in a map's [`Origin`]: `vmc VERSION (COMMIT)`.
+pub fn vmc_trainer(commit: &str) -> String {
+    format!("vmc {} ({commit})", env!("CARGO_PKG_VERSION"))
+}
+
+/// The commit of the working tree (`git rev-parse HEAD`), or `unknown`.
+pub fn commit() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The map file of a finished run: the trained network, its [`Origin`] and its
+/// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it (`trainer`: the
+/// trainer's name in the origin, `vmc`'s is [`vmc_trainer`]).
+pub fn map_file(setup: &Setup, run: &Run, trainer: &str) -> Result<MapFile, Error> {
+    let mut file = run.trained.to_map_file();
+    file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, trainer)?);
+    file.verdict = crate::diagnose::verdict(setup, run);
+    Ok(file)
+}
+
+/// Loads `map` and the world it reaches in: its own setup, or `config` if given, which must
+/// have the same arm and cameras as the map's. A map without a setup (written before maps
+/// described themselves) needs `config`.
+pub fn load(map: &Path, config: Option<&Path>) -> Result<Map, Error> {
+    let text = std::fs::read_to_string(map).map_err(|source| Error::Io {
+        action: "read",
+        path: map.to_owned(),
+        source,
+    })?;
+    let given = match config {
+        Some(path) => Some((path, Config::load(path)?)),
+        None => None,
+    };
+    from_json(&text, map, given)
+}
+
+/// [`load`] from the map file's text; `map` only names it in errors, and `config` is the
+/// overriding setup with the file it came from.
+pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Result<Map, Error> {
+    let problem = |message: String| Error::Map {
+        path: map.to_owned(),
+        message,
+    };
+    let file = MapFile::from_json(text).map_err(|e| problem(e.to_string()))?;
+    let own = match &file.origin {
+        Some(o) => Some(
+            Config::parse(&o.setup, &map.join("origin.setup"))
+                .map_err(|e| problem(format!("its setup does not load: {e}")))?,
+        ),
+        None => None,
+    };
+    let setup = match (own, config) {
+        (Some(own), None) => own,
+        (None, Some((_, given))) => given,
+        (None, None) => {
+            return Err(problem(
+                "this map holds no setup (it was written before maps described themselves): \
+                 pass the config it was trained on with --config FILE, or train it again"
+                    .into(),
+            ));
+        }
+        (Some(own), Some((path, given))) => {
+            for (what, same) in [
+                ("arm", given.config.arm == own.config.arm),
+                ("cameras", given.config.cameras == own.config.cameras),
+            ] {
+                if !same {
+                    return Err(problem(format!(
+                        "--config {} has another {what} than the map was trained on ({}): a \
+                         map only reaches in its own world; leave --config out to use the \
+                         map's setup",
+                        path.display(),
+                        own.config.name
+                    )));
+                }
+            }
+            given
+        }
+    };
+    let warnings = map_warnings(file.verdict.as_ref());
+    let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
+    let network = Network::from_map_file(file).map_err(|e| problem(e.to_string()))?;
+    if network.joints() != setup.arm.joint_count() {
+        return Err(problem(format!(
+            "the map has {} joints, the arm of {} has {}",
+            network.joints(),
+            setup.config.name,
+            setup.arm.joint_count()
+        )));
+    }
+    Ok(Map {
+        network,
+        setup,
+        warnings,
+        origin,
+        verdict,
+    })
+}
+
+/// The warnings about a map with this verdict: one if it did not converge (with the cause its
+/// trainer found), none if it did or was not judged.
+pub fn map_warnings(verdict: Option<&Verdict>) -> Vec<String> {
+    verdict
+        .filter(|v| !v.converged)
+        .map(|v| {
+            format!(
+                "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
+                 its reaches may be far off",
+                100.0 * v.final_error,
+                100.0 * v.level,
+                v.cause
+                    .as_ref()
+                    .map(|c| format!(": {c}"))
+                    .unwrap_or_default()
+            )
+        })
+        .into_iter()
+        .collect()
+}
+
+/// One reach, as `vmc reach --json` writes it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reach {
+    /// The target, metres.
+    pub target: [f64; 3],
+    /// The winning neuron.
+    pub winner: usize,
+    /// The posture of the gross move (`theta_s`), radians.
+    pub gross_posture: Vec<f64>,
+    /// The posture after the fine move (eq. 1), radians.
+    pub final_posture: Vec<f64>,
+    /// Where the end effector ends, metres.
+    pub final_position: [f64; 3],
+    /// `|x_f - target|`, metres.
+    pub error_m: f64,
+    /// The same as a fraction of the work space's longest edge `D`.
+    pub error_fraction_of_d: f64,
+    /// The error after the gross move, metres.
+    pub gross_error_m: f64,
+    /// What the user should know (target outside the trained work space, ...).
+    pub warnings: Vec<String>,
+}
+
+/// Warnings about a target: outside the trained work space, below the table, out of reach.
+pub fn target_warnings(setup: &Setup, x: DVec3) -> Vec<String> {
+    let ws = &setup.config.work_space;
+    let mut w = Vec::new();
+    if x.z < 0.0 {
+        w.push(format!("the target is below the table (z = {} m)", x.z));
+    }
+    let inside = (0..3).all(|i| ws.min[i] <= x[i] && x[i] <= ws.max[i]);
+    if !inside {
+        w.push(format!(
+            "the target is outside the work space the map was trained on ({:?} .. {:?}): the map \
+             extrapolates",
+            ws.min, ws.max
+        ));
+    }
+    let shoulder = setup.arm.shoulder();
+    if (x - shoulder).length() > setup.arm.total_length() {
+        w.push(format!(
+            "the target is out of the arm's reach ({:.3} m from the shoulder, the links total {} m)",
+            (x - shoulder).length(),
+            setup.arm.total_length()
+        ));
+    }
+    w
+}
+
+/// Reaches for `target` with the map (the gross and the fine move, no learning).
+pub fn reach(map: &Map, target: [f64; 3]) -> Result<Reach, Error> {
+    let x = DVec3::from_array(target);
+    if !x.is_finite() {
+        return Err(Error::Options(format!(
+            "the target {target:?} is not a finite point"
+        )));
+    }
+    let setup = &map.setup;
+    let mut rec = TrialRecord::default();
+    map.network
+        .reach(&setup.arm, &setup.eyes, x, &mut rec)
+        .map_err(|e| Error::Options(format!("cannot reach {target:?}: {e}")))?;
+    let d = setup.config.work_space.linear_dimension();
+    Ok(Reach {
+        target,
+        winner: rec.winner,
+        gross_posture: rec.theta_gross.clone(),
+        final_posture: rec.theta_fine.clone(),
+        final_position: rec.x_fine.to_array(),
+        error_m: rec.error(),
+        error_fraction_of_d: rec.error() / d,
+        gross_error_m: rec.error_gross(),
+        warnings: target_warnings(setup, x),
+    })
+}
+
+/// The targets of a CSV file with a header `x,y,z` (metres), one per row.
+pub fn read_targets(path: &Path) -> Result<Vec<[f64; 3]>, Error> {
+    let bad = |message: String| Error::Map {
+        path: path.to_owned(),
+        message,
+    };
+    let mut r = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let header: Vec<String> = r
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .iter()
+        .map(|h| h.trim().to_owned())
+        .collect();
+    if header != ["x", "y", "z"] {
+        return Err(bad(format!(
+            "the header is {header:?}, expected x,y,z (metres)"
+        )));
+    }
+    r.records()
+        .enumerate()
+        .map(|(i, rec)| {
+            let rec = rec.map_err(|e| bad(e.to_string()))?;
+            let mut p = [0.0; 3];
+            for (k, field) in rec.iter().enumerate().take(3) {
+                p[k] = field
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "row {} ({}): {:?} is not a finite number",
+                            i + 1,
+                            ["x", "y", "z"][k],
+                            field
+                        ))
+                    })?;
+            }
+            Ok(p)
+        })
+        .collect()
+}

@@ -1,0 +1,240 @@
+//! One seeded training run of a setup: the random streams, the initial map and the one trial
+//! loop ([`drive`]) that `vmc train`, the suites and `vmc soak` share. The measures made on a
+//! run are in [`crate::measure`].
+
+use std::convert::Infallible;
+use std::ops::ControlFlow;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
+
+use crate::config::Setup;
+
+/// The random streams of a run: the initial network and the targets come from separate streams
+/// of one seed, so that two rules run with the same seed start from the same map and see the
+/// same targets (a paired comparison).
+pub fn rngs(seed: u64) -> (ChaCha8Rng, ChaCha8Rng) {
+    let init = ChaCha8Rng::seed_from_u64(seed);
+    let mut targets = ChaCha8Rng::seed_from_u64(seed);
+    targets.set_stream(1);
+    (init, targets)
+}
+
+/// `params` for the run of `seed`: the noise of the remedies (if any) is keyed by the run's seed
+/// plus the config's `learning.remedies.seed` (0 by default), so that seeds get independent
+/// noise and the same seed the same noise.
+pub fn seeded(mut params: LearningParams, seed: u64) -> LearningParams {
+    if let Some(r) = &mut params.remedies {
+        r.seed = r.seed.wrapping_add(seed);
+    }
+    params
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The seed.
+    pub seed: u64,
+    /// Per trial, `|x - x_f| / D` after the fine move (NaN where the trial was skipped).
+    pub errors: Vec<f64>,
+    /// Per trial, `|x - x_i| / D` after the gross move (NaN where not reached).
+    pub errors_gross: Vec<f64>,
+    /// The network before its first trial.
+    pub initial: Network,
+    /// The network after the last trial.
+    pub trained: Network,
+}
+
+/// A fresh network for `setup` with `params`, drawn from `rng`.
+pub fn initial_network(
+    setup: &Setup,
+    params: LearningParams,
+    rng: &mut ChaCha8Rng,
+) -> Result<Network, visuomotor::VisuomotorError> {
+    let init = Init {
+        eyes: &setup.eyes,
+        work_space: &setup.config.work_space,
+        postures: &setup.postures,
+    };
+    Network::random(
+        LatticeTopology::new(setup.lattice.clone()),
+        setup.arm.joint_count(),
+        params,
+        init,
+        rng,
+    )
+}
+
+/// What [`drive`] reports after each trial.
+pub struct Step<'a> {
+    /// The trial's index.
+    pub t: u64,
+    /// The network after the trial.
+    pub net: &'a Network,
+    /// `|x - x_f| / D` (NaN where the target was not seen).
+    pub error: f64,
+    /// `|x - x_i| / D` (NaN where the target was not seen).
+    pub error_gross: f64,
+    /// Whether the cameras saw the target (else the arm did not move).
+    pub target_seen: bool,
+}
+
+/// Runs `trials` trials of `net` in `setup`'s world, drawing targets from `targets`, and calls
+/// `each` after every trial. The world changes as the config says (the tool picked up at its
+/// trial, the drift over its trials); a frozen drift run only reaches from the drift's start on.
+pub fn drive(
+    setup: &Setup,
+    net: &mut Network,
+    targets: &mut ChaCha8Rng,
+    trials: u64,
+    mut each: impl FnMut(Step<'_>),
+) {
+    let flow = drive_while(setup, net, targets, trials, |step| {
+        each(step);
+        ControlFlow::<Infallible>::Continue(())
+    });
+    match flow {
+        ControlFlow::Continue(()) => {}
+    }
+}
+
+/// [`drive`], stopping after the trial whose `each` returns `Break` (the rest of the trials
+/// do not run).
+pub fn drive_while<B>(
+    setup: &Setup,
+    net: &mut Network,
+    targets: &mut ChaCha8Rng,
+    trials: u64,
+    mut each: impl FnMut(Step<'_>) -> ControlFlow<B>,
+) -> ControlFlow<B> {
+    let d = setup.config.work_space.linear_dimension();
+    let (mut arm, mut eyes) = (setup.arm_at(0), setup.eyes_at(0));
+    let mut rec = TrialRecord::default();
+    for t in 0..trials {
+        if setup.world_changes_at(t) {
+            (arm, eyes) = (setup.arm_at(t), setup.eyes_at(t));
+        }
+        let target = setup.config.work_space.sample(targets);
+        let outcome = if setup.frozen_at(t) {
+            net.reach(&arm, &eyes, target, &mut rec)
+        } else {
+            net.learn(&arm, &eyes, target, &mut rec)
+        };
+        let (error, error_gross) = errors_of(outcome, &rec, d);
+        let target_seen = outcome != Err(Skip::TargetUnseen);
+        each(Step {
+            t,
+            net,
+            error,
+            error_gross,
+            target_seen,
+        })?;
+    }
+    ControlFlow::Continue(())
+}
+
+/// The errors after the fine and the gross move, fractions of `d`. A trial the cameras could
+/// not follow still left the arm somewhere, so its error counts; only an unseen target has none.
+pub(crate) fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64) {
+    if outcome.map_or_else(Skip::arm_moved, |()| true) {
+        (rec.error() / d, rec.error_gross() / d)
+    } else {
+        (f64::NAN, f64::NAN)
+    }
+}
+
+/// How many trials a run reports to its progress callback at once: a shared progress bar
+/// updated every trial from every thread would serialise the threads on its lock.
+pub const PROGRESS_EVERY: u64 = 1000;
+
+/// Trains a fresh network for `trials` trials; `progress(k)` is called with the trials done
+/// since its last call, every [`PROGRESS_EVERY`] trials and at the end.
+pub fn train(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Run, visuomotor::VisuomotorError> {
+    train_observed(setup, params, seed, trials, progress, |_, _, _| {})
+}
+
+/// [`train`], calling `observe(step, errors, errors_gross)` after every trial with the per-trial
+/// errors so far (the diagnostics watch a run this way).
+pub fn train_observed(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    progress: &(dyn Fn(u64) + Sync),
+    mut observe: impl FnMut(&Step<'_>, &[f64], &[f64]),
+) -> Result<Run, visuomotor::VisuomotorError> {
+    let run = train_with(setup, params, seed, trials, |step, errors, errors_gross| {
+        observe(step, errors, errors_gross);
+        if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
+            progress(PROGRESS_EVERY);
+        }
+        ControlFlow::<Infallible>::Continue(())
+    })?;
+    if !trials.is_multiple_of(PROGRESS_EVERY) {
+        progress(trials % PROGRESS_EVERY);
+    }
+    match run {
+        ControlFlow::Continue(run) => Ok(run),
+    }
+}
+
+/// [`train`] that its caller can stop (a front end honouring Ctrl-C, a callback that fails):
+/// `check(done)` is called with the trials done so far every `every` trials and after the last
+/// one; a `Break(b)` stops the run there and is returned. A run that is not stopped is
+/// [`train`]'s, to the bit.
+pub fn train_checked<B>(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    every: u64,
+    mut check: impl FnMut(u64) -> ControlFlow<B>,
+) -> Result<ControlFlow<B, Run>, visuomotor::VisuomotorError> {
+    let every = every.max(1);
+    train_with(setup, params, seed, trials, |step, _, _| {
+        let done = step.t + 1;
+        if done.is_multiple_of(every) || done == trials {
+            check(done)
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+}
+
+/// The one seeded run behind [`train`], [`train_observed`] and [`train_checked`]: `each(step,
+/// errors, errors_gross)` after every trial; a `Break` stops the run there.
+pub fn train_with<B>(
+    setup: &Setup,
+    params: LearningParams,
+    seed: u64,
+    trials: u64,
+    mut each: impl FnMut(&Step<'_>, &[f64], &[f64]) -> ControlFlow<B>,
+) -> Result<ControlFlow<B, Run>, visuomotor::VisuomotorError> {
+    let (mut init_rng, mut target_rng) = rngs(seed);
+    let initial = initial_network(setup, seeded(params, seed), &mut init_rng)?;
+    let mut net = initial.clone();
+    let mut errors = Vec::with_capacity(trials as usize);
+    let mut errors_gross = Vec::with_capacity(trials as usize);
+    let flow = drive_while(setup, &mut net, &mut target_rng, trials, |step| {
+        errors.push(step.error);
+        errors_gross.push(step.error_gross);
+        each(&step, &errors, &errors_gross)
+    });
+    Ok(match flow {
+        ControlFlow::Break(b) => ControlFlow::Break(b),
+        ControlFlow::Continue(()) => ControlFlow::Continue(Run {
+            seed,
+            errors,
+            errors_gross,
+            initial,
+            trained: net,
+        }),
+    })
+}

@@ -1,0 +1,105 @@
+//! `vmc reproduce`: the reproduction suites, their files and the claims table.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use experiments::curves::CurveFormat;
+use experiments::reproduce;
+use experiments::suites::Suite;
+
+/// `vmc reproduce`'s arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The output directory.
+    #[arg(long, default_value = "target/reproduce")]
+    pub out: PathBuf,
+    /// Run seeds 0 .. N.
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// Run only this suite (default: all).
+    #[arg(long, value_parser = suite_parser())]
+    pub suite: Option<Suite>,
+    /// A smoke run: 2 seeds.
+    #[arg(long)]
+    pub quick: bool,
+    /// The per-trial learning curves (columns variant, seed, trial, error, error_gross):
+    /// `parquet` (learning_curve.parquet and learning_curve_robust.parquet, zstd, errors
+    /// stored as float32, about 43 MB each for 20 seeds), `csv` (learning_curve.csv and
+    /// learning_curve_robust.csv, full f64 precision, about 400 MB each) or `none`.
+    #[arg(long, default_value = "parquet", value_parser = ["parquet", "csv", "none"])]
+    pub curves: String,
+    /// The directory holding the configs.
+    #[arg(long, default_value = "configs")]
+    pub configs: PathBuf,
+}
+
+/// Runs the suites, writes their files, prints the claims table.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let Args {
+        out,
+        seeds,
+        suite,
+        quick,
+        curves,
+        configs,
+    } = args;
+    let opts = reproduce::Options {
+        curves: match curves.as_str() {
+            "parquet" => Some(CurveFormat::Parquet),
+            "csv" => Some(CurveFormat::Csv),
+            _ => None,
+        },
+        out,
+        configs,
+        seeds: if quick { 2 } else { seeds },
+        suites: suite.map_or_else(|| Suite::ALL.to_vec(), |s| vec![s]),
+    };
+    let pb = crate::progress::trials(0);
+    let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|k| pb.inc(k))?;
+    pb.finish_and_clear();
+    println!(
+        "{:<5} {:>10}  {:<18} {:<27} robust recipe",
+        "claim", "threshold", "", "paper's rule"
+    );
+    for c in &summary.claims {
+        let twin = summary.claims_robust.iter().find(|r| r.id == c.id);
+        println!(
+            "{:<5} {:>2} {:<8} {}   {}",
+            c.id,
+            c.direction.symbol(),
+            c.threshold,
+            verdict_words(c, summary.judged),
+            twin.map_or_else(|| "not run".into(), |t| verdict_words(t, summary.judged)),
+        );
+    }
+    if !summary.judged {
+        println!(
+            "a smoke run: {} seeds are too few to judge (at least {}); verdicts in parentheses are not judged",
+            summary.seeds,
+            experiments::report::JUDGED_FROM
+        );
+    }
+    println!("wrote {}", opts.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A claim's median (or share, or worst seed), seeds passing and verdict, for the terminal.
+fn verdict_words(c: &experiments::claims::Claim, judged: bool) -> String {
+    let passing = c
+        .seeds_passing
+        .map_or_else(|| "all seeds".into(), |n| format!("{n}/{}", c.seeds));
+    let verdict = match (judged, c.pass) {
+        (true, true) => "pass",
+        (true, false) => "FAIL",
+        (false, true) => "(pass)",
+        (false, false) => "(fail)",
+    };
+    format!("{:>10.5} {:<8} {:<6}", c.measured, passing, verdict)
+}
+
+/// The suites by their command-line names (`--help` lists them).
+fn suite_parser() -> impl clap::builder::TypedValueParser<Value = Suite> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Suite::ALL.map(Suite::cli_name))
+        .map(|name: String| Suite::from_cli_name(&name).expect("one of the possible values"))
+}

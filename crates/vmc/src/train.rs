@@ -1,0 +1,137 @@
+//! `vmc train`: one map trained and written into a directory, with a verdict.
+
+use std::convert::Infallible;
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use runs::config::Config;
+use runs::trainer::{self, Extras, Keep};
+use runs::{measure, snapshots};
+
+/// `vmc train`'s arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The setup (a TOML file, e.g. configs/redundant-5dof.toml).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// The seed of the initial map and of the targets.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Trials to run (default: the config's `trials`).
+    #[arg(long)]
+    pub trials: Option<u64>,
+    /// The output directory.
+    #[arg(long, default_value = "target/vmc-train")]
+    pub out: PathBuf,
+    /// Also write DIR/diagnostics.csv: every 100 trials, the map's order and how many
+    /// neurons' A_s have lost a direction (the run diagnosed against the model as it goes).
+    #[arg(long)]
+    pub diagnostics: bool,
+    /// Keep the map after these trials (e.g. 0,200,1000,10000; 0 is the initial map, k the
+    /// map after k trials; each at most the run's trials, none twice) in
+    /// DIR/snapshots.json: per snapshot every neuron's w, the end point of its gross move,
+    /// and the postures reached for five fixed targets. The run learns the same with and
+    /// without snapshots.
+    #[arg(long, value_name = "TRIALS", allow_hyphen_values = true)]
+    pub snapshots: Option<String>,
+    /// Draw the run's figures into PLOT_DIR: learning_curve.svg (error and gross error vs
+    /// trial), postures.svg (postures along the work-space diagonal, as Fig. 3) and, with
+    /// snapshots, fig9_unfolding.svg (the lattice unfolding).
+    #[arg(long, value_name = "PLOT_DIR")]
+    pub plot: Option<PathBuf>,
+    /// Also write DIR/viewer.html (a self-contained page: the snapshots with a slider, the
+    /// arm's postures, the lattice in both cameras, the learning curve). Without
+    /// --snapshots it keeps 0, 10, 20, 50, 100, 200, 500, ... and the last trial.
+    #[arg(long)]
+    pub view: bool,
+}
+
+/// Trains, writes the run, prints where and whether the map converged.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let setup = Config::load(&args.config)?;
+    let (seed, out) = (args.seed, &args.out);
+    let trials = args.trials.unwrap_or(setup.config.trials);
+    let _span = tracing::info_span!("train", seed).entered();
+    tracing::info!(
+        config = %args.config.display(),
+        name = %setup.config.name,
+        joints = setup.arm.joint_count(),
+        lattice = ?setup.lattice.shape(),
+        trials,
+        remedies = setup.config.learning.remedies.is_some(),
+        "config resolved"
+    );
+    let started = std::time::Instant::now();
+    // The config's own bound: train keeps two numbers per trial in memory.
+    let max = runs::config::MAX_TRIALS;
+    anyhow::ensure!(
+        (1..=max).contains(&trials),
+        "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
+    );
+    let keep = Keep {
+        diagnostics: args.diagnostics,
+        snapshots: match &args.snapshots {
+            Some(list) => Some(snapshots::parse(list, trials)?),
+            None => args.view.then(|| snapshots::default_trials(trials)),
+        },
+    };
+    let pb = crate::progress::trials(trials);
+    let trainer = runs::maps::vmc_trainer(&runs::maps::commit());
+    let mut last = 0;
+    let flow = trainer::train(
+        &setup,
+        seed,
+        trials,
+        &keep,
+        &trainer,
+        runs::training::PROGRESS_EVERY,
+        |done| {
+            pb.inc(done - last);
+            last = done;
+            ControlFlow::<Infallible>::Continue(())
+        },
+    )?;
+    let ControlFlow::Continue(trained) = flow;
+    pb.finish_and_clear();
+    tracing::info!(seconds = started.elapsed().as_secs_f64(), "trained");
+    let extras = Extras {
+        plot: args.plot.clone(),
+        view: args.view,
+    };
+    let written = trainer::write(out, &setup, &trained, &extras)?;
+    let final_error = measure::final_error(&trained.run.errors);
+    println!(
+        "trained {trials} trials (seed {seed}): mean error of the last 100 trials {:.3}% of D; wrote {}",
+        100.0 * final_error,
+        out.display()
+    );
+    // The verdict travels with the map, so that `vmc reach` can warn its users.
+    match &trained.map.verdict {
+        Some(v) if v.converged => println!(
+            "converged: the final error is at most {:.0}% of D",
+            100.0 * v.level
+        ),
+        Some(v) => tracing::warn!(
+            "not converged: the final error {:.3}% of D is above {:.0}%; {}",
+            100.0 * v.final_error,
+            100.0 * v.level,
+            v.cause.as_deref().unwrap_or("no diagnosis")
+        ),
+        None => tracing::warn!(
+            "not converged: the final error is not a number (no target seen in the last trials)"
+        ),
+    }
+    // The curve and the map are in the line above; then what was kept and asked for.
+    for path in &written[2..] {
+        match &trained.snapshots {
+            Some(file) if path == &out.join(snapshots::FILE) => println!(
+                "wrote {} ({} snapshots)",
+                path.display(),
+                file.snapshots.len()
+            ),
+            _ => println!("wrote {}", path.display()),
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,70 @@
+//! `vmc check` on good, bad and randomly damaged configs: exit 0 or 1 with a message that names
+//! the file.
+
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
+
+use super::common;
+use super::damage::{BASES, mutate, plan};
+
+#[test]
+fn vmc_check_exits_0_or_1_on_damaged_configs() {
+    let dir = common::scratch("fuzz-check");
+    let mut runner = TestRunner::deterministic();
+    let (mut ok, mut bad) = (0, 0);
+    for k in 0..24 {
+        let (base, mutations) = plan().new_tree(&mut runner).unwrap().current();
+        let Some(bytes) = mutate(BASES[base], &mutations) else {
+            continue;
+        };
+        let path = dir.join(format!("damaged-{k}.toml"));
+        std::fs::write(&path, &bytes).unwrap();
+        let out = common::vmc_ok_or_message(&["check", "--config", path.to_str().unwrap()]);
+        if out.status.success() {
+            ok += 1;
+        } else {
+            bad += 1;
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(stderr.starts_with(path.to_str().unwrap()), "{stderr}");
+        }
+    }
+    assert!(
+        bad > 0,
+        "the damage was rejected at least once ({ok} accepted)"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn vmc_check_reports_and_exits_1() {
+    let dir = common::scratch("check");
+    let good = common::root().join("configs/redundant-5dof.toml");
+    let out = common::vmc_ok_or_message(&["check", "--config", good.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("ok"));
+
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        common::config_text("redundant-5dof.toml").replacen("trials =", "trails =", 1),
+    )
+    .unwrap();
+    let binary = dir.join("binary.toml");
+    std::fs::write(&binary, [0xff, 0xfe, 0x00, 0x80, b'\n']).unwrap();
+    let cases = [
+        (bad.clone(), "did you mean `trials`?"),
+        (dir.join("missing.toml"), "cannot read"),
+        (dir.clone(), "cannot read"),
+        (binary, "cannot read"),
+    ];
+    for (path, want) in cases {
+        let out = common::vmc_ok_or_message(&["check", "--config", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{}", path.display());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains(want) && stderr.contains(path.to_str().unwrap()),
+            "{stderr}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
