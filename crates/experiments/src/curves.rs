@@ -20,7 +20,14 @@
 //! both from a CSV file.
 //! The bytes depend only on the runs: no time stamp, a fixed `created_by`.
 
-use std::io::Write;
+use std::io::{self, Write};
+use std::path::Path;
+
+use rayon::prelude::*;
+use runs::files::write_atomic;
+
+use crate::Error;
+use crate::study::{Results, SeedResult, VariantResult};
 
 use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, FloatType, Int64Type};
@@ -265,6 +272,91 @@ fn write_floats<'a>(
 
 fn to_i64(v: u64) -> Result<i64, ParquetError> {
     i64::try_from(v).map_err(|_| ParquetError::General(format!("{v} does not fit an INT64")))
+}
+
+/// Seeds whose rows are formatted at once, in parallel, before they are written in order:
+/// bounds the memory held (about 0.5 MB per seed of 10 000 trials).
+const CSV_BATCH: usize = 16;
+
+/// The learning curves (`learning_curve.parquet` or `.csv`, see [`crate::curves`]): one row per
+/// variant, seed and trial, for the variants that write curves
+/// ([`crate::study::Variant::curves`]); which suites use a variant is in `summary.json`.
+pub fn write_learning_curves(
+    path: &Path,
+    results: &Results,
+    format: CurveFormat,
+) -> Result<(), Error> {
+    // Variant by variant, seed by seed.
+    let runs: Vec<(&VariantResult, &SeedResult)> = results
+        .iter()
+        .filter(|r| r.variant.curves)
+        .flat_map(|r| r.seeds.iter().map(move |s| (r, s)))
+        .collect();
+    match format {
+        CurveFormat::Csv => write_learning_curves_csv(path, &runs),
+        CurveFormat::Parquet => {
+            let runs: Vec<CurveRun<'_>> = runs
+                .iter()
+                .map(|&(r, s)| CurveRun {
+                    variant: r.variant.id.as_str(),
+                    seed: s.seed,
+                    errors: &s.errors,
+                    errors_gross: &s.errors_gross,
+                })
+                .collect();
+            write_atomic(path, |w| {
+                write_parquet(w, &runs, ParquetOptions::REPRODUCE).map_err(|e| match e {
+                    ParquetError::External(e) => match e.downcast::<io::Error>() {
+                        Ok(e) => *e,
+                        Err(e) => io::Error::other(e),
+                    },
+                    e => io::Error::other(e),
+                })
+            })
+            .map_err(Error::from)
+        }
+    }
+}
+
+/// `learning_curve.csv`: the rows of `runs`, formatted in parallel a batch of seeds at a time.
+fn write_learning_curves_csv(
+    path: &Path,
+    runs: &[(&VariantResult, &SeedResult)],
+) -> Result<(), Error> {
+    write_atomic(path, |w| {
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header.write_record(["variant", "seed", "trial", "error", "error_gross"])?;
+        w.write_all(&header.into_inner().map_err(|e| e.into_error())?)?;
+        for batch in runs.chunks(CSV_BATCH) {
+            let parts = batch
+                .par_iter()
+                .map(|&(r, s)| learning_curve_rows(r, s))
+                .collect::<io::Result<Vec<_>>>()?;
+            for part in parts {
+                w.write_all(&part)?;
+            }
+        }
+        Ok(())
+    })
+    .map_err(Error::from)
+}
+
+/// One seed's rows of `learning_curve.csv`.
+fn learning_curve_rows(r: &VariantResult, s: &SeedResult) -> io::Result<Vec<u8>> {
+    let mut csv = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::with_capacity(40 * s.errors.len()));
+    let seed = s.seed.to_string();
+    for (t, (e, g)) in s.errors.iter().zip(&s.errors_gross).enumerate() {
+        csv.write_record([
+            r.variant.id.as_str(),
+            &seed,
+            &t.to_string(),
+            &e.to_string(),
+            &g.to_string(),
+        ])?;
+    }
+    csv.into_inner().map_err(|e| e.into_error())
 }
 
 #[cfg(test)]

@@ -12,7 +12,6 @@ pub mod claims;
 pub mod curves;
 pub mod diagnosis;
 mod error;
-pub mod output;
 pub mod report;
 pub mod reproduce;
 pub mod study;

@@ -1,24 +1,22 @@
-//! `vmc reproduce`: the suites' variants run once each, then their claims, figures and report
-//! sections put together into `learning_curve.csv`, `postures.csv`, `summary.json`, `report.md`
-//! and the figures.
+//! `vmc reproduce`: the suites' variants run once each, then every suite's parts (claims,
+//! figures, report section, files) put together with the learning curves, `summary.json` and
+//! `report.md`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use runs::config::Config;
+use runs::files::write_bytes;
 use visuomotor::Remedies;
 
-use runs::files::write_bytes;
-
 use crate::Error;
-use crate::curves::{self, CurveFormat};
-use crate::output::{write_candidates, write_learning_curves, write_long_runs, write_postures};
+use crate::curves::{self, CurveFormat, write_learning_curves};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Results, Variant};
-use crate::suites::{Figure, Suite, baselines, redundancy, remedies, robustness};
-use runs::config::Config;
+use crate::suites::{Context, Figure, Parts, Suite, redundancy, robustness};
 
 /// What to reproduce and where.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Options {
     /// The output directory.
     pub out: PathBuf,
@@ -27,7 +25,7 @@ pub struct Options {
     /// Seeds `0 .. seeds`.
     pub seeds: u64,
     /// The suites to run.
-    pub suites: Vec<Suite>,
+    pub suites: Vec<&'static dyn Suite>,
     /// The per-trial learning curves' format, if they are written (`learning_curve.parquet`
     /// and `learning_curve_robust.parquet`, about 43 MB each for 20 seeds; as CSV about 400 MB
     /// each).
@@ -37,9 +35,9 @@ pub struct Options {
 /// The variants of `suites`, each run once: a variant two suites need (`new-5dof` is in the
 /// redundancy and the ablation suite) belongs to both. Two variants of one name must be the same
 /// variant. Checks that every variant a suite reads is among them.
-pub fn variants_of(suites: &[Suite], configs: &Path) -> Result<Vec<Variant>, Error> {
+pub fn variants_of(suites: &[&dyn Suite], configs: &Path) -> Result<Vec<Variant>, Error> {
     let mut all: Vec<Variant> = Vec::new();
-    for &suite in suites {
+    for suite in suites {
         for v in suite.variants(configs)? {
             match all.iter_mut().find(|x| x.id == v.id) {
                 None => all.push(v),
@@ -54,7 +52,7 @@ pub fn variants_of(suites: &[Suite], configs: &Path) -> Result<Vec<Variant>, Err
             }
         }
     }
-    for &suite in suites {
+    for suite in suites {
         study::check_needs(suite.name(), &suite.needs(), &all)?;
     }
     Ok(all)
@@ -80,14 +78,15 @@ pub fn robust_remedies(configs: &Path) -> Result<Remedies, Error> {
     Ok(remedies)
 }
 
-/// The whole reproduction: runs, files, figures and the claims. `total` is told the number of
-/// trials to run, then `progress(k)` the trials done, in batches ([`runs::training::PROGRESS_EVERY`]).
+/// The whole reproduction: runs, files, figures and the claims. `total(n)` is told the number
+/// of steps to run (trials, then more when a suite starts work of its own), `progress(k)` the
+/// steps done, in batches ([`runs::training::PROGRESS_EVERY`]).
 ///
 /// The variants of every suite but the remedy candidates run twice: with the paper's rule, and
 /// with the robust recipe ([`robust_remedies`]); each claim is judged for both.
 pub fn reproduce(
     opts: &Options,
-    total: &dyn Fn(u64),
+    more_work: &(dyn Fn(u64) + Sync),
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Summary, Error> {
     if opts.seeds == 0 {
@@ -99,32 +98,27 @@ pub fn reproduce(
         source,
     })?;
     let variants = variants_of(&opts.suites, &opts.configs)?;
-    let judged: Vec<Suite> = opts
-        .suites
-        .iter()
-        .copied()
-        .filter(|s| s.judged_twice())
-        .collect();
-    let robust = if judged.is_empty() {
-        None
-    } else {
+    let robust = if opts.suites.iter().any(|s| s.judged_twice()) {
         Some(robust_remedies(&opts.configs)?)
+    } else {
+        None
     };
     let twice: Vec<Variant> = match &robust {
         None => Vec::new(),
         Some(r) => variants
             .iter()
-            .filter(|v| judged.iter().any(|s| v.suites.contains(&s.name())))
+            .filter(|v| {
+                opts.suites
+                    .iter()
+                    .any(|s| s.judged_twice() && v.suites.contains(&s.name()))
+            })
             .map(|v| v.with_remedies(Some(r.clone())))
             .collect(),
     };
     let all: Vec<Variant> = variants.iter().chain(&twice).cloned().collect();
-    // Goal Babbling's configs are read before any run, so that a bad one fails fast.
-    let goal_babbling = if opts.suites.contains(&Suite::Baselines) {
-        Some(baselines::GbSetup::load(&opts.configs)?)
-    } else {
-        None
-    };
+    for suite in &opts.suites {
+        suite.check(&opts.configs)?;
+    }
     let trials = study::total_trials(&all, opts.seeds);
     let _span = tracing::info_span!("reproduce", seeds = opts.seeds).entered();
     tracing::info!(
@@ -135,7 +129,7 @@ pub fn reproduce(
         configs = %opts.configs.display(),
         "planned"
     );
-    total(trials);
+    more_work(trials);
     let started = std::time::Instant::now();
     let Results(mut ran) = study::run_all(&all, opts.seeds, progress)?;
     tracing::info!(
@@ -159,44 +153,27 @@ pub fn reproduce(
     }
     let started = std::time::Instant::now();
 
-    let mut claims = Vec::new();
-    let mut claims_robust = Vec::new();
-    let mut figures: Vec<Figure> = Vec::new();
-    let mut fig2 = Vec::new();
-    let mut sections = Vec::new();
-    for &suite in &opts.suites {
-        claims.extend(suite.claims(&results)?);
+    let ctx = Context {
+        paper: &results,
+        robust: &robust_results,
+        robust_remedies: robust.as_ref(),
+        seeds: opts.seeds,
+        configs: &opts.configs,
+        out: &opts.out,
+        more_work,
+        progress,
+    };
+    let (mut claims, mut claims_robust) = (Vec::new(), Vec::new());
+    let (mut figures, mut sections, mut fig2) = (Vec::<Figure>::new(), Vec::new(), Vec::new());
+    for suite in &opts.suites {
+        let parts: Parts = suite.parts(&ctx)?;
+        claims.extend(parts.claims);
         if suite.judged_twice() {
-            claims_robust.extend(suite.claims(&robust_results)?);
+            claims_robust.extend(parts.claims_robust);
         }
-        fig2.extend(suite.fig2_panel(&results)?);
-        figures.extend(suite.figures(&results, &robust_results)?);
-        sections.extend(suite.report_section(&results, &robust_results, robust.as_ref())?);
-    }
-    if let Some(gb) = &goal_babbling {
-        // Not a variant of the SOM study: its own runner, after the SOM's runs.
-        let started = std::time::Instant::now();
-        let ran = baselines::run(gb, opts.seeds)?;
-        tracing::info!(
-            "Goal Babbling: {} seeds x {} bodies in {:.1} s",
-            opts.seeds,
-            gb.bodies.len(),
-            started.elapsed().as_secs_f64()
-        );
-        let rows = baselines::rows(gb, &ran, &results, &robust_results)?;
-        figures.push(baselines::figure(gb, &rows)?);
-        sections.push(baselines::report(gb, &rows));
-        baselines::write_csv(&opts.out.join("baselines.csv"), &rows)?;
-    }
-    if opts.suites.contains(&Suite::Redundancy) {
-        // Fig. 9 and the viewer: the median seed of the paper's 5-joint variant, again.
-        let (fig9, viewer) = redundancy::unfolding_run(&results)?;
-        figures.push(fig9);
-        write_bytes(&opts.out.join(runs::viewer::FILE), viewer.as_bytes())?;
-        write_postures(
-            &opts.out.join("postures.csv"),
-            results.get(&redundancy::NEW_5DOF)?,
-        )?;
+        figures.extend(parts.figures);
+        sections.extend(parts.section);
+        fig2.extend(parts.fig2_panel);
     }
     if !fig2.is_empty() {
         const FILE: &str = "fig2_learning_curve.svg";
@@ -216,28 +193,15 @@ pub fn reproduce(
     claims_robust.sort_by_key(|c| claim_order(&c.id));
     let mut curve_files = Vec::new();
     if let Some(format) = opts.curves {
+        let robust_run = robust.is_some();
         for (robust_file, r) in [(false, &results), (true, &robust_results)] {
-            if robust_file && robust.is_none() {
+            if robust_file && !robust_run {
                 continue;
             }
             let file = format.file_name(robust_file);
             write_learning_curves(&opts.out.join(file), r, format)?;
             curve_files.push(file);
         }
-    }
-    if opts.suites.contains(&Suite::Robustness) {
-        write_long_runs(
-            &opts.out.join("long_runs.csv"),
-            results.get(&robustness::LONG)?,
-            robust_results.get(&robustness::LONG)?,
-        )?;
-    }
-    if opts.suites.contains(&Suite::Remedies) {
-        write_candidates(
-            &opts.out.join("candidates.csv"),
-            &results,
-            &remedies::needs(),
-        )?;
     }
 
     let mut config = BTreeMap::new();

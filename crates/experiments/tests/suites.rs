@@ -3,13 +3,13 @@
 
 use std::path::Path;
 
-use experiments::Suite;
 use experiments::reproduce::variants_of;
+use experiments::suites;
 
 #[test]
 fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let all = variants_of(&Suite::ALL, &configs).unwrap();
+    let all = variants_of(&suites::ALL, &configs).unwrap();
     let mut names: Vec<&str> = all.iter().map(|v| v.id.as_str()).collect();
     names.sort_unstable();
     let before = names.len();
@@ -50,7 +50,7 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     assert_eq!(get("new-3dof").suites, ["redundancy", "robustness"]);
     assert_eq!(get("new-5dof-eq5-full").suites, ["ablations"]);
 
-    let alone = variants_of(&[Suite::Ablations], &configs).unwrap();
+    let alone = variants_of(&[&suites::ablations::Ablations], &configs).unwrap();
     assert_eq!(alone.len(), 27, "25 ablations and the two shipped robots");
     let new5 = alone.iter().find(|v| v.id.as_str() == "new-5dof").unwrap();
     assert_eq!(new5.suites, ["ablations"]);

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use experiments::curves::CurveFormat;
 use experiments::reproduce;
-use experiments::suites::Suite;
+use experiments::suites::{self, Suite};
 
 /// `vmc reproduce`'s arguments.
 #[derive(clap::Args)]
@@ -18,7 +18,7 @@ pub struct Args {
     pub seeds: u64,
     /// Run only this suite (default: all).
     #[arg(long, value_parser = suite_parser())]
-    pub suite: Option<Suite>,
+    pub suite: Option<&'static dyn Suite>,
     /// A smoke run: 2 seeds.
     #[arg(long)]
     pub quick: bool,
@@ -52,10 +52,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         out,
         configs,
         seeds: if quick { 2 } else { seeds },
-        suites: suite.map_or_else(|| Suite::ALL.to_vec(), |s| vec![s]),
+        suites: suite.map_or_else(|| suites::ALL.to_vec(), |s| vec![s]),
     };
-    let pb = crate::progress::trials(0);
-    let summary = reproduce::reproduce(&opts, &|n| pb.set_length(n), &|k| pb.inc(k))?;
+    // SOM trials, then the Goal Babbling movements when the baselines suite starts them.
+    let pb = crate::progress::bar(0, "trials and movements");
+    let summary = reproduce::reproduce(&opts, &|n| pb.inc_length(n), &|k| pb.inc(k))?;
     pb.finish_and_clear();
     println!(
         "{:<5} {:>10}  {:<18} {:<27} robust recipe",
@@ -98,8 +99,8 @@ fn verdict_words(c: &experiments::claims::Claim, judged: bool) -> String {
 }
 
 /// The suites by their command-line names (`--help` lists them).
-fn suite_parser() -> impl clap::builder::TypedValueParser<Value = Suite> {
+fn suite_parser() -> impl clap::builder::TypedValueParser<Value = &'static dyn Suite> {
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(Suite::ALL.map(Suite::cli_name))
-        .map(|name: String| Suite::from_cli_name(&name).expect("one of the possible values"))
+    clap::builder::PossibleValuesParser::new(suites::ALL.map(|s| s.cli_name()))
+        .map(|name: String| suites::by_cli_name(&name).expect("one of the possible values"))
 }

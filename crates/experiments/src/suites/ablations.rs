@@ -11,7 +11,7 @@ use std::path::Path;
 use visuomotor::{Eq5Reading, LearningParams, Rule};
 
 use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_JOINT_CONFIG};
-use super::{Figure, curve_panel, load};
+use super::{Context, Figure, Parts, Suite, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
@@ -645,6 +645,30 @@ pub fn report(results: &Results) -> Result<String, Error> {
         );
     }
     Ok(s)
+}
+
+/// The ablation suite.
+pub struct Ablations;
+
+impl Suite for Ablations {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "ablations"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        let mut parts = Parts::with_claims(ctx, claims)?;
+        parts.figures = figures(ctx.paper)?;
+        parts.section = Some(report(ctx.paper)?);
+        Ok(parts)
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
-//! The suites of the reproduction. Each owns its variants, its claims, its figures and its
-//! section of the report; [`crate::reproduce`] runs the variants of the suites asked for and
-//! puts their parts together.
+//! The suites of the reproduction, each a value of one trait, [`Suite`]: it owns its variants,
+//! its claims, its figures, its section of the report and its files. [`crate::reproduce`] runs
+//! the variants of the suites asked for, each once, then asks every suite for its [`Parts`].
+//! Adding a suite is a file with a `Suite` and a line in [`ALL`].
 
 use std::path::Path;
 
@@ -19,23 +20,87 @@ pub mod remedies;
 pub mod robustness;
 pub mod tool_pickup;
 
+/// Every suite, in the order they run and report.
+pub static ALL: [&'static dyn Suite; 6] = [
+    &redundancy::Redundancy,
+    &tool_pickup::ToolPickup,
+    &ablations::Ablations,
+    &robustness::Robustness,
+    &remedies::RemedyCandidates,
+    &baselines::Baselines,
+];
+
+/// The suite of a command-line name.
+pub fn by_cli_name(name: &str) -> Option<&'static dyn Suite> {
+    ALL.into_iter().find(|s| s.cli_name() == name)
+}
+
 /// A suite of the reproduction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Suite {
-    /// The 5-joint arm vs the 3-joint arm, new vs old rule: C1, C2, C3, C6, C7, C11.
-    Redundancy,
-    /// The tool pickup, new vs old rule: C4, C5.
-    ToolPickup,
-    /// Old vs new rule, sharing A, slow drift (C8, C9, C10), eq. (5) readings, output rates,
-    /// sensitivity and other bodies.
-    Ablations,
-    /// Every seed learns, on every body, and stays learnt: R1-R4.
-    Robustness,
-    /// The remedy candidates on the development seeds: a table, no claims.
-    Remedies,
-    /// The paper's controller vs Goal Babbling on the same arm, cameras and seeds: a table and
-    /// a figure, no claims.
-    Baselines,
+pub trait Suite: Sync {
+    /// The suite's name in output files (`tool_pickup`).
+    fn name(&self) -> &'static str;
+
+    /// The suite's name on the command line (`tool-pickup`).
+    fn cli_name(&self) -> &'static str;
+
+    /// The suite's variants, from the config files in `configs`.
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error>;
+
+    /// The variants the suite's measures read (its own and any it shares with another suite),
+    /// checked to be planned before any trial runs.
+    fn needs(&self) -> Vec<VariantId>;
+
+    /// Whether the suite's variants are also run with the robust recipe and its claims judged
+    /// for it (the remedy candidates bring their own remedies).
+    fn judged_twice(&self) -> bool {
+        true
+    }
+
+    /// Reads what the suite needs besides its variants, before any trial runs, so that a bad
+    /// file fails fast.
+    fn check(&self, _configs: &Path) -> Result<(), Error> {
+        Ok(())
+    }
+
+    /// The suite's parts, from every variant's results; its files go into `ctx.out`.
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error>;
+}
+
+/// What a suite is given to make its parts.
+pub struct Context<'a> {
+    /// Every variant's results under the paper's rule.
+    pub paper: &'a Results,
+    /// The same variants' under the robust recipe (empty when no suite judged twice ran).
+    pub robust: &'a Results,
+    /// The robust recipe's remedies, when it ran.
+    pub robust_remedies: Option<&'a Remedies>,
+    /// The seeds, `0 .. seeds`.
+    pub seeds: u64,
+    /// The directory of the config files.
+    pub configs: &'a Path,
+    /// The output directory, for the suite's own files.
+    pub out: &'a Path,
+    /// Called with the number of steps of a suite's own long work before it starts, then
+    /// `progress(k)` as `k` more are done (the progress bar's length grows by the first).
+    pub more_work: &'a (dyn Fn(u64) + Sync),
+    /// See [`Context::more_work`].
+    pub progress: &'a (dyn Fn(u64) + Sync),
+}
+
+/// What a suite contributes to the reproduction.
+#[derive(Default)]
+pub struct Parts {
+    /// Its rows of the claims table, the paper's rule.
+    pub claims: Vec<Claim>,
+    /// The same claims for the robust recipe.
+    pub claims_robust: Vec<Claim>,
+    /// Its panel of Fig. 2 (the learning curves of the paper's experiments), drawn with the
+    /// other suites' panels.
+    pub fig2_panel: Option<CurvePanel>,
+    /// Its own figures.
+    pub figures: Vec<Figure>,
+    /// Its section of `report.md`.
+    pub section: Option<String>,
 }
 
 /// A figure drawn by a suite: its file name, its caption in `report.md` and its SVG text.
@@ -48,122 +113,17 @@ pub struct Figure {
     pub svg: String,
 }
 
-impl Suite {
-    /// Every suite, in the order they run.
-    pub const ALL: [Suite; 6] = [
-        Suite::Redundancy,
-        Suite::ToolPickup,
-        Suite::Ablations,
-        Suite::Robustness,
-        Suite::Remedies,
-        Suite::Baselines,
-    ];
-
-    /// The suite's name in output files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Suite::Redundancy => redundancy::NAME,
-            Suite::ToolPickup => tool_pickup::NAME,
-            Suite::Ablations => ablations::NAME,
-            Suite::Robustness => robustness::NAME,
-            Suite::Remedies => remedies::NAME,
-            Suite::Baselines => baselines::NAME,
-        }
-    }
-
-    /// The suite's name on the command line (`tool-pickup`).
-    pub fn cli_name(self) -> &'static str {
-        match self {
-            Suite::Redundancy => "redundancy",
-            Suite::ToolPickup => "tool-pickup",
-            Suite::Ablations => "ablations",
-            Suite::Robustness => "robustness",
-            Suite::Remedies => "remedies",
-            Suite::Baselines => "baselines",
-        }
-    }
-
-    /// The suite of a command-line name.
-    pub fn from_cli_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.cli_name() == name)
-    }
-
-    /// The suite's variants, from the config files in `configs`.
-    pub fn variants(self, configs: &Path) -> Result<Vec<Variant>, Error> {
-        match self {
-            Suite::Redundancy => redundancy::variants(configs),
-            Suite::ToolPickup => tool_pickup::variants(configs),
-            Suite::Ablations => ablations::variants(configs),
-            Suite::Robustness => robustness::variants(configs),
-            Suite::Remedies => remedies::variants(configs),
-            Suite::Baselines => baselines::variants(configs),
-        }
-    }
-
-    /// The variants the suite's measures read (its own and any it shares with another suite).
-    pub fn needs(self) -> Vec<VariantId> {
-        match self {
-            Suite::Redundancy => redundancy::needs(),
-            Suite::ToolPickup => tool_pickup::needs(),
-            Suite::Ablations => ablations::needs(),
-            Suite::Robustness => robustness::needs(),
-            Suite::Remedies => remedies::needs(),
-            Suite::Baselines => baselines::needs(),
-        }
-    }
-
-    /// The suite's rows of the claims table.
-    pub fn claims(self, results: &Results) -> Result<Vec<Claim>, Error> {
-        match self {
-            Suite::Redundancy => redundancy::claims(results),
-            Suite::ToolPickup => tool_pickup::claims(results),
-            Suite::Ablations => ablations::claims(results),
-            Suite::Robustness => robustness::claims(results),
-            Suite::Remedies | Suite::Baselines => Ok(Vec::new()),
-        }
-    }
-
-    /// The suite's panel of Fig. 2 (the learning curves of the paper's experiments), if any.
-    pub fn fig2_panel(self, results: &Results) -> Result<Option<CurvePanel>, Error> {
-        match self {
-            Suite::Redundancy => redundancy::fig2_panel(results).map(Some),
-            Suite::ToolPickup => tool_pickup::fig2_panel(results).map(Some),
-            Suite::Ablations | Suite::Robustness | Suite::Remedies | Suite::Baselines => Ok(None),
-        }
-    }
-
-    /// Whether the suite's variants are also run with the robust recipe and its claims judged
-    /// for it (every suite but the remedy candidates, which bring their own remedies).
-    pub fn judged_twice(self) -> bool {
-        self != Suite::Remedies
-    }
-
-    /// The suite's own figures, from the paper's rule's results and the robust recipe's (the
-    /// baselines suite's, which need its own Goal Babbling runs, are drawn by
-    /// [`crate::reproduce`]).
-    pub fn figures(self, paper: &Results, robust: &Results) -> Result<Vec<Figure>, Error> {
-        match self {
-            Suite::Redundancy => redundancy::figures(paper),
-            Suite::Ablations => ablations::figures(paper),
-            Suite::Robustness => robustness::figures(paper, robust),
-            Suite::ToolPickup | Suite::Remedies | Suite::Baselines => Ok(Vec::new()),
-        }
-    }
-
-    /// The suite's section of `report.md`, if it has one; `robust` are the robust recipe's
-    /// remedies (the baselines suite's section is written by [`crate::reproduce`]).
-    pub fn report_section(
-        self,
-        paper: &Results,
-        robust_results: &Results,
-        robust: Option<&Remedies>,
-    ) -> Result<Option<String>, Error> {
-        match self {
-            Suite::Ablations => ablations::report(paper).map(Some),
-            Suite::Robustness => robustness::report(paper, robust_results).map(Some),
-            Suite::Remedies => remedies::report(paper, robust).map(Some),
-            Suite::Redundancy | Suite::ToolPickup | Suite::Baselines => Ok(None),
-        }
+impl Parts {
+    /// Parts with the claims `of` the paper's rule's results and the robust recipe's.
+    fn with_claims(
+        ctx: &Context<'_>,
+        of: impl Fn(&Results) -> Result<Vec<Claim>, Error>,
+    ) -> Result<Parts, Error> {
+        Ok(Parts {
+            claims: of(ctx.paper)?,
+            claims_robust: of(ctx.robust)?,
+            ..Parts::default()
+        })
     }
 }
 

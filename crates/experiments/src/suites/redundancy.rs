@@ -6,11 +6,12 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::{Figure, curve_panel, load};
+use super::{Context, Figure, Parts, Suite, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel};
+use runs::files::{write_atomic, write_bytes};
 use runs::measure::{PATH_POINTS, error_at, window_words};
 use runs::plots::{postures_view, setup_view};
 use runs::snapshots::unfolding_trials;
@@ -232,4 +233,72 @@ pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
     };
     let viewer = runs::viewer::html(setup, &file, &run.errors, &run.errors_gross)?;
     Ok((figure, viewer))
+}
+
+/// The redundancy suite.
+pub struct Redundancy;
+
+impl Suite for Redundancy {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "redundancy"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        let mut parts = Parts::with_claims(ctx, claims)?;
+        parts.fig2_panel = Some(fig2_panel(ctx.paper)?);
+        parts.figures = figures(ctx.paper)?;
+        // Fig. 9 and the viewer: the median seed of the paper's 5-joint variant, again.
+        let (fig9, viewer) = unfolding_run(ctx.paper)?;
+        parts.figures.push(fig9);
+        write_bytes(&ctx.out.join(runs::viewer::FILE), viewer.as_bytes())?;
+        write_postures(&ctx.out.join("postures.csv"), ctx.paper.get(&NEW_5DOF)?)?;
+        Ok(parts)
+    }
+}
+
+/// `postures.csv`: the posture paths (Fig. 3) of every seed of a variant that measured them.
+pub fn write_postures(path: &Path, v: &VariantResult) -> Result<(), Error> {
+    let n = v.variant.setup.arm.joint_count();
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        let mut header: Vec<String> = ["seed", "stage", "k", "x", "y", "z", "error"]
+            .map(String::from)
+            .to_vec();
+        header.extend((0..n).map(|j| format!("theta_{j}")));
+        csv.write_record(&header)?;
+        for s in &v.seeds {
+            let Some(paths) = &s.paths else { continue };
+            for (stage, p) in [
+                ("initial", &paths.initial),
+                ("trained", &paths.trained),
+                ("pseudo_inverse", &paths.pseudo_inverse),
+            ] {
+                for (k, ((x, e), theta)) in
+                    p.targets.iter().zip(&p.errors).zip(&p.postures).enumerate()
+                {
+                    let mut row = vec![
+                        s.seed.to_string(),
+                        stage.into(),
+                        k.to_string(),
+                        x.x.to_string(),
+                        x.y.to_string(),
+                        x.z.to_string(),
+                        e.to_string(),
+                    ];
+                    row.extend(theta.iter().map(f64::to_string));
+                    csv.write_record(&row)?;
+                }
+            }
+        }
+        csv.flush()
+    })
+    .map_err(Error::from)
 }

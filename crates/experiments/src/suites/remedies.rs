@@ -11,13 +11,14 @@ use std::path::Path;
 
 use visuomotor::{Exploration, Probe, Remedies, Rule};
 
-use super::load;
 use super::redundancy::{FIVE_JOINT_CONFIG, landmarks};
 use super::robustness::ROBUST_CONFIG;
+use super::{Context, Parts, Suite, load};
 use crate::Error;
 use crate::study::{FIRST_DEVELOPMENT_SEED, Results, SeedSet, Variant, VariantId};
+use runs::files::write_atomic;
 use runs::format::{level, pct};
-use runs::measure::{FINAL_WINDOW, LEVEL};
+use runs::measure::{FINAL_WINDOW, LEVEL, error_at, final_error};
 use runs::stats::Spread;
 
 /// The suite's name in output files.
@@ -264,4 +265,69 @@ pub fn report(results: &Results, robust: Option<&Remedies>) -> Result<String, Er
         );
     }
     Ok(s)
+}
+
+/// The remedy candidates' suite.
+pub struct RemedyCandidates;
+
+impl Suite for RemedyCandidates {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "remedies"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn judged_twice(&self) -> bool {
+        false
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        write_candidates(&ctx.out.join("candidates.csv"), ctx.paper, &needs())?;
+        Ok(Parts {
+            section: Some(report(ctx.paper, ctx.robust_remedies)?),
+            ..Parts::default()
+        })
+    }
+}
+
+/// `candidates.csv`: per remedy candidate and development seed, the numbers of the report's
+/// candidate table.
+pub fn write_candidates(path: &Path, results: &Results, ids: &[VariantId]) -> Result<(), Error> {
+    let rows = ids
+        .iter()
+        .map(|id| results.get(id))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (early, late) = (landmarks::EARLY, landmarks::LATE);
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record([
+            "variant".to_string(),
+            "seed".into(),
+            "final_error".into(),
+            format!("error_{late}"),
+            format!("error_{early}"),
+            "trials".into(),
+            "probe_moves".into(),
+        ])?;
+        for r in rows {
+            for s in &r.seeds {
+                csv.write_record([
+                    r.variant.id.to_string(),
+                    s.seed.to_string(),
+                    final_error(&s.errors).to_string(),
+                    error_at(&s.errors, late).to_string(),
+                    error_at(&s.errors, early).to_string(),
+                    s.stats.trials.to_string(),
+                    s.stats.probe_moves.to_string(),
+                ])?;
+            }
+        }
+        csv.flush()
+    })
+    .map_err(Error::from)
 }

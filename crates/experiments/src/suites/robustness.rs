@@ -13,12 +13,13 @@ use std::path::Path;
 use visuomotor::Rule;
 
 use super::redundancy::{FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, THREE_JOINT_CONFIG};
-use super::{Figure, ablations, band, load};
+use super::{Context, Figure, Parts, Suite, ablations, band, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
 use runs::diagnose;
+use runs::files::write_atomic;
 use runs::format::{band_of, level, pct, thousands};
 use runs::measure::{FINAL_WINDOW, LEVEL, mean_over};
 use runs::stats::Spread;
@@ -381,4 +382,62 @@ fn diagnosis_table(s: &mut String, paper: &Results, robust: &Results) -> Result<
         let _ = writeln!(s, "| (none) | | | | | | |");
     }
     Ok(())
+}
+
+/// The robustness suite.
+pub struct Robustness;
+
+impl Suite for Robustness {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "robustness"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        let mut parts = Parts::with_claims(ctx, claims)?;
+        parts.figures = figures(ctx.paper, ctx.robust)?;
+        parts.section = Some(report(ctx.paper, ctx.robust)?);
+        write_long_runs(
+            &ctx.out.join("long_runs.csv"),
+            ctx.paper.get(&LONG)?,
+            ctx.robust.get(&LONG)?,
+        )?;
+        Ok(parts)
+    }
+}
+
+/// `long_runs.csv`: the long runs' mean error per block of [`LONG_BLOCK`] trials (what the
+/// claims R4 and Fig. 7's long panel are computed from), for both recipes.
+pub fn write_long_runs(
+    path: &Path,
+    paper: &VariantResult,
+    robust: &VariantResult,
+) -> Result<(), Error> {
+    write_atomic(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(["recipe", "seed", "from_trial", "to_trial", "mean_error"])?;
+        for (recipe, r) in [("paper", paper), ("robust", robust)] {
+            for s in &r.seeds {
+                for from in (0..s.errors.len()).step_by(LONG_BLOCK) {
+                    let to = (from + LONG_BLOCK).min(s.errors.len());
+                    csv.write_record([
+                        recipe,
+                        &s.seed.to_string(),
+                        &from.to_string(),
+                        &(to - 1).to_string(),
+                        &mean_over(&s.errors, from, to).to_string(),
+                    ])?;
+                }
+            }
+        }
+        csv.flush()
+    })
+    .map_err(Error::from)
 }

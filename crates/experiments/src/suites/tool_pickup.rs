@@ -5,12 +5,11 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::{curve_panel, load};
+use super::{Context, Parts, Suite, curve_panel, load};
 use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::CurvePanel;
-use runs::config::ToolPickup;
 use runs::measure::{Pickup, pickup, pickup_windows};
 
 /// The suite's name in output files.
@@ -45,7 +44,7 @@ pub fn needs() -> Vec<VariantId> {
 }
 
 /// The pickup of a variant of this suite (checked when the variants are made).
-fn tool_of(v: &VariantResult) -> ToolPickup {
+fn tool_of(v: &VariantResult) -> runs::config::ToolPickup {
     v.variant.setup.config.tool.expect("checked by variants()")
 }
 
@@ -119,4 +118,27 @@ pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
         0,
         vec![(at as f64, "tool pickup".into())],
     )
+}
+
+/// The tool-pickup suite.
+pub struct ToolPickup;
+
+impl Suite for ToolPickup {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "tool-pickup"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        let mut parts = Parts::with_claims(ctx, claims)?;
+        parts.fig2_panel = Some(fig2_panel(ctx.paper)?);
+        Ok(parts)
+    }
 }

@@ -54,11 +54,12 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use visuomotor::{LearningParams, Rule};
+use visuomotor::{LearningParams, Remedies, Rule};
 use world::Eyes;
 
 use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF};
 use super::tool_pickup::{self, NEW_TOOL};
+use super::{Context, Parts, Suite};
 use super::{Figure, ablations, load};
 use crate::Error;
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
@@ -158,8 +159,9 @@ pub struct GbSetup {
 }
 
 impl GbSetup {
-    /// Reads `goal-babbling-5dof.toml`, `redundant-5dof.toml` and `tool-pickup.toml`.
-    pub fn load(configs: &Path) -> Result<Self, Error> {
+    /// Reads `goal-babbling-5dof.toml`, `redundant-5dof.toml` and `tool-pickup.toml`; `robust`
+    /// are the robust recipe's remedies, if it runs (for the report).
+    pub fn load(configs: &Path, robust: Option<&Remedies>) -> Result<Self, Error> {
         let params = config::load(&configs.join(GB_CONFIG))?;
         let five = load(configs, FIVE_JOINT_CONFIG)?;
         let tool = load(configs, tool_pickup::CONFIG)?;
@@ -181,10 +183,7 @@ impl GbSetup {
             budget: MOVEMENTS_PER_TRIAL * five.config.trials,
             pickup_at: MOVEMENTS_PER_TRIAL * at,
             tool_arm: tool.arm_at(at),
-            robust_exploration_until: crate::reproduce::robust_remedies(configs)
-                .ok()
-                .and_then(|r| r.exploration)
-                .map(|e| e.until),
+            robust_exploration_until: robust.and_then(|r| r.exploration).map(|e| e.until),
             bodies: vec![(NEW_5DOF, five), (SEVEN, seven)],
         })
     }
@@ -257,13 +256,18 @@ pub struct GbResults {
 }
 
 /// Runs Goal Babbling on every body and seed `0 .. n`, in parallel; results in seed order.
-pub fn run(gb: &GbSetup, n: u64) -> Result<GbResults, Error> {
+/// `progress(k)` is told the movements of each seed as it ends.
+pub fn run(gb: &GbSetup, n: u64, progress: &(dyn Fn(u64) + Sync)) -> Result<GbResults, Error> {
     let jobs: Vec<(usize, u64)> = (0..gb.bodies.len())
         .flat_map(|b| (0..n).map(move |s| (b, s)))
         .collect();
     let mut seeds: Vec<GbSeed> = jobs
         .par_iter()
-        .map(|&(b, s)| run_seed(gb, b, s))
+        .map(|&(b, s)| {
+            let seed = run_seed(gb, b, s);
+            progress(gb.budget);
+            seed
+        })
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .rev()
@@ -917,6 +921,47 @@ pub fn write_csv(path: &Path, rows: &[Row]) -> Result<(), Error> {
         csv.flush()
     })
     .map_err(Error::from)
+}
+
+/// The baselines suite: the paper's controller against Goal Babbling.
+pub struct Baselines;
+
+impl Suite for Baselines {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn cli_name(&self) -> &'static str {
+        "baselines"
+    }
+    fn variants(&self, configs: &Path) -> Result<Vec<Variant>, Error> {
+        variants(configs)
+    }
+    fn needs(&self) -> Vec<VariantId> {
+        needs()
+    }
+    fn check(&self, configs: &Path) -> Result<(), Error> {
+        GbSetup::load(configs, None).map(|_| ())
+    }
+    fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
+        let gb = GbSetup::load(ctx.configs, ctx.robust_remedies)?;
+        // Not a variant of the SOM study: its own runner, after the SOM's runs.
+        let started = std::time::Instant::now();
+        (ctx.more_work)(gb.budget * ctx.seeds * gb.bodies.len() as u64);
+        let ran = run(&gb, ctx.seeds, ctx.progress)?;
+        tracing::info!(
+            "Goal Babbling: {} seeds x {} bodies in {:.1} s",
+            ctx.seeds,
+            gb.bodies.len(),
+            started.elapsed().as_secs_f64()
+        );
+        let rows = rows(&gb, &ran, ctx.paper, ctx.robust)?;
+        write_csv(&ctx.out.join("baselines.csv"), &rows)?;
+        Ok(Parts {
+            figures: vec![figure(&gb, &rows)?],
+            section: Some(report(&gb, &rows)),
+            ..Parts::default()
+        })
+    }
 }
 
 #[cfg(test)]
