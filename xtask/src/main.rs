@@ -1,5 +1,5 @@
 //! Project automation: `cargo xtask --help` lists the tasks. xtask only orchestrates: the work
-//! itself is done by the `vmc` binary of the experiments crate, built in release mode, to which
+//! itself is done by the `vmc` binary (crate `vmc`), built in release mode, to which
 //! each task forwards its arguments (`cargo xtask reproduce --help` is `vmc reproduce --help`).
 
 use std::path::PathBuf;
@@ -49,15 +49,7 @@ fn vmc(args: &[String]) -> anyhow::Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(workspace_root())
-        .args([
-            "run",
-            "--release",
-            "--package",
-            "experiments",
-            "--bin",
-            "vmc",
-            "--",
-        ])
+        .args(["run", "--release", "--package", "vmc", "--"])
         .args(args)
         .status()
         .context("cannot start cargo")?;

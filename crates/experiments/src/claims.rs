@@ -1,5 +1,5 @@
-//! A row of the claims table (spec §5): a claim of the paper, a per-seed measure, a threshold
-//! fixed before the run (issue "experiments"), and the verdict on the median over seeds. The
+//! A row of the claims table (method.md, "The claims"): a claim of the paper, a per-seed measure, a threshold
+//! fixed before the run that tests it, and the verdict on the median over seeds. The
 //! claims themselves are made by the suites that measure them.
 
 use serde::Serialize;

@@ -18,7 +18,7 @@ pub struct SeedVerdict {
     pub acquired: Option<u64>,
     /// The diagnoses, every [`EVERY`](runs::diagnose::EVERY) trials.
     pub trace: Vec<Diagnosis>,
-    /// The error (spec §4 window) at the paper's landmark trials 200 and 6000.
+    /// The error (the windowed error of method.md) at the paper's landmark trials 200 and 6000.
     pub at_landmarks: [f64; 2],
 }
 
@@ -110,7 +110,7 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
     };
     let _ = writeln!(
         s,
-        "Median final error {}; median error at t={EARLY} {} and at t={LATE} {} (spec §4 window).\n",
+        "Median final error {}; median error at t={EARLY} {} and at t={LATE} {} (the windowed error of method.md).\n",
         runs::format::pct(runs::stats::median(&finals)),
         runs::format::pct(at(0)),
         runs::format::pct(at(1))

@@ -115,7 +115,7 @@ pub fn render(
         "Martinetz, Ritter & Schulten, *Learning of Visuomotor-Coordination of a Robot Arm with \
          Redundant Degrees of Freedom*. Produced by `cargo xtask reproduce` at commit `{}`, \
          seeds 0..{} ({} seeds). Every number below is measured in this run; every threshold \
-         was fixed before the first run (issue \"experiments\") and is judged on the median over seeds.\n",
+         was fixed before the first run that tested it and is judged on the median over seeds.\n",
         summary.commit,
         seeds.saturating_sub(1),
         seeds
@@ -134,8 +134,8 @@ pub fn render(
         "Each claim is judged twice: for the paper's rule (the default of every config) and for \
          the robust recipe, every variant learnt with `[learning.remedies]` of \
          `configs/robust-5dof.toml` added. Median, 10-90% over seeds, seeds passing (the mean \
-         and every seed's value are in `summary.json`). R1-R4 are the targets of the issue \
-         \"every seed learns\"; a share is the share of seeds, a worst value the worst seed's.\n"
+         and every seed's value are in `summary.json`). R1-R4 are the project's own targets \
+         (every seed learns); a share is the share of seeds, a worst value the worst seed's.\n"
     );
     let _ = writeln!(
         s,
@@ -204,7 +204,7 @@ pub fn render(
     let _ = writeln!(s, "## Error by variant\n");
     let _ = writeln!(
         s,
-        "Error at trial t: the mean of the per-trial error `|x - x_f| / D` over trials t-50 .. t+49 (spec §4), per seed; then median [10%, 90%] over seeds. `D` is the work space's longest edge.\n"
+        "Error at trial t: the mean of the per-trial error `|x - x_f| / D` over trials t-50 .. t+49 (`docs/method.md`, *Measures*), per seed; then median [10%, 90%] over seeds. `D` is the work space's longest edge.\n"
     );
     error_table(&mut s, results);
     if !robust.0.is_empty() {

@@ -132,7 +132,7 @@ pub struct SeedResult {
     pub errors: Vec<f64>,
     /// Per-trial error after the gross move, fraction of `D`.
     pub errors_gross: Vec<f64>,
-    /// The first trial whose error (spec §4 window) is at most [`LEVEL`], if any (measured in
+    /// The first trial whose error (the windowed error of method.md) is at most [`LEVEL`], if any (measured in
     /// the seed's parallel job: it reads the whole run).
     pub trials_to_level: Option<usize>,
     /// Lattice smoothness (mean `|theta_r - theta_r'|` over neighbours) at start.
@@ -162,7 +162,7 @@ impl VariantResult {
         self.seeds.iter().map(f).collect()
     }
 
-    /// The error (spec §4 window) at trial `t`, per seed.
+    /// The error (the windowed error of method.md) at trial `t`, per seed.
     pub fn errors_at(&self, t: usize) -> Vec<f64> {
         self.per_seed(|s| measure::error_at(&s.errors, t))
     }
@@ -172,7 +172,7 @@ impl VariantResult {
         self.per_seed(|s| measure::final_error(&s.errors))
     }
 
-    /// Trials until the error (spec §4 window) is at most [`LEVEL`], per seed; infinite if never.
+    /// Trials until the error (the windowed error of method.md) is at most [`LEVEL`], per seed; infinite if never.
     pub fn trials_to_level(&self) -> Vec<f64> {
         self.per_seed(|s| s.trials_to_level.map_or(f64::INFINITY, |t| t as f64))
     }

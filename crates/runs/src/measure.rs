@@ -1,4 +1,4 @@
-//! Every error measure of the project (spec §4), on one seed's per-trial errors (fractions of
+//! Every error measure of the project (method.md, "Measures"), on one seed's per-trial errors (fractions of
 //! `D`, NaN where the target was unseen): the error at a trial, trials to a level, the final
 //! error, the tool-pickup and drift windows, and the posture paths of Fig. 3.
 
@@ -10,7 +10,7 @@ use visuomotor::{Network, Skip, TrialRecord};
 use crate::config::{Drift, Setup};
 use crate::training::errors_of;
 
-/// The trials the paper's claims are read at (spec §5).
+/// The trials the paper's claims are read at (method.md, "The claims").
 pub mod landmarks {
     /// The first error of a run, for C3's decay ratio.
     pub const START: usize = 50;
@@ -25,7 +25,7 @@ pub mod landmarks {
 /// The error level of "trials to 1%" (claims C8, C9 and the report).
 pub const LEVEL: f64 = 0.01;
 
-/// The half width of the spec §4 window: the error at `t` is the mean over `t - 50 .. t + 49`.
+/// The half width of the windowed error: the error at `t` is the mean over `t - 50 .. t + 49`.
 pub const HALF_WINDOW: usize = 50;
 
 /// The trials the final error is the mean of: a seed's last 100.
@@ -42,12 +42,12 @@ pub fn mean_over(xs: &[f64], lo: usize, hi: usize) -> f64 {
     if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
-/// The error at trial `t` (spec §4): the mean over trials `t-50 .. t+49`, clipped to the run.
+/// The error at trial `t` (method.md, "Measures"): the mean over trials `t-50 .. t+49`, clipped to the run.
 pub fn error_at(errors: &[f64], t: usize) -> f64 {
     mean_over(errors, t.saturating_sub(HALF_WINDOW), t + HALF_WINDOW)
 }
 
-/// The spec §4 window of trial `t` in words: `mean of trials 5950..6049`.
+/// The windowed error of trial `t` in words: `mean of trials 5950..6049`.
 pub fn window_words(t: usize) -> String {
     format!(
         "mean of trials {}..{}",
@@ -56,7 +56,7 @@ pub fn window_words(t: usize) -> String {
     )
 }
 
-/// The first trial `t` whose error (spec §4 window) is at or below `level`, if any.
+/// The first trial `t` whose error (the windowed error of method.md) is at or below `level`, if any.
 pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
     (0..errors.len()).find(|&t| error_at(errors, t) <= level)
 }
@@ -89,7 +89,7 @@ pub fn spread_ratio(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The tool-pickup windows (spec §5, C4), trials.
+/// The tool-pickup windows (C4, method.md), trials.
 pub mod pickup_windows {
     /// The baseline: the trials before the pickup.
     pub const BASELINE: usize = 500;
@@ -103,7 +103,7 @@ pub mod pickup_windows {
     pub const RECOVERED: f64 = 1.2;
 }
 
-/// The tool-pickup measures of one seed (spec §5, C4).
+/// The tool-pickup measures of one seed (C4, method.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Pickup {
     /// Mean error over the 500 trials before the pickup.
@@ -158,10 +158,10 @@ pub fn drift_errors(errors: &[f64], drift: &Drift) -> (f64, f64) {
     )
 }
 
-/// The number of targets on the diagonal posture path (spec §4).
+/// The number of targets on the diagonal posture path (method.md, "Measures").
 pub const PATH_POINTS: usize = 50;
 
-/// A posture path along the work space's diagonal (Fig. 3, spec §4).
+/// A posture path along the work space's diagonal (Fig. 3; method.md, "Measures").
 #[derive(Clone, Debug, Serialize)]
 pub struct PosturePath {
     /// The targets.

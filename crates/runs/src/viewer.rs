@@ -26,7 +26,7 @@ const SLOT: &str = "/*DATA*/null";
 /// The viewer's file name in a run directory.
 pub const FILE: &str = "viewer.html";
 
-/// The learning curve's points: every this many trials (the spec's window mean around each).
+/// The learning curve's points: every this many trials (the windowed error around each).
 pub const CURVE_EVERY: usize = 50;
 
 #[derive(Serialize)]
@@ -87,7 +87,7 @@ fn sig(x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
-/// A learning curve's points: the spec's window mean every [`CURVE_EVERY`] trials and at the
+/// A learning curve's points: the windowed error every [`CURVE_EVERY`] trials and at the
 /// last trial.
 pub fn curve_points(errors: &[f64]) -> (Vec<usize>, Vec<f64>) {
     let n = errors.len();

@@ -1,4 +1,4 @@
-//! The ablation suite: the paper's claims beyond its figures (C8, C9, C10, spec §5) and the
+//! The ablation suite: the paper's claims beyond its figures (C8, C9, C10) and the
 //! studies of what the result depends on (no verdict): the three readings of eq. (5), shared vs
 //! separate output rates, a sensitivity study of five parameters, and other bodies.
 //!
@@ -338,7 +338,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             "C8a",
             "the new rule learns faster than the old one",
             &format!(
-                "trials to {level} error (spec §4 window; never = infinite, both never = 1): new rule / old rule, 5 joints (paired by seed)"
+                "trials to {level} error (the windowed error, method.md; never = infinite, both never = 1): new rule / old rule, 5 joints (paired by seed)"
             ),
             1.0,
             Direction::Below,
@@ -557,7 +557,7 @@ pub fn report(results: &Results) -> Result<String, Error> {
         "The baselines are `{NEW_5DOF}` and `{OLD_5DOF}` (`{FIVE_JOINT_CONFIG}`, new and old rule) \
          and `{OLD_3DOF}` (`{THREE_JOINT_CONFIG}`, old rule); every other variant is `{NEW_5DOF}` with the \
          one change named. No verdicts except the claims above. Final error: the mean over a seed's last {FINAL_WINDOW} trials; median \
-         [10%, 90%] over seeds. Trials to {level}: the first trial whose spec §4 window is at most {level}.\n"
+         [10%, 90%] over seeds. Trials to {level}: the first trial whose windowed error is at most {level}.\n"
     );
     let _ = writeln!(
         s,

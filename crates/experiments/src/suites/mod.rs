@@ -132,7 +132,7 @@ fn load(configs: &Path, name: &str) -> Result<Setup, Error> {
     Ok(Config::load(&configs.join(name))?)
 }
 
-/// A variant's learning curve from trial `from` on: the spec's windowed error every 50 trials,
+/// A variant's learning curve from trial `from` on: the windowed error every 50 trials,
 /// median and 10-90% over seeds.
 pub fn band(r: &VariantResult, from: usize) -> Band {
     let trials = r.variant.setup.config.trials as usize;

@@ -1,4 +1,4 @@
-//! The remedy candidates (issue "every seed learns"): the paper's 5-joint setup learnt with each
+//! The remedy candidates (that every seed may learn): the paper's 5-joint setup learnt with each
 //! candidate remedy of `visuomotor::Remedies`, on the development seeds `100 .. 100 + N`, never
 //! on the reported ones. No claims: the report's candidate table shows every candidate tried,
 //! in the order it was added, including those that did worse, and the one chosen for

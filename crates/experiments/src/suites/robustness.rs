@@ -1,5 +1,5 @@
-//! The robustness suite (issue "every seed learns"): does every seed learn, on the paper's body
-//! and on others, and does a learnt map stay learnt? Its claims (R1-R4) carry the issue's
+//! The robustness suite: does every seed learn, on the paper's body
+//! and on others, and does a learnt map stay learnt? Its claims (R1-R4) carry the project's
 //! targets, fixed before the robust recipe was first run on the reported seeds; like every
 //! claim they are judged twice, for the paper's rule and for the robust recipe
 //! (`configs/robust-5dof.toml`: the same `[learning]` plus `[learning.remedies]`).
@@ -38,7 +38,7 @@ pub const LONG_FACTOR: u64 = 20;
 pub const LONG_SEEDS: u64 = 10;
 /// The early window of a long run: the `LONG_WINDOW` trials before the end of a normal run
 /// (9 000..9 999). The late window is as long as a normal run: its last 10 000 trials
-/// (190 000..199 999), as the issue fixed them.
+/// (190 000..199 999), as the targets were fixed before the first run.
 pub const LONG_WINDOW: usize = 1000;
 /// The block length of the long runs' curves (Fig. 7, `long_runs.csv`).
 pub const LONG_BLOCK: usize = 1000;
@@ -105,7 +105,7 @@ fn long_windows(s: &SeedResult, early_end: usize) -> (f64, f64) {
     )
 }
 
-/// R1-R4. C1 and C10a, the issue's other targets, are the claims of those numbers.
+/// R1-R4. C1 and C10a, the other targets, are the claims of those numbers.
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let level = level();
     let finals = |id: &VariantId| results.get(id).map(VariantResult::final_errors);
@@ -120,7 +120,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let mut claims = vec![
         Claim::share_below(
             "R1a",
-            "every seed learns (issue: 49 of 50 seeds)",
+            "every seed learns (target: 49 of 50 seeds)",
             &below("5 joints"),
             LEVEL,
             SHARE_PAPER_BODY,
@@ -128,7 +128,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
         ),
         Claim::new(
             "R1b",
-            "... and as accurately as the paper (issue: median at most 0.30%)",
+            "... and as accurately as the paper (target: median at most 0.30%)",
             "error at t=6000 (mean of trials 5950..6049, fraction of D), 5 joints",
             0.0030,
             Direction::AtMost,
@@ -139,7 +139,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     for (id, letter) in bodies().iter().skip(1).zip(letters) {
         claims.push(Claim::share_below(
             &format!("R3{letter}"),
-            &format!("every seed learns on another body: {id} (issue: 47 of 50)"),
+            &format!("every seed learns on another body: {id} (target: 47 of 50)"),
             &below(&id.to_string()),
             LEVEL,
             SHARE_OTHER_BODIES,
@@ -157,7 +157,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let late_words = format!("trials {}..{}", end.saturating_sub(end_early), end - 1);
     claims.push(Claim::every_seed(
         "R4a",
-        "a learnt map stays learnt (issue: at most 1.5x on every seed of 0..9)",
+        "a learnt map stays learnt (target: at most 1.5x on every seed of 0..9)",
         &format!(
             "mean error over {late_words} / over trials {}..{}, worst seed",
             end_early.saturating_sub(LONG_WINDOW),

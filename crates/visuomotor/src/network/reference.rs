@@ -1,11 +1,12 @@
 //! The plain reference of [`Network::learn`], for the tests: the same trial with fresh buffers,
 //! and eqs. (4), (6) and the Kohonen step applied neuron by neuron by
 //! [`equations::share_output`] and [`som_lattice::kohonen_step`], with none of the fused pass's
-//! skipping of neurons that cannot change.
+//! skipping of neurons that cannot change. Joint limits by the rule of [`Network::learn`]: every
+//! executed posture clamped, eq. (3) for the move executed when a clamp cut it, `theta*` clamped.
 
 use glam::DVec3;
 
-use super::{Network, Skip, TrialRecord, add_normals, remedy_rng};
+use super::{Network, Skip, TrialRecord, add_normals, clamp_into, remedy_rng};
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, Rule};
 use crate::topology::Topology;
@@ -75,6 +76,19 @@ impl<T: Topology> Network<T> {
             } else {
                 false
             }
+        } else if rec.clamped {
+            let executed: Vec<f64> = (0..n)
+                .map(|j| rec.theta_fine[j] - rec.theta_gross[j])
+                .collect();
+            equations::jacobian_update_executed(
+                self.a(s),
+                &executed,
+                &dv,
+                1.0,
+                0.0,
+                p.dv_min,
+                &mut a_star,
+            )
         } else {
             let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
             equations::jacobian_update(self.a(s), &residual, &dv, p.dv_min, &mut a_star)
@@ -99,6 +113,7 @@ impl<T: Topology> Network<T> {
         let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
         let mut theta_star = vec![0.0; n];
         let has_theta_star = equations::posture_target(self.theta(s), &a_new, &e, &mut theta_star);
+        clamp_into(&mut theta_star, arm.joint_limits());
         if !has_theta_star {
             self.stats.theta_updates_skipped += 1;
         }
@@ -129,7 +144,8 @@ impl<T: Topology> Network<T> {
 
 impl<T: Topology> Network<T> {
     /// The two moves of a trial with remedies in force, plainly: the gross move, eq. (1)'s
-    /// `dtheta` clamped by the trust region, exploration noise, the fine move; then the probe.
+    /// `dtheta` clamped by the trust region, exploration noise, the fine move (clamped into the
+    /// joint limits); then the probe (likewise).
     /// The executed moves are returned in `dtheta` and `dtheta_probe`.
     #[allow(clippy::too_many_arguments)]
     fn reach_remedied<A: Body + ?Sized, E: Eyes + ?Sized>(
@@ -162,6 +178,12 @@ impl<T: Topology> Network<T> {
         rec.theta_fine = (0..self.joints)
             .map(|j| rec.theta_gross[j] + dtheta[j])
             .collect();
+        if clamp_into(&mut rec.theta_fine, arm.joint_limits()) {
+            rec.clamped = true;
+            *dtheta = (0..self.joints)
+                .map(|j| rec.theta_fine[j] - rec.theta_gross[j])
+                .collect();
+        }
         rec.x_fine = arm.end_effector(&rec.theta_fine);
         rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
         if let Some(sigma) = act.probe {
@@ -175,6 +197,12 @@ impl<T: Topology> Network<T> {
             rec.theta_probe = (0..self.joints)
                 .map(|j| rec.theta_fine[j] + dtheta_probe[j])
                 .collect();
+            if clamp_into(&mut rec.theta_probe, arm.joint_limits()) {
+                rec.clamped = true;
+                *dtheta_probe = (0..self.joints)
+                    .map(|j| rec.theta_probe[j] - rec.theta_fine[j])
+                    .collect();
+            }
             rec.x_probe = arm.end_effector(&rec.theta_probe);
             rec.v_probe = eyes.see(rec.x_probe);
             if rec.v_probe.is_none() {

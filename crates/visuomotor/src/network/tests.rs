@@ -1,7 +1,11 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::TrialRecord;
+use kinematics::{HomePostures, PostureSampler};
+use stereo_vision::{CameraDescription, StereoDescription, StereoPair};
+use world::WorkSpace;
+
+use super::{Init, TrialRecord};
 use crate::{
     Eq5Reading, Exploration, LearningParams, Neighbourhood, PaperSetup, Probe, Remedies, Rule,
 };
@@ -130,27 +134,136 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             ..LearningParams::paper_default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut fused = setup.network(params, &mut rng).unwrap();
-        let mut reference = fused.clone();
-        let (mut rec_f, mut rec_r) = (TrialRecord::default(), TrialRecord::default());
-        for t in 0..2500 {
-            let x = setup.work_space.sample(&mut rng);
-            let outcome = fused.learn(&setup.arm, &setup.eyes, x, &mut rec_f);
-            let expected = reference.learn_reference(&setup.arm, &setup.eyes, x, &mut rec_r);
-            assert_eq!(outcome, expected, "{case}, trial {t}");
-            assert_eq!(rec_f, rec_r, "{case}, trial {t}");
-            assert_eq!(fused.stats, reference.stats, "{case}, trial {t}");
-            let differs = fused
-                .numbers()
-                .zip(reference.numbers())
-                .position(|(a, b)| a.to_bits() != b.to_bits());
-            assert_eq!(
-                differs, None,
-                "{case}, trial {t}: the first number that differs"
-            );
-        }
-        assert!(fused.stats.trials == 2500 && fused.is_finite(), "{case}");
+        let net = setup.network(params, &mut rng).unwrap();
+        same_to_the_bit(
+            &setup.arm,
+            &setup.eyes,
+            &setup.work_space,
+            net,
+            rng,
+            2500,
+            &case,
+        );
     }
+}
+
+/// The same on an arm with joint limits (the shipped Panda), where the clamps are exercised: the
+/// reference must clamp every executed posture and `theta*`, and learn eq. (3) from the executed
+/// move, as [`super::Network::learn`] does.
+#[test]
+fn fused_trial_is_the_reference_trial_to_the_bit_on_a_limited_arm() {
+    let (arm, eyes, ws, postures) = panda();
+    let remedies = Remedies {
+        seed: 12,
+        exploration: Some(Exploration {
+            from: 0,
+            sigma: 0.05,
+            until: 1200,
+            sigma_final: None,
+        }),
+        probe: Some(Probe {
+            from: 0,
+            sigma: 0.05,
+            until: None,
+        }),
+        damping: Some(0.01),
+        max_fine_move: Some(0.3),
+        ..Remedies::default()
+    };
+    let mut clamped = 0;
+    for (seed, rule, remedies) in [
+        (21, Rule::New, None),
+        (22, Rule::Old, None),
+        (23, Rule::New, Some(remedies.clone())),
+        (24, Rule::Old, Some(remedies)),
+    ] {
+        let case = format!("Panda {rule:?} {remedies:?}");
+        let params = LearningParams {
+            rule,
+            t_max: 1500.0,
+            remedies,
+            ..LearningParams::paper_default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let init = Init {
+            eyes: &eyes,
+            work_space: &ws,
+            postures: &postures,
+        };
+        let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
+        let net = super::Network::random(
+            crate::LatticeTopology::new(lattice),
+            arm.joint_count(),
+            params,
+            init,
+            &mut rng,
+        )
+        .unwrap();
+        clamped += same_to_the_bit(&arm, &eyes, &ws, net, rng, 2000, &case);
+    }
+    // The limits are in force on these runs, so a reference that dropped a clamp would differ.
+    assert!(clamped > 100, "only {clamped} trials were clamped");
+}
+
+/// The shipped Panda (`configs/robots/panda.urdf`, base to the hand's TCP) with the cameras,
+/// work space and initial postures of `configs/panda.toml`.
+fn panda() -> (kinematics::Arm, StereoPair, WorkSpace, PostureSampler) {
+    let urdf = include_str!("../../../../configs/robots/panda.urdf");
+    let chain = kinematics::urdf::chain_from_urdf(urdf, "panda_link0", "panda_hand_tcp").unwrap();
+    let arm = kinematics::Arm::new(chain).unwrap();
+    let camera = |y: f64| CameraDescription {
+        position: [1.6, y, 0.85],
+        look_at: [0.475, 0.0, 0.2],
+        up: [0.0, 0.0, 1.0],
+        focal_length: 1.0,
+        retina_half_size: Some([0.6, 0.6]),
+    };
+    let eyes = StereoPair::from_description(&StereoDescription {
+        left: camera(-0.45),
+        right: camera(0.45),
+    })
+    .unwrap();
+    let ws = WorkSpace::new([0.30, -0.30, 0.10], [0.65, 0.30, 0.30]).unwrap();
+    let home = vec![0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+    let limits = arm.joint_limits().unwrap().to_vec();
+    let postures = PostureSampler::Home(HomePostures::new(home, 0.3, limits).unwrap());
+    (arm, eyes, ws, postures)
+}
+
+/// Runs `trials` trials of `net` by [`super::Network::learn`] and of its clone by
+/// `learn_reference` on the same targets, and holds them equal after every trial: the outcome,
+/// the record, the counters and every bit of the state. Returns the trials a clamp cut.
+fn same_to_the_bit(
+    arm: &kinematics::Arm,
+    eyes: &StereoPair,
+    ws: &WorkSpace,
+    mut fused: super::Network,
+    mut rng: ChaCha8Rng,
+    trials: u64,
+    case: &str,
+) -> usize {
+    let mut reference = fused.clone();
+    let (mut rec_f, mut rec_r) = (TrialRecord::default(), TrialRecord::default());
+    let mut clamped = 0;
+    for t in 0..trials {
+        let x = ws.sample(&mut rng);
+        let outcome = fused.learn(arm, eyes, x, &mut rec_f);
+        let expected = reference.learn_reference(arm, eyes, x, &mut rec_r);
+        assert_eq!(outcome, expected, "{case}, trial {t}");
+        assert_eq!(rec_f, rec_r, "{case}, trial {t}");
+        assert_eq!(fused.stats, reference.stats, "{case}, trial {t}");
+        let differs = fused
+            .numbers()
+            .zip(reference.numbers())
+            .position(|(a, b)| a.to_bits() != b.to_bits());
+        assert_eq!(
+            differs, None,
+            "{case}, trial {t}: the first number that differs"
+        );
+        clamped += usize::from(outcome.is_ok() && rec_f.clamped);
+    }
+    assert!(fused.stats.trials == trials && fused.is_finite(), "{case}");
+    clamped
 }
 
 /// A map saved mid-run with remedies on resumes with exactly the noise it would have drawn (the

@@ -1,4 +1,4 @@
-//! The baselines suite (issue 15): the paper's controller against Online Goal Babbling (Rolf,
+//! The baselines suite: the paper's controller against Online Goal Babbling (Rolf,
 //! Steil & Gienger 2010, 2011; crate `goal-babbling`) on the same arm, cameras, work space and
 //! seeds (the run's reported seeds `0 .. N`), on the 5-joint arm and on the ablation suite's
 //! 7-joint arm. No claims: a table, a figure (`fig8_baselines.svg`) and `baselines.csv`.
