@@ -1,12 +1,14 @@
 //! The arm: its description, validation, forward kinematics, Jacobian and reach, for both
 //! kinds: the paper's yaw-pitch arm and a general [`ChainDescription`].
 
+use std::f64::consts::PI;
+
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::KinematicsError;
 use crate::chain::{Chain, ChainDescription, Frame, JointDescription};
 use crate::reference::{self, DlsParams};
+use crate::{KinematicsError, ReachSphere};
 
 /// The paper's kind of arm: a yaw joint at the base followed by pitch joints in a vertical
 /// plane. Turn it into an [`Arm`] with [`Arm::new`], which validates it.
@@ -136,6 +138,9 @@ const BOX_SAMPLES_PER_AXIS: usize = 3;
 /// Deterministic starts per target for a chain's reach check: the limits' midpoint and this
 /// many Halton points minus one.
 const REACH_STARTS: usize = 8;
+/// Deterministic starts tried by [`Arm::posture_reaching`]: more than the reach check's, since
+/// it looks for the solution farthest from the limits rather than any solution.
+const POSTURE_STARTS: usize = 16;
 
 impl Arm {
     /// Validates a description of either kind.
@@ -222,8 +227,19 @@ impl Arm {
         }
     }
 
-    /// Sum of the [`Arm::link_lengths`]: for a chain, an upper bound on the distance from the
-    /// shoulder to the tip.
+    /// Sum of the [`Arm::link_lengths`]: the length of the arm stretched out, as a scale (a
+    /// tool or a drift given as a fraction of the arm is a fraction of this).
+    ///
+    /// For a yaw-pitch arm it is also the exact reach from the shoulder. For a chain it is only
+    /// a loose bound on the distance from the shoulder to the tip: it counts every offset in
+    /// full, even one along joint 0's own axis or one that the joints can never line up with
+    /// the rest. [`Arm::reach_sphere`] is the proven, tighter bound to test a point against.
+    ///
+    /// ```
+    /// use kinematics::Arm;
+    ///
+    /// assert!((Arm::paper_five_joint().total_length() - 0.90).abs() < 1e-15);
+    /// ```
     pub fn total_length(&self) -> f64 {
         match &self.kind {
             Kind::YawPitch(a) => a.total_length,
@@ -395,8 +411,9 @@ impl Arm {
 
     /// `(r_min, r_max)`: a shell of distances from the shoulder that holds every reachable
     /// end-effector position. Yaw-pitch arm (exact when joints are unlimited): `r_max` is the
-    /// sum of the links, `r_min` is `max(0, longest link - sum of the others)`. Chain: only an
-    /// upper bound, `(0, total_length)`; see [`Arm::box_in_reach`] for a real check.
+    /// sum of the links, `r_min` is `max(0, longest link - sum of the others)`. Chain: only a
+    /// loose upper bound, `(0, total_length)`; [`Arm::reach_sphere`] is a tighter proven bound
+    /// (about another centre), [`Arm::box_in_reach`] a sampled check that honours the limits.
     pub fn reach_shell(&self) -> (f64, f64) {
         match &self.kind {
             Kind::YawPitch(a) => a.reach_shell(),
@@ -404,11 +421,93 @@ impl Arm {
         }
     }
 
+    /// A sphere that holds the end effector at every posture within the joint limits: proven,
+    /// not sampled, so a point outside it is out of reach for certain.
+    ///
+    /// Yaw-pitch arm: the shoulder and the outer radius of [`Arm::reach_shell`] (the sum of
+    /// the links; exact without limits, and limits only shrink the reach). Chain: a point on
+    /// the first moving joint's axis and a bound by the triangle inequality over points chosen
+    /// on the joint axes, each pair of neighbours a fixed distance apart, consecutive terms
+    /// combined through a joint where its limits or geometry provably shorten them (the proof
+    /// is in [`ReachSphere`]'s docs). Both radii are widened by
+    /// a rounding-level slack (1e-12 of the arm's size). Computed on each call (microseconds
+    /// for a 7-joint chain).
+    ///
+    /// ```
+    /// use kinematics::{Arm, DVec3, urdf::chain_from_urdf};
+    ///
+    /// // A vertical 0.3 m post on a yaw joint, then a 0.4 m arm on a pitch joint: the post runs
+    /// // along the yaw axis, so the reach is 0.4 m around the pitch joint, not 0.7 m.
+    /// let urdf = r#"<robot name="post">
+    ///   <link name="base"/><link name="post"/><link name="arm"/><link name="hand"/>
+    ///   <joint name="yaw" type="revolute"><parent link="base"/><child link="post"/>
+    ///     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    ///   <joint name="pitch" type="revolute"><parent link="post"/><child link="arm"/>
+    ///     <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    ///     <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    ///   <joint name="wrist" type="fixed"><parent link="arm"/><child link="hand"/>
+    ///     <origin xyz="0.4 0 0"/></joint>
+    /// </robot>"#;
+    /// let arm = Arm::new(chain_from_urdf(urdf, "base", "hand").unwrap()).unwrap();
+    /// assert!((arm.total_length() - 0.7).abs() < 1e-12);
+    /// let sphere = arm.reach_sphere();
+    /// assert!(sphere.centre.distance(DVec3::new(0.0, 0.0, 0.3)) < 1e-9);
+    /// assert!((sphere.radius - 0.4).abs() < 1e-9);
+    /// ```
+    pub fn reach_sphere(&self) -> ReachSphere {
+        match &self.kind {
+            Kind::YawPitch(a) => ReachSphere {
+                centre: a.shoulder(),
+                radius: self.slack_shell().1,
+            },
+            Kind::Chain(c) => crate::reach::chain_reach_sphere(c),
+        }
+    }
+
+    /// Whether no posture within the joint limits puts the end effector at `p`, for certain:
+    /// true only when that is proven. False means "not ruled out", not "reachable" (see
+    /// [`Arm::can_reach`] for a search). True for a non-finite `p` (every posture's tip is
+    /// finite).
+    ///
+    /// Yaw-pitch arm: `p` lies outside the reach shell ([`Arm::reach_shell`], with its
+    /// rounding slack), beyond the links' sum or inside the hole that a long link leaves around
+    /// the shoulder. Chain: `p` lies outside [`Arm::reach_sphere`].
+    ///
+    /// ```
+    /// use kinematics::{Arm, DVec3};
+    ///
+    /// let arm = Arm::paper_five_joint(); // 0.90 m of links from the shoulder at z = 0.30
+    /// assert!(arm.certainly_out_of_reach(DVec3::new(0.95, 0.0, 0.30)));
+    /// assert!(!arm.certainly_out_of_reach(DVec3::new(0.85, 0.0, 0.30)));
+    /// ```
+    pub fn certainly_out_of_reach(&self, p: DVec3) -> bool {
+        !p.is_finite() || self.excluded(&self.reach_sphere(), p)
+    }
+
+    /// Whether the finite point `p` is proven out of reach (see [`Arm::exclusion`]).
+    fn excluded(&self, sphere: &ReachSphere, p: DVec3) -> bool {
+        self.exclusion(sphere, p).is_some()
+    }
+
+    /// The proven bound that the finite point `p` lies outside, as `(centre, r_min, r_max)`:
+    /// for a chain `sphere` (its [`Arm::reach_sphere`], the tighter bound, so named first),
+    /// then for both kinds the slack shell about the shoulder. Both bounds are proven, and
+    /// neither holds the other for every chain, so a chain checks both.
+    fn exclusion(&self, sphere: &ReachSphere, p: DVec3) -> Option<(DVec3, f64, f64)> {
+        if self.is_chain() && !sphere.contains(p) {
+            return Some((sphere.centre, 0.0, sphere.radius));
+        }
+        let (r_min, r_max) = self.slack_shell();
+        let s = self.shoulder();
+        let d = p.distance(s);
+        (!(r_min <= d && d <= r_max)).then_some((s, r_min.max(0.0), r_max))
+    }
+
     /// The shell widened by a rounding-level slack (1e-12 of the total length), so that points
     /// computed by [`Arm::end_effector`] on the shell's boundary still count as reachable.
     fn slack_shell(&self) -> (f64, f64) {
         let (r_min, r_max) = self.reach_shell();
-        let slack = 1e-12 * self.total_length();
+        let slack = crate::reach::SLACK * self.total_length();
         (r_min - slack, r_max + slack)
     }
 
@@ -416,17 +515,12 @@ impl Arm {
     ///
     /// Yaw-pitch arm: whether `p` lies in the reach shell around the shoulder (boundaries
     /// included, with a rounding-level slack of 1e-12 of the total length); **joint limits are
-    /// not considered.** Chain: whether `p` is inside the shell and the reference solver
-    /// reaches it within the limits from one of a few deterministic starts (as
+    /// not considered.** Chain: whether `p` is not [`Arm::certainly_out_of_reach`] and the
+    /// reference solver reaches it within the limits from one of a few deterministic starts (as
     /// [`Arm::box_in_reach`] does for each of its points); a false answer may be a miss of the
     /// solver near the workspace's boundary.
     pub fn can_reach(&self, p: DVec3) -> bool {
-        if !p.is_finite() {
-            return false;
-        }
-        let (r_min, r_max) = self.slack_shell();
-        let d = p.distance(self.shoulder());
-        if !(r_min <= d && d <= r_max) {
+        if self.certainly_out_of_reach(p) {
             return false;
         }
         match &self.kind {
@@ -459,7 +553,8 @@ impl Arm {
     /// A point of the box `[min, max]` that [`Arm::box_in_reach`] found out of reach, or `None`
     /// when it found every point in reach. Yaw-pitch arm: the box's point nearest to the
     /// shoulder if it is inside the inner shell, else its farthest corner if it is outside the
-    /// outer one. Chain: the first sampled point that no start reached. A box that is not
+    /// outer one. Chain: the first sampled point that is [`Arm::certainly_out_of_reach`], else
+    /// the first that no start reached. A box that is not
     /// finite or has `min > max` on some axis has no point in reach: `Some(min)`.
     pub fn unreachable_point(&self, min: DVec3, max: DVec3) -> Option<DVec3> {
         if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
@@ -470,9 +565,9 @@ impl Arm {
             Kind::Chain(c) => {
                 let k = BOX_SAMPLES_PER_AXIS;
                 let at = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * i as f64 / (k - 1) as f64;
-                // The shell bound on every sample first: a cheap failure to find before any solve.
-                let (r_min, r_max) = self.slack_shell();
-                let s = self.shoulder();
+                // The proven bounds on every sample first: a cheap failure to find before any
+                // solve.
+                let sphere = self.reach_sphere();
                 for ix in 0..k {
                     for iy in 0..k {
                         for iz in 0..k {
@@ -481,8 +576,7 @@ impl Arm {
                                 at(iy, min.y, max.y),
                                 at(iz, min.z, max.z),
                             );
-                            let d = p.distance(s);
-                            if !(r_min <= d && d <= r_max) {
+                            if self.excluded(&sphere, p) {
                                 return Some(p);
                             }
                         }
@@ -514,17 +608,144 @@ impl Arm {
             max_iterations: 500,
             ..DlsParams::default()
         };
-        let limits = chain.limits();
-        let primes = first_primes(limits.len());
-        let mut start = vec![0.0; limits.len()];
-        (0..REACH_STARTS).any(|k| {
-            for ((t, &[lo, hi]), &b) in start.iter_mut().zip(limits).zip(&primes) {
-                // k = 0 is the midpoint; then Halton points (index k in base b per joint).
-                let u = if k == 0 { 0.5 } else { halton(k, b) };
-                *t = lo + u * (hi - lo);
+        let mut starts = Starts::new(chain.limits());
+        (0..REACH_STARTS).any(|k| reference::solve(self, starts.get(k), p, &params).is_ok())
+    }
+
+    /// A posture within the joint limits that puts the end effector within `tolerance` of
+    /// `target`: for instance a home posture over the work space's centre, without writing
+    /// forward kinematics by hand. Deterministic: the same arm, target and tolerance give the
+    /// same angles, to the bit.
+    ///
+    /// The damped-least-squares reference ([`reference::solve`], which clamps every iterate to
+    /// the limits, at most 500 iterations) runs from each of 16 deterministic starts: the
+    /// limits' midpoint, then a Halton sequence over the limits (as [`Arm::box_in_reach`]
+    /// uses). A yaw-pitch arm without limits draws its starts from `[-pi, pi]` per joint.
+    ///
+    /// Of the solutions found, it returns the one farthest from the limits: the largest
+    /// smallest margin `min(theta - lo, hi - theta)` over the joints that can move, in radians,
+    /// ties going to the earlier start. The first success (from the midpoint) may well end
+    /// pressed against a limit where the solver clamped it; a margin in radians is how far
+    /// [`HomePostures`](crate::HomePostures) can spread around the posture before a limit
+    /// clips it. Without limits every solution ties, and the first is returned.
+    ///
+    /// ```
+    /// use kinematics::{Arm, DVec3};
+    ///
+    /// let arm = Arm::paper_five_joint();
+    /// let target = DVec3::new(0.5, 0.1, 0.2);
+    /// let theta = arm.posture_reaching(target, 1e-6).unwrap();
+    /// assert!(arm.end_effector(&theta).distance(target) < 1e-6);
+    /// assert!(arm.posture_reaching(DVec3::new(2.0, 0.0, 0.3), 1e-6).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// - [`KinematicsError::InvalidValue`]: `target` is not finite, or `tolerance` is not
+    ///   finite and `> 0`.
+    /// - [`KinematicsError::OutOfReach`]: `target` is [`Arm::certainly_out_of_reach`] (no
+    ///   solve is tried).
+    /// - [`KinematicsError::NoPosture`]: no start converged to within `tolerance`; the error
+    ///   names the point and how close the best attempt ended.
+    pub fn posture_reaching(
+        &self,
+        target: DVec3,
+        tolerance: f64,
+    ) -> Result<Vec<f64>, KinematicsError> {
+        if !target.is_finite() {
+            return Err(KinematicsError::invalid("target", "finite", target));
+        }
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(KinematicsError::invalid(
+                "tolerance",
+                "finite and > 0",
+                tolerance,
+            ));
+        }
+        let sphere = self.reach_sphere();
+        if let Some((centre, r_min, r_max)) = self.exclusion(&sphere, target) {
+            return Err(KinematicsError::OutOfReach {
+                point: target,
+                centre,
+                r_min,
+                r_max,
+            });
+        }
+        let params = DlsParams {
+            tolerance,
+            max_iterations: 500,
+            ..DlsParams::default()
+        };
+        let unlimited;
+        let limits = match self.joint_limits() {
+            Some(l) => l,
+            None => {
+                unlimited = vec![[-PI, PI]; self.joint_count()];
+                &unlimited
             }
-            reference::solve(self, &start, p, &params).is_ok()
+        };
+        let mut starts = Starts::new(limits);
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut closest = f64::INFINITY;
+        for k in 0..POSTURE_STARTS {
+            match reference::solve(self, starts.get(k), target, &params) {
+                Ok(theta) => {
+                    let margin = self.limit_margin(&theta);
+                    if best.as_ref().is_none_or(|(m, _)| margin > *m) {
+                        best = Some((margin, theta));
+                    }
+                }
+                Err(KinematicsError::DidNotConverge { residual, .. }) => {
+                    closest = closest.min(residual);
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        best.map(|(_, theta)| theta)
+            .ok_or(KinematicsError::NoPosture {
+                point: target,
+                tolerance,
+                closest,
+                starts: POSTURE_STARTS,
+            })
+    }
+
+    /// The smallest distance in radians from an angle to its limits over the joints that can
+    /// move (`lo < hi`); infinite without limits or moving joints.
+    fn limit_margin(&self, theta: &[f64]) -> f64 {
+        self.joint_limits().map_or(f64::INFINITY, |limits| {
+            limits
+                .iter()
+                .zip(theta)
+                .filter(|(l, _)| l[0] < l[1])
+                .map(|(&[lo, hi], &t)| (t - lo).min(hi - t))
+                .fold(f64::INFINITY, f64::min)
         })
+    }
+}
+
+/// The deterministic starts within limits: start 0 is the limits' midpoint, start `k >= 1`
+/// the `k`-th Halton point (one prime base per joint) scaled into them.
+struct Starts<'a> {
+    limits: &'a [[f64; 2]],
+    primes: Vec<usize>,
+    start: Vec<f64>,
+}
+
+impl<'a> Starts<'a> {
+    fn new(limits: &'a [[f64; 2]]) -> Self {
+        Starts {
+            limits,
+            primes: first_primes(limits.len()),
+            start: vec![0.0; limits.len()],
+        }
+    }
+
+    fn get(&mut self, k: usize) -> &[f64] {
+        for ((t, &[lo, hi]), &b) in self.start.iter_mut().zip(self.limits).zip(&self.primes) {
+            let u = if k == 0 { 0.5 } else { halton(k, b) };
+            *t = lo + u * (hi - lo);
+        }
+        &self.start
     }
 }
 

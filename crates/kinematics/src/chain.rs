@@ -190,23 +190,23 @@ impl ChainDescription {
 
 /// One joint's precomputed fixed part.
 #[derive(Clone, Debug, PartialEq)]
-struct Link {
+pub(crate) struct Link {
     /// `origin`'s translation and rotation.
-    trans: DVec3,
-    rot: DMat3,
+    pub(crate) trans: DVec3,
+    pub(crate) rot: DMat3,
     /// The unit axis in the joint's frame.
-    axis: DVec3,
+    pub(crate) axis: DVec3,
 }
 
 /// A validated chain with its fixed transforms precomputed, so that forward kinematics costs
 /// one rotation about a known unit axis per joint plus the fixed transform.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Chain {
-    base_rot: DMat3,
-    base_trans: DVec3,
-    links: Vec<Link>,
-    tip: DVec3,
-    limits: Vec<[f64; 2]>,
+    pub(crate) base_rot: DMat3,
+    pub(crate) base_trans: DVec3,
+    pub(crate) links: Vec<Link>,
+    pub(crate) tip: DVec3,
+    pub(crate) limits: Vec<[f64; 2]>,
     link_lengths: Vec<f64>,
     total_length: f64,
 }

@@ -1,5 +1,7 @@
 //! The crate's single error type.
 
+use glam::DVec3;
+
 /// Everything that can go wrong in this crate. Every variant about bad input names the field and
 /// the form it was expected to have.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -36,6 +38,38 @@ pub enum KinematicsError {
         residual: f64,
         /// The tolerance it was asked for, in metres.
         tolerance: f64,
+    },
+    /// A point that no posture puts the end effector at, for certain: it lies outside the arm's
+    /// proven reach ([`crate::Arm::certainly_out_of_reach`]).
+    #[error(
+        "the point {point} is out of the arm's reach: it is {distance} m from {centre}, and every posture puts the end effector between {r_min} and {r_max} m from there",
+        distance = point.distance(*centre)
+    )]
+    OutOfReach {
+        /// The point asked for, metres.
+        point: DVec3,
+        /// The centre of the proven bound it lies outside: a chain's reach sphere
+        /// ([`crate::Arm::reach_sphere`]) or the shoulder ([`crate::Arm::reach_shell`]).
+        centre: DVec3,
+        /// The least distance from `centre` that a posture can put the end effector at, metres.
+        r_min: f64,
+        /// The greatest, metres.
+        r_max: f64,
+    },
+    /// No posture within the joint limits was found that puts the end effector at a point:
+    /// the reference solver converged from none of its starts ([`crate::Arm::posture_reaching`]).
+    #[error(
+        "no posture within the joint limits was found that puts the end effector within {tolerance} m of the point {point}: the reference solver from {starts} deterministic starts ended {closest} m away at best"
+    )]
+    NoPosture {
+        /// The point asked for, metres.
+        point: DVec3,
+        /// The tolerance asked for, metres.
+        tolerance: f64,
+        /// The smallest distance to the point at which an attempt ended, metres.
+        closest: f64,
+        /// The number of starts tried.
+        starts: usize,
     },
     /// One target of a tracked path could not be reached.
     #[error("path target {index} failed: {source}")]

@@ -11,7 +11,10 @@
 //!   ([`ChainDescription`]), written by hand or read from a URDF ([`urdf::chain_from_urdf`]).
 //!
 //! This crate gives the end effector's position for given joint angles (what the cameras will
-//! look at), the analytic Jacobian, the reach of the arm (to place a work space inside it), the
+//! look at), the analytic Jacobian, the reach of the arm (to place a work space inside it: a
+//! proven bound, [`Arm::reach_sphere`] and [`Arm::certainly_out_of_reach`], and a sampled check
+//! that honours the limits, [`Arm::box_in_reach`]), a posture that puts the end effector at a
+//! given point ([`Arm::posture_reaching`], e.g. a home posture over the work space), the
 //! paper's tool pickup ([`Arm::with_tool`]), random initial postures ([`PostureSampler`]:
 //! the paper's *convex* ones, [`ConvexPostures`] and [`is_convex`], or ones around a home
 //! posture, [`HomePostures`]) and, kept apart in [`mod@reference`], a damped-least-squares
@@ -37,7 +40,8 @@
 //!   The end effector is the `tip` frame's origin, relative to the last joint's frame.
 //! - Every joint has limits; the shoulder is joint 0's origin, [`Arm::base_height`] its z,
 //!   [`Arm::link_lengths`] the (posture-independent) distances from joint to joint and to the
-//!   tip, and [`Arm::box_in_reach`] a sampled check that honours the limits.
+//!   tip, [`Arm::reach_sphere`] a proven bound on the tip's reach about a point on the first
+//!   moving joint's axis, and [`Arm::box_in_reach`] a sampled check that honours the limits.
 //!
 //! # Example
 //! ```
@@ -102,6 +106,7 @@ mod arm;
 mod chain;
 mod error;
 mod posture;
+mod reach;
 pub mod reference;
 pub mod urdf;
 
@@ -110,6 +115,7 @@ pub use chain::{ChainDescription, Frame, JointDescription};
 pub use error::KinematicsError;
 pub use glam::DVec3;
 pub use posture::{ConvexPostures, HomePostures, PostureSampler};
+pub use reach::ReachSphere;
 
 /// Deserializes a field that is there as `Some`, for the raw forms whose fields are all
 /// optional: unlike `Option`'s own impl it asks no `deserialize_option` of the format, which
