@@ -1,6 +1,7 @@
 //! Forward kinematics and the Jacobian: the paper's arm as the yaw-pitch kind and the same arm
 //! written as a general chain, and the shipped UR5 and Panda chains. Postures are pre-drawn
-//! within the limits (the RNG is not timed); each iteration does one posture.
+//! within the limits (the RNG is not timed); each iteration does one posture. Then the reach
+//! sphere of each arm, and the posture search for a work space's centre.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -103,5 +104,37 @@ fn kinematics(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kinematics);
+/// The proven reach sphere, and the posture search at the shipped configs' work-space centres
+/// (the UR5's tool flange, the Panda's hand).
+fn reach(c: &mut Criterion) {
+    let arms = arms();
+    let mut group = c.benchmark_group("reach_sphere");
+    for (name, arm) in &arms {
+        group.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| black_box(black_box(arm).reach_sphere()))
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("posture_reaching");
+    group.sample_size(20);
+    for (name, arm, centre) in [
+        (
+            "ur5-chain",
+            urdf("ur5.urdf", "base_link", "tool0"),
+            DVec3::new(0.525, 0.0, 0.15),
+        ),
+        (
+            "panda-chain",
+            urdf("panda.urdf", "panda_link0", "panda_hand_tcp"),
+            DVec3::new(0.475, 0.0, 0.2),
+        ),
+    ] {
+        group.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| black_box(arm.posture_reaching(black_box(centre), 1e-6)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, kinematics, reach);
 criterion_main!(benches);
