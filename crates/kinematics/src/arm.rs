@@ -430,8 +430,8 @@ impl Arm {
     /// on the joint axes, each pair of neighbours a fixed distance apart, consecutive terms
     /// combined through a joint where its limits or geometry provably shorten them (the proof
     /// is in [`ReachSphere`]'s docs). Both radii are widened by
-    /// a rounding-level slack (1e-12 of the arm's size). Computed on each call (microseconds
-    /// for a 7-joint chain).
+    /// a rounding-level slack (1e-12 of the arm's size). Computed on each call (tens of
+    /// microseconds for a 6- or 7-joint chain): keep it to test many points against.
     ///
     /// ```
     /// use kinematics::{Arm, DVec3, urdf::chain_from_urdf};

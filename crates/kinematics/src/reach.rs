@@ -24,7 +24,7 @@ use crate::chain::Chain;
 ///    moving joint's axis, say, costs nothing: choose `c_0` on it accordingly).
 /// 4. With `c_k = p_k + s_k a_k` (joint `k`'s origin and unit axis), each `L_k` is the norm of
 ///    an affine function of `(s_k, s_{k+1})`, so the sum is convex in `s`. It is minimised by
-///    iteratively reweighted least squares (a tridiagonal solve per step), keeping the best
+///    Newton's method on a smoothed sum (a tridiagonal solve per step), keeping the best
 ///    iterate; any `s` gives a valid bound, so an inexact minimum costs tightness, not truth.
 /// 5. Two consecutive terms through a joint `k >= 1` can be bounded together, using its limits.
 ///    Take `w = c_k - c_{k-1}` in joint `k`'s frame before its turn (both points are fixed in
@@ -72,8 +72,8 @@ impl ReachSphere {
 /// Relative rounding slack added to a radius, as the yaw-pitch arm's reach shell has.
 pub(crate) const SLACK: f64 = 1e-12;
 
-/// Reweighting rounds of the axis-point search; it usually settles in a few dozen.
-const IRLS_ROUNDS: usize = 200;
+/// Newton steps of the axis-point search per smoothing level; it usually settles in a few.
+const NEWTON_STEPS: usize = 50;
 
 /// A moving joint, relative to the previous moving joint's turned frame (or, for the first,
 /// to the world): the fixed rotation and translation to its own frame, its unit axis there,
@@ -108,15 +108,33 @@ fn moving_joints(chain: &Chain) -> (Vec<Moving>, DVec3) {
     (out, trans + rot * chain.tip)
 }
 
-/// The vectors `c_{k+1} - c_k` (and `tip - c_{m-1}` last), each in moving joint `k`'s frame,
-/// for the axis points `c_k = p_k + s[k] a_k`.
-fn gaps(joints: &[Moving], tip: DVec3, s: &[f64], out: &mut [DVec3]) {
-    for (k, (j, d)) in joints.iter().zip(out.iter_mut()).enumerate() {
-        let next = match joints.get(k + 1) {
-            Some(n) => n.trans + s[k + 1] * (n.rot * n.axis),
-            None => tip,
-        };
-        *d = next - s[k] * j.axis;
+/// The gaps `c_{k+1} - c_k` (and `tip - c_{m-1}` last), each in moving joint `k`'s turned
+/// frame, as affine functions of the axis offsets `s` (`c_k = p_k + s_k a_k`):
+/// `gap_k = base[k] - s_k axis[k] + s_{k+1} next[k]`, `next[m - 1]` being zero.
+struct Gaps {
+    base: Vec<DVec3>,
+    axis: Vec<DVec3>,
+    next: Vec<DVec3>,
+}
+
+impl Gaps {
+    fn new(joints: &[Moving], tip: DVec3) -> Gaps {
+        let after = |k: usize| joints.get(k + 1);
+        let m = joints.len();
+        Gaps {
+            base: (0..m).map(|k| after(k).map_or(tip, |n| n.trans)).collect(),
+            axis: joints.iter().map(|j| j.axis).collect(),
+            next: (0..m)
+                .map(|k| after(k).map_or(DVec3::ZERO, |n| n.rot * n.axis))
+                .collect(),
+        }
+    }
+
+    fn at(&self, s: &[f64], out: &mut [DVec3]) {
+        for (k, d) in out.iter_mut().enumerate() {
+            let next = s.get(k + 1).map_or(DVec3::ZERO, |&t| t * self.next[k]);
+            *d = self.base[k] - s[k] * self.axis[k] + next;
+        }
     }
 }
 
@@ -124,68 +142,95 @@ fn path_length(gaps: &[DVec3]) -> f64 {
     gaps.iter().map(|d| d.length()).sum()
 }
 
-/// Step 4: the axis offsets `s` minimising the sum of the gaps' lengths, by iteratively
-/// reweighted least squares from `s = 0` (the joints' origins), keeping the best iterate.
-fn axis_offsets(joints: &[Moving], tip: DVec3) -> Vec<f64> {
-    let m = joints.len();
+/// Step 4: the axis offsets `s` minimising the sum of the gaps' lengths, from `s = 0` (the
+/// joints' origins), keeping the best iterate. Damped Newton steps on the smoothed sum
+/// `sum_k sqrt(|gap_k|^2 + eps^2)` (its Hessian is tridiagonal: gap `k` involves only `s_k` and
+/// `s_{k+1}`), `eps` shrinking from 1e-3 to 1e-9 of the arm's size, since the true sum has kinks
+/// where a gap closes (axes that meet) and Newton converges fast only on smooth functions.
+fn axis_offsets(gaps: &Gaps) -> Vec<f64> {
+    let m = gaps.base.len();
     let mut s = vec![0.0; m];
     let mut d = vec![DVec3::ZERO; m];
-    gaps(joints, tip, &s, &mut d);
-    let mut best = (path_length(&d), s.clone());
-    let scale = best.0;
+    gaps.at(&s, &mut d);
+    let scale = path_length(&d);
+    let mut best = (scale, s.clone());
     if scale == 0.0 {
         return s;
     }
-    // Weights 1 / |gap|, floored so that a gap that closes does not blow the system up.
-    let floor = 1e-9 * scale;
-    let (mut diag, mut off, mut rhs) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-    // The constant part and the coefficient of s[k + 1] in gap k (the coefficient of s[k] is
-    // -a_k).
-    let consts: Vec<DVec3> = (0..m)
-        .map(|k| joints.get(k + 1).map_or(tip, |n| n.trans))
-        .collect();
-    let next_axes: Vec<DVec3> = (0..m)
-        .map(|k| joints.get(k + 1).map_or(DVec3::ZERO, |n| n.rot * n.axis))
-        .collect();
-    for _ in 0..IRLS_ROUNDS {
-        diag.fill(0.0);
-        off.fill(0.0);
-        rhs.fill(0.0);
-        for k in 0..m {
-            let w = 1.0 / d[k].length().max(floor);
-            let (a, b, r) = (joints[k].axis, next_axes[k], consts[k]);
-            // Normal equations of sum_k w_k |r_k - s_k a_k + s_{k+1} b_k|^2.
-            diag[k] += w;
-            rhs[k] += w * a.dot(r);
-            if k + 1 < m {
-                diag[k + 1] += w;
-                off[k] -= w * a.dot(b);
-                rhs[k + 1] -= w * b.dot(r);
+    let smoothed = |d: &[DVec3], eps: f64| -> f64 {
+        d.iter()
+            .map(|g| (g.length_squared() + eps * eps).sqrt())
+            .sum()
+    };
+    let (mut diag, mut off, mut step) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    let mut grad = vec![0.0; m];
+    let (mut trial, mut trial_gaps) = (vec![0.0; m], vec![DVec3::ZERO; m]);
+    let mut eps = 1e-3 * scale;
+    while eps >= 1e-9 * scale {
+        for _ in 0..NEWTON_STEPS {
+            diag.fill(0.0);
+            off.fill(0.0);
+            grad.fill(0.0);
+            for k in 0..m {
+                let g = d[k];
+                let f = (g.length_squared() + eps * eps).sqrt();
+                // The Hessian of sqrt(|g|^2 + eps^2) in g is (I - g g^T / f^2) / f; the
+                // coefficients of s_k and s_{k+1} in gap k are u = -a_k and v.
+                let (u, v) = (-gaps.axis[k], gaps.next[k]);
+                let hess = |x: DVec3, y: DVec3| (x.dot(y) - x.dot(g) * y.dot(g) / (f * f)) / f;
+                diag[k] += hess(u, u);
+                grad[k] += u.dot(g) / f;
+                if k + 1 < m {
+                    diag[k + 1] += hess(v, v);
+                    off[k] += hess(u, v);
+                    grad[k + 1] += v.dot(g) / f;
+                }
+            }
+            for (x, g) in step.iter_mut().zip(&grad) {
+                *x = -g;
+            }
+            if !solve_tridiagonal(&diag, &off, &mut step) {
+                break;
+            }
+            let slope: f64 = grad.iter().zip(&step).map(|(g, x)| g * x).sum();
+            // Newton's decrement: -slope / 2 estimates how far the smoothed sum is from its
+            // minimum.
+            if slope.is_nan() || slope >= -1e-13 * scale {
+                break;
+            }
+            let now = smoothed(&d, eps);
+            let mut t = 1.0;
+            let accepted = loop {
+                for ((x, s), dx) in trial.iter_mut().zip(&s).zip(&step) {
+                    *x = s + t * dx;
+                }
+                gaps.at(&trial, &mut trial_gaps);
+                if smoothed(&trial_gaps, eps) <= now + 1e-4 * t * slope {
+                    break true;
+                }
+                t *= 0.5;
+                if t < 1e-10 {
+                    break false;
+                }
+            };
+            if !accepted {
+                break;
+            }
+            s.copy_from_slice(&trial);
+            d.copy_from_slice(&trial_gaps);
+            let length = path_length(&d);
+            if length < best.0 {
+                best = (length, s.clone());
             }
         }
-        if !solve_tridiagonal(&diag, &off, &mut rhs) {
-            break;
-        }
-        s.copy_from_slice(&rhs);
-        gaps(joints, tip, &s, &mut d);
-        let length = path_length(&d);
-        if !length.is_finite() {
-            break;
-        }
-        let gain = best.0 - length;
-        if gain > 0.0 {
-            best = (length, s.clone());
-        }
-        if gain <= 1e-15 * scale {
-            break;
-        }
+        eps *= 1e-3;
     }
     best.1
 }
 
 /// Solves the symmetric tridiagonal system with diagonal `diag` and off-diagonal `off[k]`
-/// (between `k` and `k + 1`) in place of `rhs` (Thomas' algorithm; the system is diagonally
-/// dominant). False if a pivot vanishes.
+/// (between `k` and `k + 1`) in place of `rhs` (Thomas' algorithm, stable for the positive
+/// definite systems here). False if a pivot is not positive.
 fn solve_tridiagonal(diag: &[f64], off: &[f64], rhs: &mut [f64]) -> bool {
     let m = diag.len();
     let mut c = vec![0.0; m];
@@ -245,7 +290,7 @@ fn split_bound(joints: &[Moving], d: &[DVec3]) -> f64 {
     best[m]
 }
 
-/// The chain's reach sphere (the module docs give the proof).
+/// The chain's reach sphere (the proof is in [`ReachSphere`]'s docs).
 pub(crate) fn chain_reach_sphere(chain: &Chain) -> ReachSphere {
     let (joints, tip) = moving_joints(chain);
     let Some(first) = joints.first() else {
@@ -255,9 +300,10 @@ pub(crate) fn chain_reach_sphere(chain: &Chain) -> ReachSphere {
             radius: SLACK * tip.length(),
         };
     };
-    let s = axis_offsets(&joints, tip);
+    let gaps = Gaps::new(&joints, tip);
+    let s = axis_offsets(&gaps);
     let mut d = vec![DVec3::ZERO; joints.len()];
-    gaps(&joints, tip, &s, &mut d);
+    gaps.at(&s, &mut d);
     let radius = split_bound(&joints, &d);
     let centre = first.trans + s[0] * (first.rot * first.axis);
     // Rounding in the forward kinematics grows with the coordinates' size, not only the arm's.
