@@ -429,9 +429,9 @@ impl Arm {
     /// the first moving joint's axis and a bound by the triangle inequality over points chosen
     /// on the joint axes, each pair of neighbours a fixed distance apart, consecutive terms
     /// combined through a joint where its limits or geometry provably shorten them (the proof
-    /// is in [`ReachSphere`]'s docs). Both radii are widened by
-    /// a rounding-level slack (1e-12 of the arm's size). Computed on each call (tens of
-    /// microseconds for a 6- or 7-joint chain): keep it to test many points against.
+    /// is in [`ReachSphere`]'s docs). Both radii are widened by a rounding-level slack (1e-12
+    /// of the arm's size). Computed on each call (tens of microseconds for a 6- or 7-joint
+    /// chain): keep it to test many points against.
     ///
     /// ```
     /// use kinematics::{Arm, DVec3, urdf::chain_from_urdf};
@@ -471,7 +471,9 @@ impl Arm {
     ///
     /// Yaw-pitch arm: `p` lies outside the reach shell ([`Arm::reach_shell`], with its
     /// rounding slack), beyond the links' sum or inside the hole that a long link leaves around
-    /// the shoulder. Chain: `p` lies outside [`Arm::reach_sphere`].
+    /// the shoulder. Chain: `p` lies outside [`Arm::reach_sphere`], or farther from the
+    /// shoulder than [`Arm::total_length`] (with the same slack): both bounds are proven, and
+    /// for an odd chain the second can cut where the first does not.
     ///
     /// ```
     /// use kinematics::{Arm, DVec3};
