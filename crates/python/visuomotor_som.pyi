@@ -23,6 +23,19 @@ class Verdict(TypedDict):
     final_error: float
     level: float
     cause: Optional[str]
+    measured_as: Optional[str]
+
+class TestError(TypedDict):
+    """The test protocol's checkpoints: 500 held-out targets, learning off."""
+
+    trial: npt.NDArray[np.int64]
+    """(C,) the checkpoints, trials learnt (0: the initial map)."""
+    median_m: _F64
+    """(C, K + 1): column k after k corrections (0: the gross move), metres."""
+    p90_m: _F64
+    worst_m: _F64
+    within_1mm: _F64
+    """(C, K + 1): the share of targets within 1 mm."""
 
 class Origin(TypedDict):
     seed: int
@@ -77,7 +90,7 @@ class Reaches:
         """(N, joints) float64: the posture of the gross move (theta_s), radians."""
     @property
     def final(self) -> _F64:
-        """(N, joints) float64: the posture after the fine move (eq. 1), radians."""
+        """(N, joints) float64: the posture the arm ends in, radians."""
     @property
     def position(self) -> _F64:
         """(N, 3) float64: where the end effector ends, metres."""
@@ -94,8 +107,19 @@ class Reaches:
     def flagged(self) -> npt.NDArray[np.bool_]:
         """(N,) bool: whether the target has warnings."""
     @property
+    def status(self) -> list[str]:
+        """Per target: "reached", "target_unseen" (the arm did not move) or "lost"."""
+    @property
+    def corrections(self) -> npt.NDArray[np.int64]:
+        """(N,) int64: the corrections each final posture holds."""
+    @property
+    def steps_error_m(self) -> _F64:
+        """(N, corrections + 1) float64: the error after the gross move and after each
+        correction, metres (after the reach stopped: its final error)."""
+    @property
     def warnings(self) -> list[list[str]]:
-        """Per target: outside the work space, below the table, out of reach, not seen."""
+        """Per target: the map did not converge, outside the work space, below the table,
+        out of reach, not seen."""
     @property
     def d(self) -> float:
         """The work space's size D, metres."""
@@ -111,9 +135,16 @@ class Map:
         """Write the same map.json as vmc train (atomically)."""
     def to_json(self) -> str:
         """The text save() writes."""
-    def reach(self, targets: _F64) -> Reaches:
-        """Reach targets, a float64 array (N, 3) or (3,) (as (1, 3)), metres, learning off.
-        TypeError for other dtypes or non-arrays, ValueError for other shapes or non-finite values."""
+    def reach(
+        self,
+        targets: npt.ArrayLike,
+        corrections: int = 3,
+        until_mm: Optional[float] = None,
+    ) -> Reaches:
+        """Reach targets (anything np.asarray(t, dtype=np.float64) accepts, shape (N, 3) or (3,)
+        as (1, 3), metres), learning off, with up to `corrections` visual corrections (1: the
+        paper's reach), each undone when it does not help, stopping once within `until_mm`.
+        TypeError for what does not convert, ValueError for other shapes or non-finite values."""
     @property
     def setup(self) -> Setup: ...
     @property
@@ -139,6 +170,9 @@ class Map:
         """(trials, 2) float64: error and gross error per trial, fractions of D, NaN where the
         target was unseen; None for a loaded map (a copy)."""
     @property
+    def test_error(self) -> Optional[TestError]:
+        """The test protocol of a map trained in this process; None for a loaded map."""
+    @property
     def verdict(self) -> Optional[Verdict]: ...
     @property
     def origin(self) -> Optional[Origin]: ...
@@ -150,8 +184,11 @@ def train(
     seed: int = 0,
     trials: Optional[int] = None,
     progress: Optional[Callable[[int, int], object]] = None,
+    test: bool = True,
 ) -> Map:
     """Train a fresh map: the same numbers as `vmc train --seed SEED --trials TRIALS`, to the
-    bit. Releases the GIL; every 1000 trials calls progress(done, total) and checks for Ctrl-C
-    (KeyboardInterrupt). An exception from progress stops training and propagates."""
+    bit; with `test`, the map is tested as vmc train tests it (Map.test_error) and judged on
+    that. Releases the GIL; every 1000 trials calls progress(done, total) and checks for Ctrl-C
+    (KeyboardInterrupt). An exception from progress stops training and propagates. ValueError
+    names `seed` or `trials` when out of range."""
 

@@ -29,7 +29,7 @@ pub enum KinematicsError {
     /// The reference solver ran out of iterations (or stalled) before the residual fell below
     /// the tolerance, e.g. because the target is out of reach.
     #[error(
-        "reference solver did not converge: residual {residual} m after {iterations} iterations (tolerance {tolerance} m)"
+        "reference solver did not converge: residual {residual:.4e} m after {iterations} iterations (tolerance {tolerance:.1e} m)"
     )]
     DidNotConverge {
         /// Iterations spent.
@@ -42,7 +42,7 @@ pub enum KinematicsError {
     /// A point that no posture puts the end effector at, for certain: it lies outside the arm's
     /// proven reach ([`crate::Arm::certainly_out_of_reach`]).
     #[error(
-        "the point {point} is out of the arm's reach: it is {distance} m from {centre}, and every posture puts the end effector between {r_min} and {r_max} m from there",
+        "the point {point:.4} is out of the arm's reach: it is {distance:.4} m from {centre:.4}, and every posture puts the end effector between {r_min:.4} and {r_max:.4} m from there",
         distance = point.distance(*centre)
     )]
     OutOfReach {
@@ -59,7 +59,7 @@ pub enum KinematicsError {
     /// No posture within the joint limits was found that puts the end effector at a point:
     /// the reference solver converged from none of its starts ([`crate::Arm::posture_reaching`]).
     #[error(
-        "no posture within the joint limits was found that puts the end effector within {tolerance} m of the point {point}: the reference solver from {starts} deterministic starts ended {closest} m away at best"
+        "no posture within the joint limits was found that puts the end effector within {tolerance:.1e} m of the point {point:.4}: the reference solver from {starts} deterministic starts ended {closest:.4} m away at best"
     )]
     NoPosture {
         /// The point asked for, metres.

@@ -414,7 +414,7 @@ fn posture_search_errors_name_the_point() {
             if point == far && r_max < 1.0),
         "{e:?}"
     );
-    assert!(e.to_string().contains("[1.1, 0, 0.2]"), "{e}");
+    assert!(e.to_string().contains("[1.1000, 0.0000, 0.2000]"), "{e}");
 
     // A yaw limited to +-0.5 rad then a 0.5 m pitch arm: a point behind the base is inside the
     // reach sphere but no posture gets there.
@@ -441,7 +441,7 @@ fn posture_search_errors_name_the_point() {
             if point == behind && closest > 0.5),
         "{e:?}"
     );
-    assert!(e.to_string().contains("[-0.4, 0, 0.3]"), "{e}");
+    assert!(e.to_string().contains("[-0.4000, 0.0000, 0.3000]"), "{e}");
     // In front it finds one, within the limits.
     let front = arm.end_effector(&[0.2, 0.3]);
     let theta = arm.posture_reaching(front, 1e-6).unwrap();

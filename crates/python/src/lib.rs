@@ -12,14 +12,16 @@ use std::path::{Path, PathBuf};
 
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyReadonlyArrayDyn,
-    PyUntypedArray, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn, PyUntypedArray,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use runs::config::{Config, ConfigError, MAX_TRIALS};
 use runs::maps as reach;
+use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions, Status};
+use runs::test_protocol::Plan;
 use runs::trainer::{self, Keep};
 
 /// The paper's setup, `configs/redundant-5dof.toml`, as shipped.
@@ -201,6 +203,8 @@ struct PyMap {
     map: reach::Map,
     /// Per trial (error, gross error) as fractions of D, for a map trained in this process.
     curve: Option<(Vec<f64>, Vec<f64>)>,
+    /// The test protocol's checkpoints, for a map trained in this process.
+    test: Option<runs::test_protocol::TestCurve>,
 }
 
 impl PyMap {
@@ -235,7 +239,11 @@ impl PyMap {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let map = py.detach(|| reach::load(&path, None)).map_err(runs_error)?;
-        Ok(Self { map, curve: None })
+        Ok(Self {
+            map,
+            curve: None,
+            test: None,
+        })
     }
 
     /// save(path) -> None
@@ -259,69 +267,39 @@ impl PyMap {
     /// Reaches each target with the map, learning off: the gross move to the winner's posture,
     /// then the fine move (eq. 1), as `vmc reach` does.
     ///
-    /// targets: a NumPy float64 array of shape (N, 3) (metres; any strides, C-contiguous or
-    /// not), or (3,) for one target (treated as (1, 3): the result still has N = 1 rows). Other
-    /// dtypes and non-arrays raise TypeError (convert with `np.asarray(t, dtype=np.float64)`);
-    /// other shapes and non-finite coordinates raise ValueError. A target the cameras cannot
-    /// see is not an error: its row holds winner -1 and NaN, and its warnings say why.
-    fn reach(&self, py: Python<'_>, targets: &Bound<'_, PyAny>) -> PyResult<PyReaches> {
+    /// reach(targets, corrections=3, until_mm=None) -> Reaches
+    ///
+    /// Reaches every target with learning off: the gross move, then up to `corrections` visual
+    /// corrections with the winner's Jacobian, each undone when it does not bring what the
+    /// cameras see closer (1 is the paper's reach; 0 the gross move alone), stopping early once
+    /// the cameras see the end effector within `until_mm` millimetres' worth of the target.
+    ///
+    /// targets: anything `np.asarray(targets, dtype=np.float64)` accepts, of shape (N, 3)
+    /// (metres) or (3,) for one target (treated as (1, 3)): lists, tuples, float32 or int
+    /// arrays. What cannot be converted raises TypeError; other shapes and non-finite
+    /// coordinates raise ValueError. A target the cameras cannot see is not an error: its row
+    /// has status "target_unseen", winner -1 and NaN, and its warnings say why.
+    #[pyo3(signature = (targets, corrections = DEFAULT_CORRECTIONS, until_mm = None))]
+    fn reach(
+        &self,
+        py: Python<'_>,
+        targets: &Bound<'_, PyAny>,
+        corrections: usize,
+        until_mm: Option<f64>,
+    ) -> PyResult<PyReaches> {
         let points = targets_of(targets)?;
+        let options = ReachOptions {
+            corrections,
+            until_m: until_mm.map(|mm| mm / 1000.0),
+        };
+        options
+            .validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let map = &self.map;
-        let rows: Vec<Result<reach::Reach, String>> = py.detach(|| {
-            points
-                .iter()
-                .map(|&p| reach::reach(map, p).map_err(|e| e.to_string()))
-                .collect()
-        });
-        let n = rows.len();
-        let joints = map.network.joints();
-        let d = map.setup.config.work_space.linear_dimension();
-        let mut winner = Array1::<i64>::from_elem(n, -1);
-        let mut gross = Array2::<f64>::from_elem((n, joints), f64::NAN);
-        let mut fine = Array2::<f64>::from_elem((n, joints), f64::NAN);
-        let mut position = Array2::<f64>::from_elem((n, 3), f64::NAN);
-        let mut error_m = Array1::<f64>::from_elem(n, f64::NAN);
-        let mut error_d = Array1::<f64>::from_elem(n, f64::NAN);
-        let mut gross_error_m = Array1::<f64>::from_elem(n, f64::NAN);
-        let mut warnings = Vec::with_capacity(n);
-        for (i, (row, &p)) in rows.into_iter().zip(&points).enumerate() {
-            match row {
-                Ok(r) => {
-                    winner[i] = i64::try_from(r.winner).expect("a neuron index fits in i64");
-                    gross.row_mut(i).assign(&Array1::from(r.gross_posture));
-                    fine.row_mut(i).assign(&Array1::from(r.final_posture));
-                    position
-                        .row_mut(i)
-                        .assign(&Array1::from(r.final_position.to_vec()));
-                    error_m[i] = r.error_m;
-                    error_d[i] = r.error_fraction_of_d;
-                    gross_error_m[i] = r.gross_error_m;
-                    warnings.push(r.warnings);
-                }
-                Err(e) => {
-                    let mut w = reach::target_warnings(&map.setup, p.into());
-                    w.push(e);
-                    warnings.push(w);
-                }
-            }
-        }
-        let flagged: Array1<bool> = warnings.iter().map(|w| !w.is_empty()).collect();
-        Ok(PyReaches {
-            targets: Array2::from_shape_vec((n, 3), points.concat())
-                .expect("3 numbers per target")
-                .into_pyarray(py)
-                .unbind(),
-            winner: winner.into_pyarray(py).unbind(),
-            gross: gross.into_pyarray(py).unbind(),
-            final_posture: fine.into_pyarray(py).unbind(),
-            position: position.into_pyarray(py).unbind(),
-            error_m: error_m.into_pyarray(py).unbind(),
-            error_d: error_d.into_pyarray(py).unbind(),
-            gross_error_m: gross_error_m.into_pyarray(py).unbind(),
-            flagged: flagged.into_pyarray(py).unbind(),
-            warnings,
-            d,
-        })
+        let rows = py
+            .detach(|| reaching::reach_all(map, &points, &options))
+            .map_err(runs_error)?;
+        Ok(PyReaches::new(py, map, &points, rows, corrections))
     }
 
     /// The setup the map reaches in (a Setup: the one it was trained on, from its file).
@@ -394,10 +372,45 @@ impl PyMap {
         Some(curve.into_pyarray(py))
     }
 
-    /// The trainer's verdict: a dict {"converged": bool, "final_error": float (the mean error
-    /// of the last 100 trials, a fraction of D), "level": float (the level it was judged
-    /// against, 0.01), "cause": str or None (what a diagnosis found when it did not
-    /// converge)}, or None if the map was not judged.
+    /// The test protocol of a map trained in this process (None for a map from `Map.load`, or
+    /// trained with `test=False`): a dict of new float64 arrays, "trial" (C,) the checkpoints
+    /// (trials learnt, 0 the initial map), and (C, K + 1) arrays "median_m", "p90_m", "worst_m"
+    /// (metres) and "within_1mm" (a share), column k after k corrections (0: the gross move), on
+    /// 500 held-out targets with learning off.
+    #[getter]
+    fn test_error<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(curve) = &self.test else {
+            return Ok(None);
+        };
+        let c = curve.checkpoints.len();
+        let k = curve.checkpoints.first().map_or(1, |c| c.by_k.len());
+        let d = PyDict::new(py);
+        let trials: Array1<i64> = curve
+            .checkpoints
+            .iter()
+            .map(|c| i64::try_from(c.trial).expect("a trial count fits in i64"))
+            .collect();
+        d.set_item("trial", trials.into_pyarray(py))?;
+        let column = |f: fn(&runs::test_protocol::Errors) -> f64| {
+            let flat: Vec<f64> = curve
+                .checkpoints
+                .iter()
+                .flat_map(|c| c.by_k.iter().map(f))
+                .collect();
+            Array2::from_shape_vec((c, k), flat).expect("K + 1 numbers per checkpoint")
+        };
+        d.set_item("median_m", column(|e| e.median_m).into_pyarray(py))?;
+        d.set_item("p90_m", column(|e| e.p90_m).into_pyarray(py))?;
+        d.set_item("worst_m", column(|e| e.worst_m).into_pyarray(py))?;
+        d.set_item("within_1mm", column(|e| e.within_1mm).into_pyarray(py))?;
+        Ok(Some(d))
+    }
+
+    /// The trainer's verdict: a dict {"converged": bool, "final_error": float (a fraction of
+    /// D, as "measured_as" says: the median test error after one correction on held-out
+    /// targets, learning off, for maps trained since the test protocol), "level": float (the
+    /// level it was judged against, 0.01), "cause": str or None (what a diagnosis found when it
+    /// did not converge), "measured_as": str or None}, or None if the map was not judged.
     #[getter]
     fn verdict<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(v) = &self.map.verdict else {
@@ -408,6 +421,7 @@ impl PyMap {
         d.set_item("final_error", v.final_error)?;
         d.set_item("level", v.level)?;
         d.set_item("cause", v.cause.clone())?;
+        d.set_item("measured_as", v.measured_as.clone())?;
         Ok(Some(d))
     }
 
@@ -452,42 +466,34 @@ impl PyMap {
     }
 }
 
-/// The targets of `reach`: a float64 array (N, 3) or (3,), checked.
+/// The targets of `reach`: anything `np.asarray(obj, dtype=np.float64)` converts, of shape
+/// (N, 3) or (3,), every coordinate finite.
 fn targets_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
     let py = obj.py();
-    let Ok(untyped) = obj.cast::<PyUntypedArray>() else {
-        return Err(PyTypeError::new_err(format!(
-            "targets must be a NumPy array of float64 with shape (N, 3) or (3,), got {}; \
-             convert with np.asarray(targets, dtype=np.float64)",
-            obj.get_type().name()?
-        )));
-    };
-    let dtype = untyped.dtype();
-    if !dtype.is_equiv_to(&numpy::dtype::<f64>(py)) {
-        return Err(PyTypeError::new_err(format!(
-            "targets must have dtype float64, got {}; convert with targets.astype(np.float64)",
-            dtype.str()?
-        )));
-    }
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    let array = np
+        .call_method("asarray", (obj,), Some(&kwargs))
+        .map_err(|e| {
+            PyTypeError::new_err(format!(
+                "targets must be convertible to a float64 array of shape (N, 3) or (3,) (what \
+             np.asarray(targets, dtype=np.float64) accepts), got {}: {e}",
+                obj.get_type()
+                    .name()
+                    .map_or_else(|_| "?".into(), |n| n.to_string())
+            ))
+        })?;
+    let untyped = array.cast::<PyUntypedArray>()?;
     let shape = untyped.shape().to_vec();
-    let ok = matches!(shape.as_slice(), [3] | [_, 3]);
-    if !ok {
+    if !matches!(shape.as_slice(), [3] | [_, 3]) {
         return Err(PyValueError::new_err(format!(
             "targets must have shape (N, 3) or (3,) (x, y, z in metres), got {shape:?}"
         )));
     }
-    let ro: PyReadonlyArrayDyn<'_, f64> = obj.extract()?;
-    let view = ro.as_array();
-    let rows = if shape.len() == 1 {
-        view.into_shape_with_order((1, 3))
-            .map_err(|e| PyValueError::new_err(e.to_string()))?
-            .to_owned()
-    } else {
-        view.into_dimensionality::<numpy::Ix2>()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?
-            .to_owned()
-    };
-    rows.outer_iter()
+    let ro: PyReadonlyArrayDyn<'_, f64> = array.extract()?;
+    let flat: Vec<f64> = ro.as_array().iter().copied().collect();
+    flat.chunks_exact(3)
         .enumerate()
         .map(|(i, r)| {
             let p = [r[0], r[1], r[2]];
@@ -515,7 +521,7 @@ struct PyReaches {
     /// The posture of the gross move (theta_s), (N, joints) float64, radians.
     #[pyo3(get)]
     gross: Py<PyArray2<f64>>,
-    /// The posture after the fine move (eq. 1), (N, joints) float64, radians.
+    /// The posture the arm ends in, (N, joints) float64, radians.
     #[pyo3(get, name = "final")]
     final_posture: Py<PyArray2<f64>>,
     /// Where the end effector ends, (N, 3) float64, metres.
@@ -533,13 +539,94 @@ struct PyReaches {
     /// Whether a target has warnings, (N,) bool.
     #[pyo3(get)]
     flagged: Py<PyArray1<bool>>,
-    /// Per target, what the user should know (list of N lists of str): outside the trained
-    /// work space, below the table, out of the arm's reach, not seen by the cameras.
+    /// What became of each target (list of N str): "reached", "target_unseen" (the arm did not
+    /// move) or "lost" (the cameras lost the end effector after the gross move).
+    #[pyo3(get)]
+    status: Vec<&'static str>,
+    /// The corrections each final posture holds, (N,) int64 (after an undone one).
+    #[pyo3(get)]
+    corrections: Py<PyArray1<i64>>,
+    /// The error after each step, (N, corrections + 1) float64, metres: column 0 after the gross
+    /// move, column k after the k-th correction; after the reach stopped, its final error.
+    #[pyo3(get)]
+    steps_error_m: Py<PyArray2<f64>>,
+    /// Per target, what the user should know (list of N lists of str): the map did not converge,
+    /// the target is outside the trained work space, below the table, out of the arm's reach,
+    /// not seen by the cameras.
     #[pyo3(get)]
     warnings: Vec<Vec<String>>,
     /// The work space's size D, metres (float).
     #[pyo3(get)]
     d: f64,
+}
+
+impl PyReaches {
+    /// The arrays of `rows`, one per target of `points`, reached with at most `k` corrections.
+    fn new(
+        py: Python<'_>,
+        map: &reach::Map,
+        points: &[[f64; 3]],
+        rows: Vec<reaching::Reach>,
+        k: usize,
+    ) -> Self {
+        let n = rows.len();
+        let joints = map.network.joints();
+        let nan1 = || Array1::<f64>::from_elem(n, f64::NAN);
+        let nan2 = |w| Array2::<f64>::from_elem((n, w), f64::NAN);
+        let mut winner = Array1::<i64>::from_elem(n, -1);
+        let mut corrections = Array1::<i64>::zeros(n);
+        let (mut gross, mut fine, mut position) = (nan2(joints), nan2(joints), nan2(3));
+        let (mut error_m, mut error_d, mut gross_error_m) = (nan1(), nan1(), nan1());
+        let mut steps = nan2(k + 1);
+        let (mut warnings, mut status) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let as_i64 = |x: usize| i64::try_from(x).expect("a count fits in i64");
+        for (i, r) in rows.into_iter().enumerate() {
+            if let (Some(s), Some(p), Some(e), Some(ed), Some(g)) = (
+                r.winner,
+                r.final_position,
+                r.error_m,
+                r.error_fraction_of_d,
+                r.gross_error_m,
+            ) {
+                winner[i] = as_i64(s);
+                gross.row_mut(i).assign(&Array1::from(r.gross_posture));
+                fine.row_mut(i).assign(&Array1::from(r.final_posture));
+                position.row_mut(i).assign(&Array1::from(p.to_vec()));
+                (error_m[i], error_d[i], gross_error_m[i]) = (e, ed, g);
+                corrections[i] = as_i64(r.corrections);
+                // A step the reach did not get to holds the error it ended with.
+                for (j, cell) in steps.row_mut(i).iter_mut().enumerate() {
+                    *cell = if j <= r.corrections { r.errors_m[j] } else { e };
+                }
+            }
+            status.push(match r.status {
+                Status::Reached => "reached",
+                Status::TargetUnseen => "target_unseen",
+                Status::Lost => "lost",
+            });
+            warnings.push(r.warnings);
+        }
+        let flagged: Array1<bool> = warnings.iter().map(|w| !w.is_empty()).collect();
+        PyReaches {
+            targets: Array2::from_shape_vec((n, 3), points.concat())
+                .expect("3 numbers per target")
+                .into_pyarray(py)
+                .unbind(),
+            winner: winner.into_pyarray(py).unbind(),
+            gross: gross.into_pyarray(py).unbind(),
+            final_posture: fine.into_pyarray(py).unbind(),
+            position: position.into_pyarray(py).unbind(),
+            error_m: error_m.into_pyarray(py).unbind(),
+            error_d: error_d.into_pyarray(py).unbind(),
+            gross_error_m: gross_error_m.into_pyarray(py).unbind(),
+            flagged: flagged.into_pyarray(py).unbind(),
+            status,
+            corrections: corrections.into_pyarray(py).unbind(),
+            steps_error_m: steps.into_pyarray(py).unbind(),
+            warnings,
+            d: map.setup.config.work_space.linear_dimension(),
+        }
+    }
 }
 
 #[pymethods]
@@ -569,21 +656,21 @@ impl PyReaches {
 /// (KeyboardInterrupt stops training and propagates). Raises ValueError if trials is not
 /// 1 ..= 100 000 000.
 #[pyfunction]
-#[pyo3(signature = (setup, seed = 0, trials = None, progress = None))]
+#[pyo3(signature = (setup, seed = None, trials = None, progress = None, test = true))]
 fn train(
     py: Python<'_>,
     setup: &Bound<'_, PySetup>,
-    seed: u64,
-    trials: Option<u64>,
+    seed: Option<&Bound<'_, PyAny>>,
+    trials: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<PyAny>>,
+    test: bool,
 ) -> PyResult<PyMap> {
     let setup = &setup.get().inner;
-    let trials = trials.unwrap_or(setup.config.trials);
-    if !(1..=MAX_TRIALS).contains(&trials) {
-        return Err(PyValueError::new_err(format!(
-            "trials must be 1 ..= {MAX_TRIALS}, got {trials}"
-        )));
-    }
+    let seed = seed.map_or(Ok(0), |s| whole(s, "seed", 0..=u64::MAX))?;
+    let trials = match trials {
+        Some(t) => whole(t, "trials", 1..=MAX_TRIALS)?,
+        None => setup.config.trials,
+    };
     if let Some(p) = &progress
         && !p.bind(py).is_callable()
     {
@@ -597,7 +684,10 @@ fn train(
             setup,
             seed,
             trials,
-            &Keep::default(),
+            &Keep {
+                test: test.then(|| Plan::default_for(trials)),
+                ..Keep::default()
+            },
             TRAINER,
             CHECK_EVERY,
             |done| {
@@ -620,23 +710,48 @@ fn train(
             e => runs_error(e),
         })?;
         match flow {
-            ControlFlow::Continue(t) => Ok((t.run, t.map)),
+            ControlFlow::Continue(t) => Ok(t),
             ControlFlow::Break(e) => Err(e),
         }
     })?;
-    let (r, file) = trained;
-    let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
-    let map = reach::Map {
-        network: r.trained,
-        setup: setup.clone(),
-        warnings: reach::map_warnings(verdict.as_ref()),
-        origin,
-        verdict,
-    };
+    let file = trained.map;
+    let r = trained.run;
+    let map = reach::Map::new(r.trained, setup.clone(), file.origin, file.verdict);
     Ok(PyMap {
         map,
         curve: Some((r.errors, r.errors_gross)),
+        test: trained.test,
     })
+}
+
+/// A whole-number argument in `range`: ValueError naming it when out of range (a negative int),
+/// TypeError when it is not an int (a float, a bool, a string).
+fn whole(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    range: std::ops::RangeInclusive<u64>,
+) -> PyResult<u64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an int, got bool"
+        )));
+    }
+    let Ok(x) = obj.extract::<i128>() else {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an int, got {}",
+            obj.get_type().name()?
+        )));
+    };
+    u64::try_from(x)
+        .ok()
+        .filter(|x| range.contains(x))
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "{name} must be {} ..= {}, got {x}",
+                range.start(),
+                range.end()
+            ))
+        })
 }
 
 /// Martinetz, Ritter & Schulten's self-organising visuomotor controller, from Python.

@@ -22,7 +22,7 @@ def vmc() -> Path:
         assert path.is_file(), f"VMC={given} is not a file"
         return path
     subprocess.run(
-        ["cargo", "build", "--release", "-p", "experiments", "--bin", "vmc"],
+        ["cargo", "build", "--release", "-p", "vmc"],
         cwd=ROOT,
         check=True,
     )

@@ -62,18 +62,73 @@ def test_one_target_is_one_row(short_map):
 
 def test_warnings_outside_the_work_space(short_map):
     r = short_map.reach(np.array([[0.5, 0.1, 0.1], [0.5, 0.1, -0.05], [3.0, 0.0, 0.1]]))
-    assert list(r.flagged) == [False, True, True]
+    # Every row carries the map's own warnings (if it did not converge) first.
+    own = len(short_map.warnings)
+    assert [len(w) > own for w in r.warnings] == [False, True, True]
     assert any("below the table" in w for w in r.warnings[1])
     assert any("outside the work space" in w for w in r.warnings[2])
     assert any("out of the arm's reach" in w for w in r.warnings[2])
 
 
+def test_an_unconverged_map_warns_on_every_reach(paper):
+    m = vs.train(paper, seed=0, trials=300)
+    assert not m.verdict["converged"] and m.warnings
+    r = m.reach(np.array([[0.5, 0.1, 0.1], [0.4, 0.0, 0.1]]))
+    assert all(m.warnings[0] in w for w in r.warnings)
+    assert all(r.flagged)
+
+
+def test_array_likes_are_converted(short_map):
+    want = short_map.reach(np.array([[0.5, 0.1, 0.1], [0.4, -0.2, 0.15]]))
+    for given in (
+        [[0.5, 0.1, 0.1], [0.4, -0.2, 0.15]],
+        ((0.5, 0.1, 0.1), (0.4, -0.2, 0.15)),
+        np.array([[0.5, 0.1, 0.1], [0.4, -0.2, 0.15]], dtype=np.float32).astype(np.float64),
+    ):
+        np.testing.assert_array_equal(short_map.reach(given).final, want.final)
+    # float32 and int arrays are converted as np.asarray(t, dtype=np.float64) converts them.
+    f32 = np.array([[0.5, 0.1, 0.1]], dtype=np.float32)
+    np.testing.assert_array_equal(
+        short_map.reach(f32).final, short_map.reach(f32.astype(np.float64)).final
+    )
+    assert len(short_map.reach(np.array([[1, 0, 0]]))) == 1
+    assert len(short_map.reach([0.5, 0.1, 0.1])) == 1
+
+
+def test_corrections(short_map, paper):
+    targets = grid(paper, 3)
+    one = short_map.reach(targets, corrections=1)
+    three = short_map.reach(targets, corrections=3)
+    none = short_map.reach(targets, corrections=0)
+    np.testing.assert_array_equal(none.final, none.gross)
+    assert np.all(none.corrections == 0) and np.all(one.corrections <= 1)
+    assert three.steps_error_m.shape == (len(targets), 4)
+    # The steps of a three-correction reach begin with the one-correction reach's.
+    np.testing.assert_array_equal(three.steps_error_m[:, 0], one.gross_error_m)
+    assert np.median(three.error_m) < np.median(one.error_m)
+    assert three.status == ["reached"] * len(targets)
+    loose = short_map.reach(targets, corrections=10, until_mm=50.0)
+    assert np.all(loose.corrections <= three.corrections + 7)
+    with pytest.raises(ValueError, match="until"):
+        short_map.reach(targets, until_mm=-1.0)
+    with pytest.raises(ValueError, match="corrections"):
+        short_map.reach(targets, corrections=1000)
+
+
+def test_an_unseen_target_in_a_batch_is_its_own_row(short_map):
+    r = short_map.reach([[0.5, 0.1, 0.1], [0.5, 100.0, 0.1], [0.4, -0.2, 0.15]])
+    assert r.status == ["reached", "target_unseen", "reached"]
+    assert r.winner[1] == -1 and np.isnan(r.error_m[1])
+    assert np.isfinite(r.error_m[[0, 2]]).all()
+    assert any("cannot see" in w for w in r.warnings[1])
+
+
 @pytest.mark.parametrize(
     "targets, error, words",
     [
-        ([[0.5, 0.1, 0.1]], TypeError, "NumPy array"),
-        (np.array([[1, 2, 3]]), TypeError, "dtype float64, got int64"),
-        (np.array([[0.5, 0.1, 0.1]], dtype=np.float32), TypeError, "dtype float64"),
+        ("not numbers", TypeError, "convertible to a float64 array"),
+        ([[0.5, "x", 0.1]], TypeError, "convertible"),
+        ([[0.5, 0.1], [0.1]], TypeError, "convertible"),
         (np.zeros((4, 2)), ValueError, r"shape \(N, 3\) or \(3,\).*\[4, 2\]"),
         (np.zeros((2, 3, 1)), ValueError, "shape"),
         (np.zeros(4), ValueError, "shape"),

@@ -30,8 +30,15 @@ def test_short_run(short_map, paper):
     assert np.nanmean(curve[-100:, 0]) < 0.2 * np.nanmean(curve[:100, 0])
     assert np.all(seen >= 0)
     v = m.verdict
-    assert set(v) == {"converged", "final_error", "level", "cause"}
-    assert v["final_error"] == pytest.approx(np.nanmean(curve[-100:, 0]), rel=1e-12)
+    assert set(v) == {"converged", "final_error", "level", "cause", "measured_as"}
+    # Judged on the test protocol: the median held-out error after one correction.
+    t = m.test_error
+    assert t["trial"][-1] == SHORT and t["trial"][0] == 0
+    assert t["median_m"].shape == (len(t["trial"]), 4)
+    assert v["final_error"] == pytest.approx(t["median_m"][-1, 1] / paper.linear_dimension, rel=1e-12)
+    assert "held-out" in v["measured_as"]
+    # Corrections help a trained map; the initial map is far off.
+    assert t["median_m"][-1, 3] < t["median_m"][-1, 1] < t["median_m"][0, 1]
     assert v["level"] == vs.LEVEL
     assert (v["cause"] is None) == v["converged"]
     assert m.origin["seed"] == 0 and m.origin["trials"] == SHORT
@@ -54,8 +61,12 @@ def test_properties_are_copies(short_map):
 def test_bad_trials(paper):
     with pytest.raises(ValueError, match="trials must be 1"):
         vs.train(paper, trials=0)
-    with pytest.raises(OverflowError):
+    with pytest.raises(ValueError, match="trials must be 1 ..="):
         vs.train(paper, trials=-5)
+    with pytest.raises(ValueError, match="seed must be"):
+        vs.train(paper, seed=-1)
+    with pytest.raises(TypeError, match="seed must be an int"):
+        vs.train(paper, seed=1.5)
     with pytest.raises(TypeError):
         vs.train("not a setup")
 

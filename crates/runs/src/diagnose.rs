@@ -18,6 +18,7 @@ use visuomotor::{LearningParams, Network};
 use crate::config::Setup;
 use crate::measure::mean_over;
 use crate::stats::{Spread, quantile};
+use crate::test_protocol::TestCurve;
 use crate::training;
 
 /// Diagnostics are taken every this many trials.
@@ -244,21 +245,42 @@ pub fn write_csv<'a>(
     csv.flush()
 }
 
-/// The verdict `vmc train` keeps with a map: converged when the final error (the mean of the
-/// last 100 trials) is at most [`LEVEL`](crate::measure::LEVEL), else with the [`cause`] of
-/// its diagnosis. None when the final error is not a number (no target seen at the end).
-pub fn verdict(setup: &Setup, run: &training::Run) -> Option<visuomotor::Verdict> {
+/// The verdict `vmc train` keeps with a map, judged on what the map does: converged when its
+/// median test error after one correction at the last checkpoint (held-out targets, learning
+/// off: [`crate::test_protocol`]) is at most [`LEVEL`](crate::measure::LEVEL) of `D`, else with
+/// the [`cause`] of its diagnosis. Without a test curve, judged on the training error (the mean
+/// of the last 100 trials), which under exploration noise overstates the map's error. None when
+/// the error is not a number (no target seen).
+pub fn verdict(
+    setup: &Setup,
+    run: &training::Run,
+    test: Option<&TestCurve>,
+) -> Option<visuomotor::Verdict> {
     let level = crate::measure::LEVEL;
-    let last = crate::measure::final_error(&run.errors);
-    if !last.is_finite() {
+    let d = setup.config.work_space.linear_dimension();
+    let (error, measured_as) = match test.and_then(TestCurve::last) {
+        Some(c) => (
+            c.at(1).median_m / d,
+            format!(
+                "median test error after one correction ({} held-out targets, learning off)",
+                crate::test_protocol::TARGETS
+            ),
+        ),
+        None => (
+            crate::measure::final_error(&run.errors),
+            "mean training error of the last 100 trials".to_owned(),
+        ),
+    };
+    if !error.is_finite() {
         return None;
     }
-    let converged = last <= level;
+    let converged = error <= level;
     Some(visuomotor::Verdict {
         converged,
-        final_error: last,
+        final_error: error,
         level,
         cause: (!converged).then(|| cause(&of_run(setup, run))),
+        measured_as: Some(measured_as),
     })
 }
 

@@ -1,4 +1,5 @@
-//! How numbers read in `report.md`: percentages, trial counts, claim values and bands.
+//! How numbers read in `report.md` and in messages: percentages, lengths, trial counts, claim
+//! values and bands.
 
 use crate::measure::LEVEL;
 use crate::stats::Spread;
@@ -44,6 +45,17 @@ pub fn num(x: f64) -> String {
         let digits = (2 - x.abs().log10().floor() as i32) as usize;
         format!("{x:.digits$}")
     }
+}
+
+/// A length of `m` metres in millimetres and as a percentage of `d` metres (the work space's
+/// linear dimension), each as [`num`]: `3.473 mm (0.579% of D)`.
+pub fn mm_and_d(m: f64, d: f64) -> String {
+    format!("{} mm ({}% of D)", num(1000.0 * m), num(100.0 * m / d))
+}
+
+/// A length in metres to the tenth of a millimetre: `0.9010 m`.
+pub fn metres(m: f64) -> String {
+    format!("{m:.4} m")
 }
 
 /// `median [p10, p90]`, each number formatted by `f`.

@@ -1,15 +1,14 @@
-//! A trained map used from a program (`vmc reach`): the map file with the setup it was trained
-//! on, one reach per target, and the warnings a user needs (an unconverged map, a target outside
-//! the trained work space, below the table or out of the arm's reach).
+//! A trained map: its file with the setup it was trained on, origin and verdict (`map.json`),
+//! loaded with the warnings a user needs (a map that did not converge), and a targets file.
+//! Reaching with it is [`crate::reaching`].
 
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
-use serde::Serialize;
-use visuomotor::{LatticeTopology, MapFile, Network, Origin, TrialRecord, Verdict};
+use visuomotor::{LatticeTopology, MapFile, Network, Origin, Verdict};
 
 use crate::Error;
 use crate::config::{Config, Setup};
+use crate::test_protocol::TestCurve;
 use crate::training::Run;
 
 /// A map and the world it reaches in.
@@ -26,6 +25,28 @@ pub struct Map {
     pub origin: Option<Origin>,
     /// Its trainer's verdict, as its file says (absent: not judged).
     pub verdict: Option<Verdict>,
+    /// The sphere no posture of the arm leaves (kept: it takes a moment to compute).
+    pub reach: kinematics::ReachSphere,
+}
+
+impl Map {
+    /// A map of `network` in the world of `setup`, with its origin and verdict (and the warnings
+    /// of that verdict).
+    pub fn new(
+        network: Network<LatticeTopology>,
+        setup: Setup,
+        origin: Option<Origin>,
+        verdict: Option<Verdict>,
+    ) -> Map {
+        Map {
+            warnings: map_warnings(verdict.as_ref()),
+            reach: setup.arm.reach_sphere(),
+            network,
+            setup,
+            origin,
+            verdict,
+        }
+    }
 }
 
 /// The map file's [`Origin`] for a run of `setup`: the resolved config, seed, trials, and the
@@ -61,10 +82,15 @@ pub fn commit() -> String {
 /// The map file of a finished run: the trained network, its [`Origin`] and its
 /// [`diagnose::verdict`](crate::diagnose::verdict), as `vmc train` writes it (`trainer`: the
 /// trainer's name in the origin, `vmc`'s is [`vmc_trainer`]).
-pub fn map_file(setup: &Setup, run: &Run, trainer: &str) -> Result<MapFile, Error> {
+pub fn map_file(
+    setup: &Setup,
+    run: &Run,
+    test: Option<&TestCurve>,
+    trainer: &str,
+) -> Result<MapFile, Error> {
     let mut file = run.trained.to_map_file();
     file.origin = Some(origin(setup, run.seed, run.errors.len() as u64, trainer)?);
-    file.verdict = crate::diagnose::verdict(setup, run);
+    file.verdict = crate::diagnose::verdict(setup, run, test);
     Ok(file)
 }
 
@@ -91,6 +117,14 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
         path: map.to_owned(),
         message,
     };
+    if !text.trim_start().starts_with('{') {
+        return Err(problem(
+            "this is not a map file: a map is the JSON file `vmc train` writes (DIR/map.json); \
+             a TOML config is given with --config, or trained into a map with `vmc train \
+             --config FILE`"
+                .into(),
+        ));
+    }
     let file = MapFile::from_json(text).map_err(|e| problem(e.to_string()))?;
     let own = match &file.origin {
         Some(o) => Some(
@@ -127,7 +161,6 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
             given
         }
     };
-    let warnings = map_warnings(file.verdict.as_ref());
     let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
     let network = Network::from_map_file(file).map_err(|e| problem(e.to_string()))?;
     if network.joints() != setup.arm.joint_count() {
@@ -138,13 +171,7 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
             setup.arm.joint_count()
         )));
     }
-    Ok(Map {
-        network,
-        setup,
-        warnings,
-        origin,
-        verdict,
-    })
+    Ok(Map::new(network, setup, origin, verdict))
 }
 
 /// The warnings about a map with this verdict: one if it did not converge (with the cause its
@@ -154,94 +181,21 @@ pub fn map_warnings(verdict: Option<&Verdict>) -> Vec<String> {
         .filter(|v| !v.converged)
         .map(|v| {
             format!(
-                "this map did not converge in training (final error {:.3}% of D, above {:.0}%){}; \
-                 its reaches may be far off",
-                100.0 * v.final_error,
-                100.0 * v.level,
+                "this map did not converge in training: its {} is {}% of D, above {}{}; its \
+                 reaches may be far off",
+                v.measured_as
+                    .as_deref()
+                    .unwrap_or("mean training error of the last 100 trials"),
+                crate::format::num(100.0 * v.final_error),
+                crate::format::level(),
                 v.cause
                     .as_ref()
-                    .map(|c| format!(": {c}"))
+                    .map(|c| format!("; {c}"))
                     .unwrap_or_default()
             )
         })
         .into_iter()
         .collect()
-}
-
-/// One reach, as `vmc reach --json` writes it.
-#[derive(Clone, Debug, Serialize)]
-pub struct Reach {
-    /// The target, metres.
-    pub target: [f64; 3],
-    /// The winning neuron.
-    pub winner: usize,
-    /// The posture of the gross move (`theta_s`), radians.
-    pub gross_posture: Vec<f64>,
-    /// The posture after the fine move (eq. 1), radians.
-    pub final_posture: Vec<f64>,
-    /// Where the end effector ends, metres.
-    pub final_position: [f64; 3],
-    /// `|x_f - target|`, metres.
-    pub error_m: f64,
-    /// The same as a fraction of the work space's longest edge `D`.
-    pub error_fraction_of_d: f64,
-    /// The error after the gross move, metres.
-    pub gross_error_m: f64,
-    /// What the user should know (target outside the trained work space, ...).
-    pub warnings: Vec<String>,
-}
-
-/// Warnings about a target: outside the trained work space, below the table, out of reach.
-pub fn target_warnings(setup: &Setup, x: DVec3) -> Vec<String> {
-    let ws = &setup.config.work_space;
-    let mut w = Vec::new();
-    if x.z < 0.0 {
-        w.push(format!("the target is below the table (z = {} m)", x.z));
-    }
-    let inside = (0..3).all(|i| ws.min[i] <= x[i] && x[i] <= ws.max[i]);
-    if !inside {
-        w.push(format!(
-            "the target is outside the work space the map was trained on ({:?} .. {:?}): the map \
-             extrapolates",
-            ws.min, ws.max
-        ));
-    }
-    let shoulder = setup.arm.shoulder();
-    if (x - shoulder).length() > setup.arm.total_length() {
-        w.push(format!(
-            "the target is out of the arm's reach ({:.3} m from the shoulder, the links total {} m)",
-            (x - shoulder).length(),
-            setup.arm.total_length()
-        ));
-    }
-    w
-}
-
-/// Reaches for `target` with the map (the gross and the fine move, no learning).
-pub fn reach(map: &Map, target: [f64; 3]) -> Result<Reach, Error> {
-    let x = DVec3::from_array(target);
-    if !x.is_finite() {
-        return Err(Error::Options(format!(
-            "the target {target:?} is not a finite point"
-        )));
-    }
-    let setup = &map.setup;
-    let mut rec = TrialRecord::default();
-    map.network
-        .reach(&setup.arm, &setup.eyes, x, &mut rec)
-        .map_err(|e| Error::Options(format!("cannot reach {target:?}: {e}")))?;
-    let d = setup.config.work_space.linear_dimension();
-    Ok(Reach {
-        target,
-        winner: rec.winner,
-        gross_posture: rec.theta_gross.clone(),
-        final_posture: rec.theta_fine.clone(),
-        final_position: rec.x_fine.to_array(),
-        error_m: rec.error(),
-        error_fraction_of_d: rec.error() / d,
-        gross_error_m: rec.error_gross(),
-        warnings: target_warnings(setup, x),
-    })
 }
 
 /// The targets of a CSV file with a header `x,y,z` (metres), one per row.

@@ -13,6 +13,7 @@ use crate::config::Setup;
 use crate::diagnose::{self, Diagnosis, Tracer};
 use crate::files::{write_atomic, write_bytes};
 use crate::snapshots::{self, Recorder, SnapshotFile};
+use crate::test_protocol::{self, Plan, TestCurve, Tester};
 use crate::training::{self, Run};
 use crate::{maps, plots, viewer};
 
@@ -24,6 +25,8 @@ pub struct Keep {
     pub diagnostics: bool,
     /// The maps after these trials ([`snapshots::validate`]d: ascending, each at most the run's).
     pub snapshots: Option<Vec<u64>>,
+    /// Test the map at checkpoints ([`test_protocol`]); the verdict is judged on it.
+    pub test: Option<Plan>,
 }
 
 /// A finished run and what was kept of it.
@@ -37,6 +40,8 @@ pub struct Trained {
     pub diagnostics: Option<Vec<Diagnosis>>,
     /// The snapshots, if kept.
     pub snapshots: Option<SnapshotFile>,
+    /// The test curve, if tested.
+    pub test: Option<TestCurve>,
 }
 
 /// Trains a fresh map of `setup` (its config's learning parameters) for `trials` trials from
@@ -55,6 +60,7 @@ pub fn train<B>(
     let every = every.max(1);
     let mut tracer = keep.diagnostics.then(|| Tracer::new(setup, seed, trials));
     let mut recorder = keep.snapshots.clone().map(|at| Recorder::new(setup, at));
+    let mut tester = keep.test.clone().map(|plan| Tester::new(setup, plan));
     let params = setup.config.learning.clone();
     let flow = training::train_with(setup, params, seed, trials, |step, errors, gross| {
         if let Some(t) = &mut tracer {
@@ -62,6 +68,9 @@ pub fn train<B>(
         }
         if let Some(r) = &mut recorder {
             r.observe(step);
+        }
+        if let Some(t) = &mut tester {
+            t.observe(step);
         }
         let done = step.t + 1;
         if done.is_multiple_of(every) || done == trials {
@@ -78,8 +87,10 @@ pub fn train<B>(
         ControlFlow::Break(b) => return Ok(ControlFlow::Break(b)),
         ControlFlow::Continue(run) => run,
     };
-    let map = maps::map_file(setup, &run, trainer)?;
+    let test = tester.map(|t| t.finish(&run));
+    let map = maps::map_file(setup, &run, test.as_ref(), trainer)?;
     Ok(ControlFlow::Continue(Trained {
+        test,
         snapshots: recorder.map(|r| r.finish(&run)),
         diagnostics: tracer.map(Tracer::finish),
         map,
@@ -87,8 +98,8 @@ pub fn train<B>(
     }))
 }
 
-/// What to write of a run besides `learning_curve.csv` and `map.json` (and `diagnostics.csv`,
-/// `snapshots.json` when they were kept).
+/// What to write of a run besides `learning_curve.csv` and `map.json` (and `test_error.csv`,
+/// `diagnostics.csv` and `snapshots.json` when they were kept).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Extras {
     /// Draw the run's figures into this directory ([`plots::write`]).
@@ -132,6 +143,10 @@ pub fn write(
             diagnose::write_csv(w, trace.iter().map(|d| (run.seed, d)))
         })?;
     }
+    if let Some(curve) = &trained.test {
+        let d = setup.config.work_space.linear_dimension();
+        streamed(TEST, &|w| test_protocol::write_csv(w, curve, d))?;
+    }
     if let Some(file) = &trained.snapshots {
         let json = serde_json::to_string(file)?;
         streamed(snapshots::FILE, &|w| w.write_all(json.as_bytes()))?;
@@ -157,3 +172,5 @@ pub const CURVE: &str = "learning_curve.csv";
 pub const MAP: &str = "map.json";
 /// The diagnostics' file name.
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
+/// The test curve's file name.
+pub const TEST: &str = "test_error.csv";

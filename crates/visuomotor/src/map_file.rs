@@ -63,13 +63,18 @@ pub struct Origin {
 pub struct Verdict {
     /// Whether the final error is at most `level`.
     pub converged: bool,
-    /// The error at the end of training (a fraction of the work space's size `D`).
+    /// The error at the end of training (a fraction of the work space's size `D`), as
+    /// `measured_as` says.
     pub final_error: f64,
     /// The level it was judged against (a fraction of `D`).
     pub level: f64,
     /// What a diagnosis found, when it did not converge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cause: Option<String>,
+    /// What `final_error` is, in words (absent in maps written before it was said: the mean
+    /// training error of the last 100 trials).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_as: Option<String>,
 }
 
 impl MapFile {

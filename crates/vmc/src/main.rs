@@ -26,7 +26,10 @@ mod view;
     long_about = None,
     after_help = "Logs go to stderr; RUST_LOG sets their level (default info; RUST_LOG=debug adds \
                   per-variant results to reproduce, RUST_LOG=warn keeps only warnings). Exit \
-                  codes: 0 success, 1 bad input or a failed check (the reason on stderr)."
+                  codes: 0 success; 1 bad input (a file or value that cannot be used) or a \
+                  failed check, the reason on stderr; 2 a usage error (an unknown, missing or \
+                  malformed option); 3 `vmc reach`: some target was not reached (its row says \
+                  why)."
 )]
 struct Cli {
     #[command(subcommand)]

@@ -3,8 +3,13 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use runs::format;
+use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions, Status};
+use visuomotor::Reaching;
+
 /// `vmc reach`'s arguments.
 #[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["target", "targets"])))]
 pub struct Args {
     /// A map written by `vmc train` (it holds the setup it was trained on).
     #[arg(long)]
@@ -14,28 +19,50 @@ pub struct Args {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// The target, metres: X,Y,Z.
-    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, required_unless_present = "targets", conflicts_with = "targets")]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
     pub target: Option<[f64; 3]>,
-    /// A CSV file of targets with the header x,y,z (metres): one output row per target
-    /// (CSV, or JSON lines with --json).
-    #[arg(long)]
+    /// A CSV file of targets with the header x,y,z (metres): one output row per target, in
+    /// order, whatever becomes of each (CSV, or JSON lines with --json).
+    #[arg(long, value_name = "FILE")]
     pub targets: Option<PathBuf>,
-    /// Machine-readable output: one JSON object per target (target, winner, gross_posture,
-    /// final_posture, final_position, error_m, error_fraction_of_d, gross_error_m,
-    /// warnings).
+    /// Visual corrections after the gross move, at most: each moves by the winner's A_s times
+    /// what the cameras still see between target and end effector, and is undone (ending the
+    /// reach) when it does not bring them closer. 1 is the paper's reach (eq. 1); 0 the gross
+    /// move alone. The default, 3, takes a trained map of the paper's setup from about 0.2% of D
+    /// to about 0.001% on held-out targets.
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_CORRECTIONS)]
+    pub corrections: usize,
+    /// Stop correcting once the cameras see the end effector within MM millimetres' worth of
+    /// the target (to first order, in the cameras' least sensitive direction).
+    #[arg(long, value_name = "MM")]
+    pub until: Option<f64>,
+    /// Machine-readable output: one JSON object per target (target, status, winner,
+    /// gross_posture, final_posture, final_position, error_m, error_fraction_of_d,
+    /// gross_error_m, corrections, stop, errors_m, warnings), null where a number does not
+    /// exist.
     #[arg(long)]
     pub json: bool,
 }
 
-/// Reaches every target; one line (or row) per target.
+/// The exit code of a batch in which some target was not reached (each row says why).
+pub const SOME_NOT_REACHED: u8 = 3;
+
+/// Reaches every target; one line (or row) per target, in order.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let Args {
         map,
         config,
         target,
         targets,
+        corrections,
+        until,
         json,
     } = args;
+    let options = ReachOptions {
+        corrections,
+        until_m: until.map(|mm| mm / 1000.0),
+    };
+    options.validate()?;
     let _span = tracing::info_span!("reach").entered();
     let loaded = runs::maps::load(&map, config.as_deref())?;
     tracing::info!(
@@ -51,7 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let points = match (&targets, target) {
         (Some(file), _) => runs::maps::read_targets(file)?,
         (None, Some(t)) => vec![t],
-        (None, None) => anyhow::bail!("give --target X,Y,Z or --targets FILE.csv"),
+        (None, None) => unreachable!("clap requires --target or --targets"),
     };
     let d = loaded.setup.config.work_space.linear_dimension();
     let mut csv = (targets.is_some() && !json).then(|| csv::Writer::from_writer(std::io::stdout()));
@@ -60,10 +87,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "x",
             "y",
             "z",
+            "status",
             "winner",
             "error_m",
             "error_fraction_of_d",
             "gross_error_m",
+            "corrections",
         ]
         .map(String::from)
         .to_vec();
@@ -72,39 +101,76 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         header.push("warnings".into());
         w.write_record(&header)?;
     }
+    let mut out = Reaching::default();
+    let mut missed = 0;
     for p in points {
-        let r = runs::maps::reach(&loaded, p)?;
+        let r = reaching::reach(&loaded, p, &options, &mut out)?;
+        missed += usize::from(!r.status.reached());
         if json {
             println!("{}", serde_json::to_string(&r)?);
         } else if let Some(w) = &mut csv {
+            let cell = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
             let mut row: Vec<String> = r.target.iter().map(f64::to_string).collect();
-            row.push(r.winner.to_string());
-            row.extend([r.error_m, r.error_fraction_of_d, r.gross_error_m].map(|x| x.to_string()));
-            row.extend(r.final_position.iter().map(f64::to_string));
-            row.extend(r.final_posture.iter().map(f64::to_string));
+            row.push(status_word(r.status).into());
+            row.push(r.winner.map_or_else(String::new, |s| s.to_string()));
+            row.extend([r.error_m, r.error_fraction_of_d, r.gross_error_m].map(cell));
+            row.push(r.corrections.to_string());
+            match r.final_position {
+                Some(x) => row.extend(x.iter().map(f64::to_string)),
+                None => row.extend([String::new(), String::new(), String::new()]),
+            }
+            match r.final_posture.len() {
+                0 => row.extend((0..loaded.network.joints()).map(|_| String::new())),
+                _ => row.extend(r.final_posture.iter().map(f64::to_string)),
+            }
             row.push(r.warnings.join("; "));
             w.write_record(&row)?;
         } else {
-            for w in &r.warnings {
+            // The map's own warnings were given once, above.
+            for w in r.warnings.iter().skip(loaded.warnings.len()) {
                 tracing::warn!("{w}");
             }
-            let angles: Vec<String> = r.final_posture.iter().map(|a| format!("{a:.4}")).collect();
-            println!("winner: neuron {}", r.winner);
-            println!("posture (rad): [{}]", angles.join(", "));
-            let [x, y, z] = r.final_position;
-            println!("end effector: [{x:.4}, {y:.4}, {z:.4}] m");
-            println!(
-                "error: {:.4} mm ({:.3}% of D = {d} m); after the gross move {:.4} mm",
-                1000.0 * r.error_m,
-                100.0 * r.error_fraction_of_d,
-                1000.0 * r.gross_error_m
-            );
+            print_reach(&r, d);
         }
     }
     if let Some(mut w) = csv {
         w.flush()?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if missed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        tracing::warn!("{missed} target(s) not reached (see their status)");
+        ExitCode::from(SOME_NOT_REACHED)
+    })
+}
+
+fn status_word(s: Status) -> &'static str {
+    match s {
+        Status::Reached => "reached",
+        Status::TargetUnseen => "target_unseen",
+        Status::Lost => "lost",
+    }
+}
+
+/// One reach for a person.
+fn print_reach(r: &reaching::Reach, d: f64) {
+    let (Some(winner), Some([x, y, z]), Some(error), Some(gross)) =
+        (r.winner, r.final_position, r.error_m, r.gross_error_m)
+    else {
+        println!("not reached: {}", status_word(r.status).replace('_', " "));
+        return;
+    };
+    let angles: Vec<String> = r.final_posture.iter().map(|a| format!("{a:.4}")).collect();
+    println!("winner: neuron {winner}");
+    println!("posture (rad): [{}]", angles.join(", "));
+    println!("end effector: [{x:.4}, {y:.4}, {z:.4}] m");
+    println!(
+        "error: {} after {} correction(s) ({}); after the gross move {} mm",
+        format::mm_and_d(error, d),
+        r.corrections,
+        r.stop.unwrap_or("no correction").replace('_', " "),
+        format::num(1000.0 * gross)
+    );
 }
 
 fn parse_point(s: &str) -> Result<[f64; 3], String> {

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use runs::config::Config;
 use runs::trainer::{self, Extras, Keep};
-use runs::{measure, snapshots};
+use runs::{format, measure, snapshots, test_protocol};
 
 /// `vmc train`'s arguments.
 #[derive(clap::Args)]
@@ -40,6 +40,11 @@ pub struct Args {
     /// snapshots, fig9_unfolding.svg (the lattice unfolding).
     #[arg(long, value_name = "PLOT_DIR")]
     pub plot: Option<PathBuf>,
+    /// Do not test the map: by default it is tested, learning off, on 500 held-out targets
+    /// after 0, 100, 200, 500, 1000, 2000, 5000, ... trials and at the end, after the gross move
+    /// and after 1, 2 and 3 corrections (DIR/test_error.csv), and its verdict is judged on that.
+    #[arg(long)]
+    pub no_test: bool,
     /// Also write DIR/viewer.html (a self-contained page: the snapshots with a slider, the
     /// arm's postures, the lattice in both cameras, the learning curve). Without
     /// --snapshots it keeps 0, 10, 20, 50, 100, 200, 500, ... and the last trial.
@@ -75,6 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Some(list) => Some(snapshots::parse(list, trials)?),
             None => args.view.then(|| snapshots::default_trials(trials)),
         },
+        test: (!args.no_test).then(|| test_protocol::Plan::default_for(trials)),
     };
     let pb = crate::progress::trials(trials);
     let trainer = runs::maps::vmc_trainer(&runs::maps::commit());
@@ -100,27 +106,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         view: args.view,
     };
     let written = trainer::write(out, &setup, &trained, &extras)?;
+    let d = setup.config.work_space.linear_dimension();
     let final_error = measure::final_error(&trained.run.errors);
     println!(
-        "trained {trials} trials (seed {seed}): mean error of the last 100 trials {:.3}% of D; wrote {}",
-        100.0 * final_error,
+        "trained {trials} trials (seed {seed}); wrote {}",
         out.display()
     );
+    println!(
+        "training error (the mean of the last 100 trials{}): {}",
+        if setup.config.learning.remedies.is_some() {
+            ", exploration noise included"
+        } else {
+            ""
+        },
+        format::mm_and_d(final_error * d, d)
+    );
+    if let Some(c) = trained.test.as_ref().and_then(|t| t.last()) {
+        let k = c.by_k.len() - 1;
+        println!(
+            "test error ({} held-out targets, learning off), median: {} after one correction, {} after {k}",
+            test_protocol::TARGETS,
+            format::mm_and_d(c.at(1).median_m, d),
+            format::mm_and_d(c.at(k).median_m, d),
+        );
+    }
     // The verdict travels with the map, so that `vmc reach` can warn its users.
     match &trained.map.verdict {
         Some(v) if v.converged => println!(
-            "converged: the final error is at most {:.0}% of D",
-            100.0 * v.level
+            "converged: the {} is at most {} of D",
+            v.measured_as.as_deref().unwrap_or("final error"),
+            format::level()
         ),
         Some(v) => tracing::warn!(
-            "not converged: the final error {:.3}% of D is above {:.0}%; {}",
-            100.0 * v.final_error,
-            100.0 * v.level,
+            "not converged: the {} is {}% of D, above {}; {}",
+            v.measured_as.as_deref().unwrap_or("final error"),
+            format::num(100.0 * v.final_error),
+            format::level(),
             v.cause.as_deref().unwrap_or("no diagnosis")
         ),
-        None => tracing::warn!(
-            "not converged: the final error is not a number (no target seen in the last trials)"
-        ),
+        None => {
+            tracing::warn!("not converged: the error is not a number (no target seen at the end)")
+        }
     }
     // The curve and the map are in the line above; then what was kept and asked for.
     for path in &written[2..] {

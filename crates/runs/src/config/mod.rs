@@ -343,7 +343,7 @@ impl Config {
                     Some(p) => Err(invalid(
                         field,
                         format!(
-                            "the point {p} of the box {lo} .. {hi} is out of the reach of the \
+                            "the point {p:.4} of the box {lo} .. {hi} is out of the reach of the \
                              arm{what} within its joint limits (no posture found that puts the \
                              end effector there); accepted: a box whose every point the arm \
                              reaches"
@@ -359,7 +359,7 @@ impl Config {
                 field,
                 format!(
                     "the box {lo} .. {hi} is not inside the reach of the arm{what} \
-                     ({r_min:.3} .. {r_max:.3} m from the shoulder at {}); accepted: a box \
+                     ({r_min:.3} .. {r_max:.3} m from the shoulder at {:.4}); accepted: a box \
                      whose every point is within that distance",
                     arm.shoulder()
                 ),
@@ -393,7 +393,7 @@ impl Config {
             return Err(invalid(
                 "work_space",
                 format!(
-                    "the point {point} of the work space is not seen by both cameras: {err}; \
+                    "the point {point:.4} of the work space is not seen by both cameras: {err}; \
                      accepted: a box every corner and sampled interior point of which images \
                      on both retinas"
                 ),
