@@ -9,10 +9,14 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use crate::axes::{fmt_number, log_ticks, positive_runs};
 use crate::error::{FigureError, check_curve, check_value, empty};
 use crate::legend::Glyph;
-use crate::style::{FONT, LEGEND_SIZE, NOTE_GREY, TITLE_SIZE, colours_by_label, house_mesh};
+use crate::style::{
+    BAND_EDGE_DASH, BAND_EDGE_OPACITY, BAND_EDGE_WIDTH, FONT, LEGEND_SIZE, NOTE_GREY, TITLE_SIZE,
+    band_fill_opacity, colours_by_label, house_mesh,
+};
 use crate::{Area, DrawError, side_by_side};
 
-/// One curve over seeds: x = trial numbers; median with a shaded 10-90% band.
+/// One curve over seeds: x = trial numbers; median with a shaded 10-90% band, its edges
+/// dashed in the curve's colour.
 ///
 /// Errors are fractions of the work space's size (`|x - x_f| / D`); the figure shows them in
 /// percent. Non-positive values cannot be drawn on the logarithmic axis and are skipped.
@@ -43,7 +47,9 @@ pub struct CurvePanel {
 }
 
 /// Fig. 2: error (fraction of the work space's size, shown in percent) vs trial, log y axis,
-/// one panel per [`CurvePanel`] side by side (600 x 500 pixels each).
+/// one panel per [`CurvePanel`] side by side (600 x 500 pixels each). Each band is its median
+/// (solid) and its 10-90% range: a light fill, lighter the more bands a panel has, between
+/// dashed lines in the band's colour, so overlapping bands stay apart; the legend names them.
 ///
 /// Non-positive values are skipped (the band and the median line break there).
 ///
@@ -75,21 +81,28 @@ pub fn learning_curves_against(panels: &[CurvePanel], x_desc: &str) -> Result<St
     let legends: Vec<Vec<(Glyph, &str)>> = panels
         .iter()
         .map(|panel| {
+            let fill = band_fill_opacity(panel.bands.len());
             let mut entries: Vec<_> = panel
                 .bands
                 .iter()
-                .map(|b| (Glyph::Band(colour_of(&b.label)), b.label.as_str()))
+                .map(|b| (Glyph::Band(colour_of(&b.label), fill), b.label.as_str()))
                 .collect();
-            entries.push((
-                Glyph::Band(NOTE_GREY),
-                "line: median, band: 10-90% of seeds",
-            ));
+            entries.extend(band_key(fill));
             entries
         })
         .collect();
     side_by_side("the learning curves", &legends, |i, plot| {
         draw_curve_panel(plot, &panels[i], &ranges[i], &colour_of, x_desc)
     })
+}
+
+/// The key after a panel's bands (of fill opacity `fill`): what the line and the band of each
+/// colour are.
+fn band_key(fill: f64) -> [(Glyph, &'static str); 2] {
+    [
+        (Glyph::Line(NOTE_GREY), "median over seeds"),
+        (Glyph::Spread(NOTE_GREY, fill), "10-90% of seeds"),
+    ]
 }
 
 /// Each panel's band labels.
@@ -208,18 +221,33 @@ fn draw_curve_panel(
         ))?;
     }
 
-    // Bands first, medians on top, so no band hides another curve's median.
+    // The bands' fills first, then their edges, medians on top: no fill tints another band's
+    // edge, and no band hides a median.
+    let band_runs = |band: &Band| {
+        positive_runs(band.trials.len(), |k| {
+            band.p10[k] > 0.0 && band.p90[k] > 0.0
+        })
+    };
+    let fill = band_fill_opacity(panel.bands.len());
     for band in &panel.bands {
-        let colour = colour_of(&band.label);
-        let band_positive = |k: usize| band.p10[k] > 0.0 && band.p90[k] > 0.0;
-        for run in positive_runs(band.trials.len(), band_positive) {
+        let fill = colour_of(&band.label).mix(fill).filled();
+        for run in band_runs(band) {
             let upper = run.clone().map(|k| (band.trials[k], 100.0 * band.p90[k]));
             let lower = run.rev().map(|k| (band.trials[k], 100.0 * band.p10[k]));
             let outline: Vec<_> = upper.chain(lower).collect();
-            chart.draw_series(std::iter::once(Polygon::new(
-                outline,
-                colour.mix(0.2).filled(),
-            )))?;
+            chart.draw_series(std::iter::once(Polygon::new(outline, fill)))?;
+        }
+    }
+    for band in &panel.bands {
+        let (dash, gap) = BAND_EDGE_DASH;
+        let edge = colour_of(&band.label)
+            .mix(BAND_EDGE_OPACITY)
+            .stroke_width(BAND_EDGE_WIDTH);
+        for run in band_runs(band) {
+            for quantile in [&band.p10, &band.p90] {
+                let line = run.clone().map(|k| (band.trials[k], 100.0 * quantile[k]));
+                chart.draw_series(DashedLineSeries::new(line, dash, gap, edge))?;
+            }
         }
     }
     for band in &panel.bands {
@@ -282,7 +310,7 @@ mod tests {
         // (plus the legend's line); the never-positive band draws nothing but its legend entry.
         let (first, second) = (hex(PALETTE[0]), hex(PALETTE[1]));
         assert_eq!(
-            svg.matches(&format!(r#"<polygon opacity="0.2" fill="{first}""#))
+            svg.matches(&format!(r#"<polygon opacity="0.1" fill="{first}""#))
                 .count(),
             2
         );
@@ -299,6 +327,96 @@ mod tests {
             svg.matches(&format!(r#"stroke="{second}" stroke-width="2""#))
                 .count(),
             1
+        );
+        // Its edges too: only its legend glyph's, as many dashes as the grey key's glyph has.
+        let grey_key = edge_dashes(&svg, &hex(NOTE_GREY)).len();
+        assert!(grey_key > 0);
+        assert_eq!(edge_dashes(&svg, &second).len(), grey_key);
+        assert!(edge_dashes(&svg, &first).len() > grey_key + 2 * 10);
+    }
+
+    /// The points of each dash of the bands' edges in `colour`, in document order.
+    fn edge_dashes(svg: &str, colour: &str) -> Vec<Vec<(f64, f64)>> {
+        let tag = format!(
+            r#"<polyline fill="none" opacity="{BAND_EDGE_OPACITY}" stroke="{colour}" stroke-width="{BAND_EDGE_WIDTH}" points=""#
+        );
+        svg.lines()
+            .filter_map(|l| l.strip_prefix(tag.as_str()))
+            .map(|rest| {
+                rest.split('"')
+                    .next()
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn band_edges_are_dashed_lines_at_p10_and_p90_in_the_band_colour() {
+        // Constant quantiles a factor of 4 either side of the median: on the log axis the edges
+        // are two horizontal lines, equally far above and below the median.
+        let trials: Vec<f64> = (0..40).map(|k| 250.0 * k as f64).collect();
+        let flat = Band {
+            label: "flat".into(),
+            median: vec![0.02; 40],
+            p10: vec![0.005; 40],
+            p90: vec![0.08; 40],
+            trials,
+        };
+        let svg = learning_curves(&[CurvePanel {
+            title: "flat".into(),
+            bands: vec![flat],
+            markers: vec![],
+        }])
+        .unwrap();
+        let colour = hex(PALETTE[0]);
+        let median_at = svg
+            .find(&format!(r#"stroke="{colour}" stroke-width="2""#))
+            .unwrap();
+        // The plot's edges come before its median, which is drawn on top; the legend's after.
+        let plot_edges = edge_dashes(&svg[..median_at], &colour);
+        assert!(plot_edges.len() > 2 * 20, "dashed: {}", plot_edges.len());
+        let median_y: f64 = svg[median_at..]
+            .split("points=\"")
+            .nth(1)
+            .and_then(|p| p.split(',').nth(1))
+            .and_then(|y| y.split_whitespace().next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        let mut ys: Vec<f64> = plot_edges.iter().flatten().map(|p| p.1).collect();
+        ys.sort_by(f64::total_cmp);
+        ys.dedup();
+        assert_eq!(ys.len(), 2, "two horizontal edges: {ys:?}");
+        let (above, below) = (median_y - ys[0], ys[1] - median_y);
+        assert!(
+            above > 20.0 && (above - below).abs() <= 1.0,
+            "{ys:?} around {median_y}"
+        );
+    }
+
+    #[test]
+    fn the_legend_names_the_median_and_the_band() {
+        let svg = learning_curves(&panels()).unwrap();
+        for text in ["median over seeds", "10-90% of seeds"] {
+            assert_eq!(svg.matches(&format!(">\n{text}\n<")).count(), 2, "{text:?}");
+        }
+        // The key's band glyph: the band's light fill and its dashed edges, in grey.
+        let grey = hex(NOTE_GREY);
+        assert!(svg.contains(&format!(
+            r#"opacity="{}" fill="{grey}" stroke="none""#,
+            band_fill_opacity(2)
+        )));
+        assert!(edge_dashes(&svg, &grey).len() >= 2 * 2 * 2);
+        assert_eq!(
+            svg,
+            learning_curves(&panels()).unwrap(),
+            "same input, same bytes"
         );
     }
 

@@ -3,7 +3,10 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::style::{ARM_COLOUR, CAMERA_COLOUR, FONT, LEGEND_SIZE};
+use crate::style::{
+    ARM_COLOUR, BAND_EDGE_DASH, BAND_EDGE_OPACITY, BAND_EDGE_WIDTH, CAMERA_COLOUR, FONT,
+    LEGEND_SIZE,
+};
 use crate::{Area, DrawError};
 
 /// Height of one row of a legend strip, and the strip's padding.
@@ -16,8 +19,10 @@ pub(crate) enum Glyph {
     Line(RGBColor),
     Dashed(RGBColor),
     Box(RGBColor),
-    /// A translucent band with its median line.
-    Band(RGBColor),
+    /// A translucent band (of this fill opacity), edged, with its median line.
+    Band(RGBColor, f64),
+    /// A translucent band (of this fill opacity), edged, without a median line.
+    Spread(RGBColor, f64),
     Arm,
     Camera,
     Base,
@@ -106,13 +111,11 @@ fn draw_glyph(area: &Area<'_>, glyph: Glyph, x: i32, y: i32) -> Result<(), DrawE
                 c.stroke_width(2),
             ))
         }
-        Glyph::Band(c) => {
-            area.draw(&Rectangle::new(
-                [(x, y - 7), (end, y + 7)],
-                c.mix(0.2).filled(),
-            ))?;
+        Glyph::Band(c, fill) => {
+            draw_spread(area, c, fill, x, y)?;
             area.draw(&PathElement::new([(x, y), (end, y)], c.stroke_width(2)))
         }
+        Glyph::Spread(c, fill) => draw_spread(area, c, fill, x, y),
         Glyph::Arm => {
             area.draw(&PathElement::new(
                 [(x, y), (end, y)],
@@ -127,6 +130,26 @@ fn draw_glyph(area: &Area<'_>, glyph: Glyph, x: i32, y: i32) -> Result<(), DrawE
             BLACK.filled(),
         )),
     }
+}
+
+/// A band's glyph as the learning curves draw a band: light fill, thin dashed edges above and
+/// below.
+fn draw_spread(area: &Area<'_>, c: RGBColor, fill: f64, x: i32, y: i32) -> Result<(), DrawError> {
+    area.draw(&Rectangle::new(
+        [(x, y - 7), (x + GLYPH_WIDTH, y + 7)],
+        c.mix(fill).filled(),
+    ))?;
+    let edge = c.mix(BAND_EDGE_OPACITY).stroke_width(BAND_EDGE_WIDTH);
+    let (dash, gap) = BAND_EDGE_DASH;
+    for dy in [-7, 7] {
+        for s in (0..GLYPH_WIDTH).step_by((dash + gap) as usize) {
+            area.draw(&PathElement::new(
+                [(x + s, y + dy), (x + (s + dash).min(GLYPH_WIDTH), y + dy)],
+                edge,
+            ))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

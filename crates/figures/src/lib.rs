@@ -2,7 +2,8 @@
 //!
 //! * Fig. 1, [`setup`]: the arm, the two cameras and the work space, side and top view.
 //! * Fig. 2, [`learning_curves`]: positioning error versus trial, median over seeds with a
-//!   shaded 10-90% band, logarithmic error axis, one panel per [`CurvePanel`].
+//!   lightly shaded 10-90% band edged by dashed lines, logarithmic error axis, one panel per
+//!   [`CurvePanel`].
 //! * Fig. 3, [`posture_paths`]: stroboscopic postures along a work-space diagonal, one column
 //!   per [`PostureStage`].
 //! * [`sensitivity()`]: a summary over seeds against multiples of parameters' defaults, one line

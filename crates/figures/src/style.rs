@@ -29,6 +29,21 @@ pub(crate) const TRAIL_COLOUR: RGBColor = RGBColor(213, 94, 0);
 pub(crate) const GRID_BOLD: RGBColor = RGBColor(205, 205, 205);
 pub(crate) const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
 pub(crate) const NOTE_GREY: RGBColor = RGBColor(110, 110, 110);
+/// A learning curve's 10-90% band: a light fill (see [`band_fill_opacity`]), so that where
+/// bands overlap the blend stays pale, and thin dashed edges at p10 and p90 in the band's colour,
+/// which tell the bands apart there (and from the solid medians).
+pub(crate) const BAND_EDGE_OPACITY: f64 = 0.9;
+pub(crate) const BAND_EDGE_WIDTH: u32 = 1;
+/// Dash and gap of a band's edge, pixels.
+pub(crate) const BAND_EDGE_DASH: (i32, i32) = (5, 3);
+/// The fill opacity of each of a panel's `bands` bands: 0.1 for one or two, less for more, so that all of them over one another cover at most a quarter (`1 - (1 - a)^n <= 1/4`)
+/// and do not add up to a dark grey. Three decimals, for the SVG's text.
+pub(crate) fn band_fill_opacity(bands: usize) -> f64 {
+    let n = bands.max(1) as f64;
+    let a = (1.0 - 0.75f64.powf(1.0 / n)).min(0.1);
+    (a * 1000.0).floor() / 1000.0
+}
+
 /// Posture colours run from light (first target) to dark (last target).
 pub(crate) const POSTURE_FIRST: RGBColor = RGBColor(160, 190, 235);
 pub(crate) const POSTURE_LAST: RGBColor = RGBColor(10, 35, 110);
@@ -111,6 +126,21 @@ mod tests {
                 assert_ne!(a, b);
             }
         }
+    }
+
+    #[test]
+    fn overlapping_band_fills_stay_light() {
+        assert_eq!(band_fill_opacity(0), 0.1);
+        assert_eq!(band_fill_opacity(1), 0.1);
+        assert_eq!(band_fill_opacity(2), 0.1);
+        assert!(band_fill_opacity(3) < 0.1);
+        for n in 1..12 {
+            let a = band_fill_opacity(n);
+            assert!(a > 0.02 && a <= 0.1, "{n}: {a}");
+            assert!(1.0 - (1.0 - a).powi(n as i32) <= 0.25, "{n}: {a}");
+            assert!(band_fill_opacity(n + 1) <= a);
+        }
+        assert!(band_fill_opacity(5) < 0.06);
     }
 
     #[test]
