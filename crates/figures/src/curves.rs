@@ -10,8 +10,8 @@ use crate::axes::{fmt_number, log_ticks, positive_runs};
 use crate::error::{FigureError, check_curve, check_value, empty};
 use crate::legend::Glyph;
 use crate::style::{
-    BAND_EDGE_DASH, BAND_EDGE_OPACITY, BAND_EDGE_WIDTH, FONT, LEGEND_SIZE, NOTE_GREY, TITLE_SIZE,
-    band_fill_opacity, colours_by_label, house_mesh,
+    BAND_EDGE_MARK, BAND_EDGE_WIDTH, FONT, LEGEND_SIZE, NOTE_GREY, TITLE_SIZE, band_fill_opacity,
+    colours_by_label, dash_band_edges, house_mesh,
 };
 use crate::{Area, DrawError, side_by_side};
 
@@ -91,9 +91,10 @@ pub fn learning_curves_against(panels: &[CurvePanel], x_desc: &str) -> Result<St
             entries
         })
         .collect();
-    side_by_side("the learning curves", &legends, |i, plot| {
+    let svg = side_by_side("the learning curves", &legends, |i, plot| {
         draw_curve_panel(plot, &panels[i], &ranges[i], &colour_of, x_desc)
-    })
+    })?;
+    Ok(dash_band_edges(&svg))
 }
 
 /// The key after a panel's bands (of fill opacity `fill`): what the line and the band of each
@@ -239,14 +240,13 @@ fn draw_curve_panel(
         }
     }
     for band in &panel.bands {
-        let (dash, gap) = BAND_EDGE_DASH;
         let edge = colour_of(&band.label)
-            .mix(BAND_EDGE_OPACITY)
+            .mix(BAND_EDGE_MARK)
             .stroke_width(BAND_EDGE_WIDTH);
         for run in band_runs(band) {
             for quantile in [&band.p10, &band.p90] {
                 let line = run.clone().map(|k| (band.trials[k], 100.0 * quantile[k]));
-                chart.draw_series(DashedLineSeries::new(line, dash, gap, edge))?;
+                chart.draw_series(LineSeries::new(line, edge))?;
             }
         }
     }
@@ -328,17 +328,16 @@ mod tests {
                 .count(),
             1
         );
-        // Its edges too: only its legend glyph's, as many dashes as the grey key's glyph has.
-        let grey_key = edge_dashes(&svg, &hex(NOTE_GREY)).len();
-        assert!(grey_key > 0);
-        assert_eq!(edge_dashes(&svg, &second).len(), grey_key);
-        assert!(edge_dashes(&svg, &first).len() > grey_key + 2 * 10);
+        // Edges: p10 and p90 of each of the two runs, and the legend glyph's two; the
+        // never-positive band has only its glyph's.
+        assert_eq!(edges(&svg, &first).len(), 2 * 2 + 2);
+        assert_eq!(edges(&svg, &second).len(), 2);
     }
 
-    /// The points of each dash of the bands' edges in `colour`, in document order.
-    fn edge_dashes(svg: &str, colour: &str) -> Vec<Vec<(f64, f64)>> {
+    /// The points of each of the bands' dashed edges in `colour`, in document order.
+    fn edges(svg: &str, colour: &str) -> Vec<Vec<(f64, f64)>> {
         let tag = format!(
-            r#"<polyline fill="none" opacity="{BAND_EDGE_OPACITY}" stroke="{colour}" stroke-width="{BAND_EDGE_WIDTH}" points=""#
+            r#"<polyline fill="none" stroke-dasharray="5 3" opacity="0.9" stroke="{colour}" stroke-width="1" points=""#
         );
         svg.lines()
             .filter_map(|l| l.strip_prefix(tag.as_str()))
@@ -379,8 +378,16 @@ mod tests {
             .find(&format!(r#"stroke="{colour}" stroke-width="2""#))
             .unwrap();
         // The plot's edges come before its median, which is drawn on top; the legend's after.
-        let plot_edges = edge_dashes(&svg[..median_at], &colour);
-        assert!(plot_edges.len() > 2 * 20, "dashed: {}", plot_edges.len());
+        let plot_edges = edges(&svg[..median_at], &colour);
+        assert_eq!(plot_edges.len(), 2);
+        assert!(
+            plot_edges.iter().all(|e| e.len() == 40),
+            "a point per trial"
+        );
+        assert!(
+            !svg.contains(&format!("{BAND_EDGE_MARK}")),
+            "every edge dashed"
+        );
         let median_y: f64 = svg[median_at..]
             .split("points=\"")
             .nth(1)
@@ -412,7 +419,7 @@ mod tests {
             r#"opacity="{}" fill="{grey}" stroke="none""#,
             band_fill_opacity(2)
         )));
-        assert!(edge_dashes(&svg, &grey).len() >= 2 * 2 * 2);
+        assert_eq!(edges(&svg, &grey).len(), 2 * 2);
         assert_eq!(
             svg,
             learning_curves(&panels()).unwrap(),

@@ -3,10 +3,7 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::style::{
-    ARM_COLOUR, BAND_EDGE_DASH, BAND_EDGE_OPACITY, BAND_EDGE_WIDTH, CAMERA_COLOUR, FONT,
-    LEGEND_SIZE,
-};
+use crate::style::{ARM_COLOUR, BAND_EDGE_MARK, BAND_EDGE_WIDTH, CAMERA_COLOUR, FONT, LEGEND_SIZE};
 use crate::{Area, DrawError};
 
 /// Height of one row of a legend strip, and the strip's padding.
@@ -133,21 +130,16 @@ fn draw_glyph(area: &Area<'_>, glyph: Glyph, x: i32, y: i32) -> Result<(), DrawE
 }
 
 /// A band's glyph as the learning curves draw a band: light fill, thin dashed edges above and
-/// below.
+/// below (dashed by [`crate::style::dash_band_edges`], as the bands' edges).
 fn draw_spread(area: &Area<'_>, c: RGBColor, fill: f64, x: i32, y: i32) -> Result<(), DrawError> {
+    let end = x + GLYPH_WIDTH;
     area.draw(&Rectangle::new(
-        [(x, y - 7), (x + GLYPH_WIDTH, y + 7)],
+        [(x, y - 7), (end, y + 7)],
         c.mix(fill).filled(),
     ))?;
-    let edge = c.mix(BAND_EDGE_OPACITY).stroke_width(BAND_EDGE_WIDTH);
-    let (dash, gap) = BAND_EDGE_DASH;
+    let edge = c.mix(BAND_EDGE_MARK).stroke_width(BAND_EDGE_WIDTH);
     for dy in [-7, 7] {
-        for s in (0..GLYPH_WIDTH).step_by((dash + gap) as usize) {
-            area.draw(&PathElement::new(
-                [(x + s, y + dy), (x + (s + dash).min(GLYPH_WIDTH), y + dy)],
-                edge,
-            ))?;
-        }
+        area.draw(&PathElement::new([(x, y + dy), (end, y + dy)], edge))?;
     }
     Ok(())
 }

@@ -34,10 +34,27 @@ pub(crate) const NOTE_GREY: RGBColor = RGBColor(110, 110, 110);
 /// which tell the bands apart there (and from the solid medians).
 pub(crate) const BAND_EDGE_OPACITY: f64 = 0.9;
 pub(crate) const BAND_EDGE_WIDTH: u32 = 1;
-/// Dash and gap of a band's edge, pixels.
-pub(crate) const BAND_EDGE_DASH: (i32, i32) = (5, 3);
-/// The fill opacity of each of a panel's `bands` bands: 0.1 for one or two, less for more, so that all of them over one another cover at most a quarter (`1 - (1 - a)^n <= 1/4`)
-/// and do not add up to a dark grey. Three decimals, for the SVG's text.
+/// The edges' SVG dash pattern (dash, gap; pixels).
+const BAND_EDGE_DASH: &str = "5 3";
+/// Plotters' SVG backend has no dash pattern (its dashed series write one element per dash,
+/// which made the learning-curve figures four times larger), so band edges are drawn solid at
+/// this opacity, which nothing else uses, and [`dash_band_edges`] turns it into the edges' own
+/// opacity and dash pattern: one dashed polyline per edge.
+pub(crate) const BAND_EDGE_MARK: f64 = 0.900_123;
+
+/// `svg` with every polyline drawn at [`BAND_EDGE_MARK`] dashed, at [`BAND_EDGE_OPACITY`].
+pub(crate) fn dash_band_edges(svg: &str) -> String {
+    svg.replace(
+        &format!(r#"<polyline fill="none" opacity="{BAND_EDGE_MARK}" "#),
+        &format!(
+            r#"<polyline fill="none" stroke-dasharray="{BAND_EDGE_DASH}" opacity="{BAND_EDGE_OPACITY}" "#
+        ),
+    )
+}
+
+/// The fill opacity of each of a panel's `bands` bands: 0.1 for one or two, less for more, so
+/// that all of them over one another cover at most a quarter (`1 - (1 - a)^n <= 1/4`) and do
+/// not add up to a dark grey. Three decimals, for the SVG's text.
 pub(crate) fn band_fill_opacity(bands: usize) -> f64 {
     let n = bands.max(1) as f64;
     let a = (1.0 - 0.75f64.powf(1.0 / n)).min(0.1);
