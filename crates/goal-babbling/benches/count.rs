@@ -1,0 +1,208 @@
+//! A fixed workload for profilers and instruction counters: Goal Babbling on the paper's setup
+//! (the 5-joint arm, or with `COUNT_JOINTS=7` the baselines suite's 7-joint arm), seed
+//! `COUNT_SEED` (default 100). Each phase is a function of its own, so that callgrind gives its
+//! inclusive cost:
+//!
+//! - `early_movements`: the first 1000 movements of a fresh learner;
+//! - `late_movements`: 1000 movements after 10 000 (run untimed in `warm_up`);
+//! - `eval_reaches`: 1000 reaches with the fine move (10 x the suite's 100 test targets) with the
+//!   map of 11 000 movements;
+//! - `suite_seed` (only with `COUNT_SUITE=1`): one seed as the baselines suite runs it, 20 000
+//!   movements with 100 test reaches with the fine move every 200, and on the 5-joint arm the
+//!   tool fork at 14 000 (last link +45 mm) measured every 20 movements for 1000, then every 200.
+//!
+//! ```sh
+//! cargo bench -p goal-babbling --bench count --no-run
+//! valgrind --tool=callgrind --callgrind-out-file=/tmp/gb.cg target/release/deps/count-*
+//! callgrind_annotate --inclusive=yes /tmp/gb.cg | grep -E 'movements|reaches|suite_seed'
+//! ```
+//!
+//! Its only output: each phase's wall time per movement or reach and a hash of every bit of the
+//! final learner (equal before and after an optimisation means bit-exact).
+#![allow(clippy::print_stdout, missing_docs)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use goal_babbling::{GoalBabblingParams, Learner};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use world::{Eyes, PaperWorld, WorkSpace};
+
+struct Setup {
+    arm: kinematics::Arm,
+    eyes: stereo_vision::StereoPair,
+    work_space: WorkSpace,
+    params: GoalBabblingParams,
+}
+
+fn setup(joints: usize) -> Setup {
+    let world = PaperWorld::new();
+    let mut params = GoalBabblingParams::five_joint_default();
+    let arm = match joints {
+        5 => world.arm,
+        7 => {
+            params.q_home = vec![0.0, 0.6, -0.54, -0.54, -0.54, -0.54, -0.54];
+            kinematics::Arm::new(kinematics::YawPitchDescription {
+                base_height: 0.30,
+                link_lengths: vec![0.24, 0.20, 0.16, 0.13, 0.10, 0.07],
+                joint_limits: None,
+            })
+            .expect("valid arm")
+        }
+        n => panic!("COUNT_JOINTS: 5 or 7, got {n}"),
+    };
+    Setup {
+        arm,
+        eyes: world.eyes,
+        work_space: world.work_space,
+        params,
+    }
+}
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn babble(l: &mut Learner, s: &Setup, arm: &kinematics::Arm, n: u64, rng: &mut ChaCha8Rng) {
+    l.babble(arm, &s.eyes, &s.work_space, n, rng)
+        .expect("babbling runs");
+}
+
+#[inline(never)]
+fn early_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+    babble(l, s, &s.arm, 1000, rng);
+}
+
+#[inline(never)]
+fn warm_up(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+    babble(l, s, &s.arm, 9000, rng);
+}
+
+#[inline(never)]
+fn late_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+    babble(l, s, &s.arm, 1000, rng);
+}
+
+/// The suite's error measure: the mean distance to the targets, without and with the fine move.
+fn test_error(
+    l: &Learner,
+    s: &Setup,
+    arm: &kinematics::Arm,
+    targets: &[(glam::DVec3, [f64; 4])],
+) -> f64 {
+    let mut sum = 0.0;
+    for (x, goal) in targets {
+        let r = l.reach_corrected(arm, &s.eyes, *goal, true).expect("reach");
+        sum += (arm.end_effector(&r.gross) - *x).length();
+        sum += (arm.end_effector(r.final_posture()) - *x).length();
+    }
+    sum
+}
+
+#[inline(never)]
+fn eval_reaches(l: &Learner, s: &Setup, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
+    (0..10).map(|_| test_error(l, s, &s.arm, targets)).sum()
+}
+
+#[inline(never)]
+fn suite_seed(s: &Setup, seed: u64, targets: &[(glam::DVec3, [f64; 4])]) -> (Learner, f64) {
+    const BUDGET: u64 = 20_000;
+    const PICKUP: u64 = 14_000;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
+    let mut sum = test_error(&l, s, &s.arm, targets);
+    let mut fork = None;
+    for _ in 0..BUDGET / 200 {
+        babble(&mut l, s, &s.arm, 200, &mut rng);
+        if l.stats().movements == PICKUP && s.arm.joint_count() == 5 {
+            fork = Some((l.clone(), rng.clone()));
+        }
+        sum += test_error(&l, s, &s.arm, targets);
+    }
+    if let Some((mut tooled, mut rng)) = fork {
+        let tool = s.arm.with_tool(0.045).expect("tool arm");
+        while tooled.stats().movements < BUDGET {
+            let m = tooled.stats().movements;
+            let every = if m < PICKUP + 1000 { 20 } else { 200 };
+            sum += test_error(&tooled, s, &tool, targets);
+            babble(&mut tooled, s, &tool, every, &mut rng);
+        }
+        sum += test_error(&tooled, s, &tool, targets);
+    }
+    (l, sum)
+}
+
+fn hash(l: &Learner) -> u64 {
+    let map = l.map();
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |xs: &[f64]| {
+        for x in xs {
+            h = (h ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for k in 0..map.len() {
+        eat(&map.centre(k));
+        eat(map.offset(k));
+        eat(map.slope(k));
+    }
+    eat(l.noise().a());
+    eat(l.noise().b());
+    h
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter that excludes this target skips it.
+    if std::env::args()
+        .skip(1)
+        .any(|a| !a.starts_with('-') && a != "count")
+    {
+        return;
+    }
+    let s = setup(env("COUNT_JOINTS", 5) as usize);
+    let seed = env("COUNT_SEED", 100);
+    let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);
+    let targets: Vec<_> = (0..100)
+        .filter_map(|_| {
+            let x = s.work_space.sample(&mut test_rng);
+            s.eyes.see(x).map(|goal| (x, goal))
+        })
+        .collect();
+    if env("COUNT_SUITE", 0) == 1 {
+        let start = Instant::now();
+        let (l, sum) = black_box(suite_seed(&s, seed, &targets));
+        println!(
+            "suite seed: {:.3} s, {} prototypes (state hash {:016x}, errors {sum:.6})",
+            start.elapsed().as_secs_f64(),
+            l.map().len(),
+            hash(&l)
+        );
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
+    let t = Instant::now();
+    early_movements(&mut l, &s, &mut rng);
+    let early = t.elapsed().as_secs_f64() / 1000.0;
+    let k_early = l.map().len();
+    warm_up(&mut l, &s, &mut rng);
+    let t = Instant::now();
+    late_movements(&mut l, &s, &mut rng);
+    let late = t.elapsed().as_secs_f64() / 1000.0;
+    let t = Instant::now();
+    let sum = black_box(eval_reaches(&l, &s, &targets));
+    let reach = t.elapsed().as_secs_f64() / (10 * targets.len()) as f64;
+    println!(
+        "count: {:.3} us per early movement ({k_early} prototypes at 1000), {:.3} us per late \
+         movement ({} prototypes at 11 000), {:.3} us per corrected reach (state hash {:016x}, \
+         errors {sum:.6})",
+        early * 1e6,
+        late * 1e6,
+        l.map().len(),
+        reach * 1e6,
+        hash(&l)
+    );
+}
