@@ -72,9 +72,11 @@ fn babble(l: &mut Learner, s: &Setup, arm: &kinematics::Arm, n: u64, rng: &mut C
         .expect("babbling runs");
 }
 
+// The phases return different counters, so that the linker does not fold them into one symbol.
 #[inline(never)]
-fn early_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+fn early_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> usize {
     babble(l, s, &s.arm, 1000, rng);
+    l.map().len()
 }
 
 #[inline(never)]
@@ -83,8 +85,9 @@ fn warm_up(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
 }
 
 #[inline(never)]
-fn late_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+fn late_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> u64 {
     babble(l, s, &s.arm, 1000, rng);
+    l.stats().learned
 }
 
 /// The suite's error measure: the mean distance to the targets, without and with the fine move.
@@ -185,12 +188,11 @@ fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
     let t = Instant::now();
-    early_movements(&mut l, &s, &mut rng);
+    let k_early = black_box(early_movements(&mut l, &s, &mut rng));
     let early = t.elapsed().as_secs_f64() / 1000.0;
-    let k_early = l.map().len();
     warm_up(&mut l, &s, &mut rng);
     let t = Instant::now();
-    late_movements(&mut l, &s, &mut rng);
+    black_box(late_movements(&mut l, &s, &mut rng));
     let late = t.elapsed().as_secs_f64() / 1000.0;
     let t = Instant::now();
     let sum = black_box(eval_reaches(&l, &s, &targets));
