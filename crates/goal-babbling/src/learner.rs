@@ -4,7 +4,7 @@
 use rand::{Rng, RngExt};
 use world::{Body, Eyes, WorkSpace};
 
-use crate::llm::LocalLinearMap;
+use crate::llm::{Distances, LocalLinearMap};
 use crate::noise::ExplorationNoise;
 use crate::weights::Weight;
 use crate::{GoalBabblingError, GoalBabblingParams, PrototypeSite};
@@ -216,16 +216,12 @@ impl Learner {
     /// # Panics
     /// If `gross` does not have one angle per joint.
     pub fn fine_move(&self, goal: [f64; 4], gross: &[f64], seen: [f64; 4]) -> Vec<f64> {
-        let n = self.map.joint_count();
-        assert_eq!(gross.len(), n, "gross must have one angle per joint");
-        let j = self.map.weighted_slope(&goal);
-        let dx = sub4(&goal, &seen);
-        (0..n)
-            .map(|i| {
-                let row = &j[i * 4..i * 4 + 4];
-                gross[i] + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3]
-            })
-            .collect()
+        assert_eq!(
+            gross.len(),
+            self.map.joint_count(),
+            "gross must have one angle per joint"
+        );
+        fine_with(&self.map.weighted_slope(&goal), goal, gross, seen)
     }
 
     /// Reaches for a goal the eyes see at `goal`: the gross move `g(goal)` (one arm movement), and
@@ -242,10 +238,16 @@ impl Learner {
         correct: bool,
     ) -> Result<Reach, GoalBabblingError> {
         check_joints(&self.params, arm)?;
-        let gross = self.reach(goal);
+        // The fine move's Jacobian is the slope at the goal: the same weights as the gross move's.
+        let (gross, slope) = if correct {
+            let (gross, slope) = self.map.output_and_slope(&goal);
+            (gross, Some(slope))
+        } else {
+            (self.reach(goal), None)
+        };
         let gross_seen = eyes.see(arm.end_effector(&gross));
-        let fine = match (correct, gross_seen) {
-            (true, Some(seen)) => Some(self.fine_move(goal, &gross, seen)),
+        let fine = match (slope, gross_seen) {
+            (Some(slope), Some(seen)) => Some(fine_with(&slope, goal, &gross, seen)),
             _ => None,
         };
         let movements = if fine.is_some() { 2 } else { 1 };
@@ -378,7 +380,8 @@ impl Learner {
     }
 
     fn goal_movement<A: Body, E: Eyes>(&mut self, arm: &A, eyes: &E, goal: [f64; 4]) -> StepRecord {
-        let mut inserted = self.params.prototype_site == PrototypeSite::Goal && self.insert(goal);
+        let mut inserted = self.params.prototype_site == PrototypeSite::Goal
+            && self.insert(&mut self.map.distances(&goal));
         let mut posture = self.map.output(&goal);
         self.noise.add_to(&goal, &mut posture);
         let seen = eyes.see(arm.end_effector(&posture));
@@ -393,8 +396,9 @@ impl Learner {
             )),
             _ => None,
         };
-        inserted |= self.insert_at_outcome(seen);
-        let (weight, error) = self.learn(seen, &posture, weight);
+        let mut distances = seen.map(|x| self.map.distances(&x));
+        inserted |= self.insert_at_outcome(distances.as_mut());
+        let (weight, error) = self.learn(distances.as_ref(), &posture, weight);
         self.previous = Previous {
             goal,
             seen,
@@ -439,8 +443,9 @@ impl Learner {
             )),
             _ => None,
         };
-        let inserted = self.insert_at_outcome(seen);
-        let (weight, error) = self.learn(seen, &posture, weight);
+        let mut distances = seen.map(|x| self.map.distances(&x));
+        let inserted = self.insert_at_outcome(distances.as_mut());
+        let (weight, error) = self.learn(distances.as_ref(), &posture, weight);
         // A return has no goal: the next line's first goal step is compared with where the arm
         // was seen (or, unseen, with the previous goal).
         self.previous = Previous {
@@ -459,33 +464,34 @@ impl Learner {
         }
     }
 
-    /// Inserts a prototype at `x` if none lies within `d` and the map is not full.
-    fn insert(&mut self, x: [f64; 4]) -> bool {
-        let insert = self.map.len() < self.params.max_prototypes
-            && self.map.nearest_distance(&x) > self.params.radius;
+    /// Inserts a prototype at the point of `d` if none lies within `d` and the map is not full.
+    fn insert(&mut self, d: &mut Distances) -> bool {
+        let insert =
+            self.map.len() < self.params.max_prototypes && d.nearest() > self.params.radius;
         if insert {
-            self.map.insert(x);
+            self.map.insert_at(d);
             self.stats.inserted += 1;
         }
         insert
     }
 
     /// With [`PrototypeSite::Outcome`], inserts a prototype at the seen outcome if needed.
-    fn insert_at_outcome(&mut self, seen: Option<[f64; 4]>) -> bool {
+    fn insert_at_outcome(&mut self, seen: Option<&mut Distances>) -> bool {
         match seen {
-            Some(x) if self.params.prototype_site == PrototypeSite::Outcome => self.insert(x),
+            Some(d) if self.params.prototype_site == PrototypeSite::Outcome => self.insert(d),
             _ => false,
         }
     }
 
-    /// Learns `(seen, posture)` with rates `eta * w` and `eta_slope * w`; counts what happened.
+    /// Learns `(seen, posture)` with rates `eta * w` and `eta_slope * w` (`seen` as the distances
+    /// from the seen outcome); counts what happened.
     fn learn(
         &mut self,
-        seen: Option<[f64; 4]>,
+        seen: Option<&Distances>,
         posture: &[f64],
         weight: Option<Weight>,
     ) -> (Option<Weight>, Option<f64>) {
-        let Some(x) = seen else {
+        let Some(d) = seen else {
             self.stats.unseen += 1;
             return (None, None);
         };
@@ -495,7 +501,7 @@ impl Learner {
         let (eta, eta_slope) = (self.params.eta, self.params.eta_slope);
         match self
             .map
-            .learn(&x, posture, eta * weight.w, eta_slope * weight.w)
+            .learn_at(d, posture, eta * weight.w, eta_slope * weight.w)
         {
             Some(err) => {
                 self.stats.learned += 1;
@@ -507,6 +513,16 @@ impl Learner {
             }
         }
     }
+}
+
+/// `gross + J (goal - seen)` for the Jacobian `J` (n x 4 row-major).
+fn fine_with(j: &[f64], goal: [f64; 4], gross: &[f64], seen: [f64; 4]) -> Vec<f64> {
+    let dx = sub4(&goal, &seen);
+    gross
+        .iter()
+        .zip(j.chunks_exact(4))
+        .map(|(g, row)| g + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3])
+        .collect()
 }
 
 fn joint_step(q: &[f64], q_prev: &[f64]) -> Vec<f64> {

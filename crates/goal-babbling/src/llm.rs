@@ -17,12 +17,56 @@ pub struct LocalLinearMap {
     joints: usize,
     radius: f64,
     centres: Vec<[f64; 4]>,
+    /// `o_k`, `n` a prototype.
     offsets: Vec<f64>,
-    slopes: Vec<f64>,
+    /// The rows of `M_k`, `n` a prototype.
+    slopes: Vec<[f64; 4]>,
 }
 
 fn dist2(a: &[f64; 4], b: &[f64; 4]) -> f64 {
-    (0..4).map(|j| (a[j] - b[j]) * (a[j] - b[j])).sum()
+    let d = sub4(a, b);
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + d[3] * d[3]
+}
+
+fn sub4(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+}
+
+/// The squared distances from one point `x` to every prototype, in prototype order: one pass
+/// shared by the nearest-prototype test, an insertion at `x` and a learning step at `x`.
+#[derive(Clone, Debug)]
+pub(crate) struct Distances {
+    x: [f64; 4],
+    d2: Vec<f64>,
+}
+
+impl Distances {
+    /// The distance from `x` to the nearest prototype.
+    pub(crate) fn nearest(&self) -> f64 {
+        nearest(&self.d2).sqrt()
+    }
+}
+
+/// The smallest of `d2` (`inf` if empty).
+fn nearest(d2: &[f64]) -> f64 {
+    d2.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// `$fixed::<n>(args)` for a joint count `n` of 1 to 8, `$general(n, args)` for any other.
+macro_rules! by_joints {
+    ($n:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
+        match $n {
+            1 => $fixed::<1>($($arg),*),
+            2 => $fixed::<2>($($arg),*),
+            3 => $fixed::<3>($($arg),*),
+            4 => $fixed::<4>($($arg),*),
+            5 => $fixed::<5>($($arg),*),
+            6 => $fixed::<6>($($arg),*),
+            7 => $fixed::<7>($($arg),*),
+            8 => $fixed::<8>($($arg),*),
+            n => $general(n, $($arg),*),
+        }
+    };
 }
 
 impl LocalLinearMap {
@@ -35,7 +79,7 @@ impl LocalLinearMap {
             radius,
             centres: vec![centre],
             offsets: output.to_vec(),
-            slopes: vec![0.0; joints * 4],
+            slopes: vec![[0.0; 4]; joints],
         }
     }
 
@@ -80,23 +124,32 @@ impl LocalLinearMap {
     /// # Panics
     /// If `k >= len()`.
     pub fn slope(&self, k: usize) -> &[f64] {
-        &self.slopes[k * self.joints * 4..(k + 1) * self.joints * 4]
+        self.slopes[k * self.joints..(k + 1) * self.joints].as_flattened()
+    }
+
+    /// The squared distances from `x` to every prototype.
+    pub(crate) fn distances(&self, x: &[f64; 4]) -> Distances {
+        Distances {
+            x: *x,
+            d2: self.centres.iter().map(|c| dist2(x, c)).collect(),
+        }
     }
 
     /// The distance from `x` to the nearest prototype.
     pub fn nearest_distance(&self, x: &[f64; 4]) -> f64 {
-        self.centres
-            .iter()
-            .map(|c| dist2(x, c))
-            .fold(f64::INFINITY, f64::min)
-            .sqrt()
+        self.distances(x).nearest()
     }
 
     /// The normalised weights `psi_k(x)` into `psi` (resized to `K`).
     pub fn normalised_weights(&self, x: &[f64; 4], psi: &mut Vec<f64>) {
         psi.clear();
         psi.extend(self.centres.iter().map(|c| dist2(x, c)));
-        let nearest = psi.iter().copied().fold(f64::INFINITY, f64::min);
+        self.normalise(psi);
+    }
+
+    /// Turns squared distances into the normalised weights, in place.
+    fn normalise(&self, psi: &mut [f64]) {
+        let nearest = nearest(psi);
         let scale = 1.0 / (2.0 * self.radius * self.radius);
         let mut sum = 0.0;
         for p in psi.iter_mut() {
@@ -108,28 +161,49 @@ impl LocalLinearMap {
         }
     }
 
-    /// `o_k + M_k (x - c_k)`, the local model `k` at `x`, added with factor `f` into `out`.
-    fn add_local(&self, k: usize, x: &[f64; 4], f: f64, out: &mut [f64]) {
-        let c = &self.centres[k];
-        let dx = [x[0] - c[0], x[1] - c[1], x[2] - c[2], x[3] - c[3]];
-        let o = self.offset(k);
-        let m = self.slope(k);
-        for (i, out_i) in out.iter_mut().enumerate() {
-            let row = &m[i * 4..i * 4 + 4];
-            let local = o[i] + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3];
-            *out_i += f * local;
-        }
+    /// The normalised weights at the point of `d`.
+    fn weights_at(&self, d: &Distances) -> Vec<f64> {
+        debug_assert_eq!(d.d2.len(), self.len(), "distances to another map");
+        let mut psi = d.d2.clone();
+        self.normalise(&mut psi);
+        psi
+    }
+
+    /// `g(x) = sum_k psi_k (o_k + M_k (x - c_k))` with the weights `psi` of `x`.
+    fn output_with(&self, x: &[f64; 4], psi: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.joints];
+        let (c, o, m) = (&self.centres[..], &self.offsets[..], &self.slopes[..]);
+        by_joints!(
+            self.joints,
+            output_fixed,
+            output_general,
+            c,
+            o,
+            m,
+            x,
+            psi,
+            &mut out
+        );
+        out
+    }
+
+    /// `sum_k psi_k M_k` with the weights `psi`, n x 4 row-major.
+    fn slope_with(&self, psi: &[f64]) -> Vec<f64> {
+        let mut out = vec![[0.0; 4]; self.joints];
+        by_joints!(
+            self.joints,
+            slope_fixed,
+            slope_general,
+            &self.slopes,
+            psi,
+            &mut out
+        );
+        out.into_flattened()
     }
 
     /// `g(x)`, the estimate's posture for the goal `x`.
     pub fn output(&self, x: &[f64; 4]) -> Vec<f64> {
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut out = vec![0.0; self.joints];
-        for (k, &p) in psi.iter().enumerate() {
-            self.add_local(k, x, p, &mut out);
-        }
-        out
+        self.output_with(x, &self.weights_at(&self.distances(x)))
     }
 
     /// `sum_k psi_k(x) M_k`, the weighted slope at `x` (n x 4 row-major): the map's own estimate of
@@ -138,15 +212,14 @@ impl LocalLinearMap {
     /// It leaves out the terms of `dg/dx` that come from the weights' gradients
     /// (`sum_k (o_k + M_k (x - c_k)) d psi_k / dx`), which vanish where the local models agree.
     pub fn weighted_slope(&self, x: &[f64; 4]) -> Vec<f64> {
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut slope = vec![0.0; self.joints * 4];
-        for (k, &p) in psi.iter().enumerate() {
-            for (s, m) in slope.iter_mut().zip(self.slope(k)) {
-                *s += p * m;
-            }
-        }
-        slope
+        self.slope_with(&self.weights_at(&self.distances(x)))
+    }
+
+    /// [`LocalLinearMap::output`] and [`LocalLinearMap::weighted_slope`] at `x` (the same
+    /// numbers), the weights computed once.
+    pub fn output_and_slope(&self, x: &[f64; 4]) -> (Vec<f64>, Vec<f64>) {
+        let psi = self.weights_at(&self.distances(x));
+        (self.output_with(x, &psi), self.slope_with(&psi))
     }
 
     /// Adds a prototype at `x`, initialised with `o = g(x)` and `M = sum_k psi_k(x) M_k` so that
@@ -155,11 +228,22 @@ impl LocalLinearMap {
     /// Why the output is unchanged: with `W = sum_k w_k(x)` and the new weight `w_new(x) = 1`
     /// (its centre is `x`), the new output is `(W g(x) + 1 * g(x)) / (W + 1) = g(x)`.
     pub fn insert(&mut self, x: [f64; 4]) -> usize {
-        let o = self.output(&x);
-        let m = self.weighted_slope(&x);
-        self.centres.push(x);
+        self.insert_at(&mut self.distances(&x))
+    }
+
+    /// [`LocalLinearMap::insert`] at the point of `d`, which then holds the distance to the new
+    /// prototype too (zero).
+    pub(crate) fn insert_at(&mut self, d: &mut Distances) -> usize {
+        let psi = self.weights_at(d);
+        let o = self.output_with(&d.x, &psi);
+        let m = self.slope_with(&psi);
+        self.centres.push(d.x);
         self.offsets.extend_from_slice(&o);
-        self.slopes.extend_from_slice(&m);
+        self.slopes.extend(
+            m.chunks_exact(4)
+                .map(|row| [row[0], row[1], row[2], row[3]]),
+        );
+        d.d2.push(0.0);
         self.centres.len() - 1
     }
 
@@ -178,42 +262,38 @@ impl LocalLinearMap {
     /// Returns `|e|` before the step, or `None` (and changes nothing) when `q`, `rate`,
     /// `slope_rate` or the error are not finite.
     pub fn learn(&mut self, x: &[f64; 4], q: &[f64], rate: f64, slope_rate: f64) -> Option<f64> {
+        self.learn_at(&self.distances(x), q, rate, slope_rate)
+    }
+
+    /// [`LocalLinearMap::learn`] at the point of `d`.
+    pub(crate) fn learn_at(
+        &mut self,
+        d: &Distances,
+        q: &[f64],
+        rate: f64,
+        slope_rate: f64,
+    ) -> Option<f64> {
         debug_assert_eq!(q.len(), self.joints);
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut e = q.to_vec();
-        let mut g = vec![0.0; self.joints];
-        for (k, &p) in psi.iter().enumerate() {
-            self.add_local(k, x, p, &mut g);
-        }
-        for (ei, gi) in e.iter_mut().zip(&g) {
-            *ei -= gi;
-        }
+        let x = &d.x;
+        let psi = self.weights_at(d);
+        let g = self.output_with(x, &psi);
+        let e: Vec<f64> = q.iter().zip(&g).map(|(qi, gi)| qi - gi).collect();
         let err = e.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(err.is_finite() && rate.is_finite() && slope_rate.is_finite()) {
             return None;
         }
-        let n = self.joints;
-        let slope_scale = slope_rate / (self.radius * self.radius);
-        for (k, &p) in psi.iter().enumerate() {
-            let f = rate * p;
-            let fm = slope_scale * p;
-            if f == 0.0 && fm == 0.0 {
-                continue;
-            }
-            let c = self.centres[k];
-            let dx = [x[0] - c[0], x[1] - c[1], x[2] - c[2], x[3] - c[3]];
-            let o = &mut self.offsets[k * n..(k + 1) * n];
-            for (oi, ei) in o.iter_mut().zip(&e) {
-                *oi += f * ei;
-            }
-            let m = &mut self.slopes[k * n * 4..(k + 1) * n * 4];
-            for (i, ei) in e.iter().enumerate() {
-                for j in 0..4 {
-                    m[i * 4 + j] += fm * ei * dx[j];
-                }
-            }
-        }
+        let step = Step {
+            x: *x,
+            e: &e,
+            rate,
+            slope_scale: slope_rate / (self.radius * self.radius),
+        };
+        let (c, o, m) = (
+            &self.centres[..],
+            &mut self.offsets[..],
+            &mut self.slopes[..],
+        );
+        by_joints!(self.joints, step_fixed, step_general, c, o, m, &psi, &step);
         Some(err)
     }
 
@@ -221,7 +301,145 @@ impl LocalLinearMap {
     pub fn is_finite(&self) -> bool {
         self.centres.iter().flatten().all(|v| v.is_finite())
             && self.offsets.iter().all(|v| v.is_finite())
-            && self.slopes.iter().all(|v| v.is_finite())
+            && self.slopes.iter().flatten().all(|v| v.is_finite())
+    }
+}
+
+// The kernels: one pass over the prototypes each. Every number is computed by the same
+// expression in the same order in either form; the fixed form, compiled for the joint counts
+// `by_joints!` lists, has the joint loops unrolled and the sums in registers.
+
+/// `acc += p (o + M dx)`, one prototype's term of `g(x)`.
+#[inline(always)]
+fn add_model(acc: &mut [f64], o: &[f64], m: &[[f64; 4]], p: f64, dx: &[f64; 4]) {
+    for ((a, o), row) in acc.iter_mut().zip(o).zip(m) {
+        let local = o + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3];
+        *a += p * local;
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn output_fixed<const N: usize>(
+    centres: &[[f64; 4]],
+    offsets: &[f64],
+    slopes: &[[f64; 4]],
+    x: &[f64; 4],
+    psi: &[f64],
+    out: &mut [f64],
+) {
+    let mut acc = [0.0; N];
+    let models = offsets
+        .as_chunks::<N>()
+        .0
+        .iter()
+        .zip(slopes.as_chunks::<N>().0);
+    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
+        add_model(&mut acc, o, m, p, &sub4(x, c));
+    }
+    out.copy_from_slice(&acc);
+}
+
+#[allow(clippy::too_many_arguments)]
+fn output_general(
+    n: usize,
+    centres: &[[f64; 4]],
+    offsets: &[f64],
+    slopes: &[[f64; 4]],
+    x: &[f64; 4],
+    psi: &[f64],
+    out: &mut [f64],
+) {
+    let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
+    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
+        add_model(out, o, m, p, &sub4(x, c));
+    }
+}
+
+/// `acc += p M`.
+#[inline(always)]
+fn add_slope(acc: &mut [[f64; 4]], m: &[[f64; 4]], p: f64) {
+    for (a, row) in acc.iter_mut().zip(m) {
+        for (a, m) in a.iter_mut().zip(row) {
+            *a += p * m;
+        }
+    }
+}
+
+fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], psi: &[f64], out: &mut [[f64; 4]]) {
+    let mut acc = [[0.0; 4]; N];
+    for (m, &p) in slopes.as_chunks::<N>().0.iter().zip(psi) {
+        add_slope(&mut acc, m, p);
+    }
+    out.copy_from_slice(&acc);
+}
+
+fn slope_general(n: usize, slopes: &[[f64; 4]], psi: &[f64], out: &mut [[f64; 4]]) {
+    for (m, &p) in slopes.chunks_exact(n).zip(psi) {
+        add_slope(out, m, p);
+    }
+}
+
+/// One learning step's numbers: the point, the error `e = q - g(x)`, the offsets' rate and the
+/// slopes' rate over `d^2`.
+struct Step<'a> {
+    x: [f64; 4],
+    e: &'a [f64],
+    rate: f64,
+    slope_scale: f64,
+}
+
+/// `o += rate p e`, `M += slope_scale p e (x - c)^T` for one prototype.
+#[inline(always)]
+fn step_model(o: &mut [f64], m: &mut [[f64; 4]], c: &[f64; 4], p: f64, e: &[f64], s: &Step<'_>) {
+    let f = s.rate * p;
+    let fm = s.slope_scale * p;
+    if f == 0.0 && fm == 0.0 {
+        return;
+    }
+    let dx = sub4(&s.x, c);
+    for (oi, ei) in o.iter_mut().zip(e) {
+        *oi += f * ei;
+    }
+    for (row, ei) in m.iter_mut().zip(e) {
+        let fe = fm * ei;
+        *row = [
+            row[0] + fe * dx[0],
+            row[1] + fe * dx[1],
+            row[2] + fe * dx[2],
+            row[3] + fe * dx[3],
+        ];
+    }
+}
+
+fn step_fixed<const N: usize>(
+    centres: &[[f64; 4]],
+    offsets: &mut [f64],
+    slopes: &mut [[f64; 4]],
+    psi: &[f64],
+    s: &Step<'_>,
+) {
+    let e: &[f64; N] = s.e.try_into().expect("one error per joint");
+    let models = offsets
+        .as_chunks_mut::<N>()
+        .0
+        .iter_mut()
+        .zip(slopes.as_chunks_mut::<N>().0);
+    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
+        step_model(o, m, c, p, e, s);
+    }
+}
+
+fn step_general(
+    n: usize,
+    centres: &[[f64; 4]],
+    offsets: &mut [f64],
+    slopes: &mut [[f64; 4]],
+    psi: &[f64],
+    s: &Step<'_>,
+) {
+    let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
+    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
+        step_model(o, m, c, p, s.e, s);
     }
 }
 
@@ -251,6 +469,56 @@ mod tests {
             }
         }
         map
+    }
+
+    fn bits(xs: &[f64]) -> Vec<u64> {
+        xs.iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_fixed_kernels_are_the_general_ones_to_the_bit() {
+        let map = busy_map();
+        let (c, n) = (&map.centres[..], map.joints);
+        for x in [[0.07, 0.01, 0.02, -0.01], [0.3, -0.2, 0.1, 0.0]] {
+            let mut psi = Vec::new();
+            map.normalised_weights(&x, &mut psi);
+            let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
+            output_fixed::<3>(c, &map.offsets, &map.slopes, &x, &psi, &mut fixed);
+            output_general(n, c, &map.offsets, &map.slopes, &x, &psi, &mut general);
+            assert_eq!(bits(&fixed), bits(&general));
+            let (mut fixed, mut general) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
+            slope_fixed::<3>(&map.slopes, &psi, &mut fixed);
+            slope_general(n, &map.slopes, &psi, &mut general);
+            assert_eq!(bits(fixed.as_flattened()), bits(general.as_flattened()));
+            let step = Step {
+                x,
+                e: &[0.3, -0.1, 0.02],
+                rate: 0.7,
+                slope_scale: 40.0,
+            };
+            let (mut a, mut b) = (map.clone(), map.clone());
+            step_fixed::<3>(c, &mut a.offsets, &mut a.slopes, &psi, &step);
+            step_general(n, c, &mut b.offsets, &mut b.slopes, &psi, &step);
+            assert_eq!(bits(&a.offsets), bits(&b.offsets));
+            assert_eq!(bits(a.slopes.as_flattened()), bits(b.slopes.as_flattened()));
+            assert_ne!(a, map, "the step moved something");
+        }
+    }
+
+    #[test]
+    fn many_joints_take_the_general_kernels() {
+        // Nine joints: beyond the fixed kernels. The map still learns and inserts as with few.
+        let q: Vec<f64> = (0..9).map(|i| 0.1 * i as f64).collect();
+        let mut map = LocalLinearMap::constant([0.0; 4], &q, 0.1);
+        let x = [0.05, 0.0, 0.0, 0.0];
+        let target: Vec<f64> = q.iter().map(|v| v + 0.5).collect();
+        let e0 = map.learn(&x, &target, 0.5, 0.5).unwrap();
+        let e1 = map.learn(&x, &target, 0.5, 0.5).unwrap();
+        assert!(e1 < e0, "{e1} >= {e0}");
+        let g = map.output(&x);
+        map.insert(x);
+        assert!(close(&g, &map.output(&x), 1e-14));
+        assert_eq!(map.weighted_slope(&x).len(), 36);
     }
 
     #[test]
@@ -286,7 +554,7 @@ mod tests {
         let mut map = LocalLinearMap::constant([0.0; 4], &[1.0], 0.1);
         map.centres.push([0.1, 0.0, 0.0, 0.0]);
         map.offsets.push(3.0);
-        map.slopes.extend_from_slice(&[10.0, 0.0, 0.0, 0.0]);
+        map.slopes.push([10.0, 0.0, 0.0, 0.0]);
         let w1 = (-0.5f64).exp();
         // Local model 2 at x = 0: 3 + 10 * (0 - 0.1) = 2.
         let expect = (1.0 + w1 * 2.0) / (1.0 + w1);
