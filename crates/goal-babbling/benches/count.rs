@@ -1,6 +1,7 @@
 //! A fixed workload for profilers and instruction counters: Goal Babbling on the paper's setup
 //! (the 5-joint arm, or with `COUNT_JOINTS=7` the baselines suite's 7-joint arm), seed
-//! `COUNT_SEED` (default 100). Each phase is a function of its own, so that callgrind gives its
+//! `COUNT_SEED` (default 100), with `COUNT_CUTOFF=1e-6` the weight cutoff
+//! (`GoalBabblingParams::weight_cutoff`, default 0: every prototype weighs). Each phase is a function of its own, so that callgrind gives its
 //! inclusive cost:
 //!
 //! - `early_movements`: the first 1000 movements of a fresh learner;
@@ -52,6 +53,12 @@ fn setup(joints: usize) -> Setup {
         }
         n => panic!("COUNT_JOINTS: 5 or 7, got {n}"),
     };
+    if let Some(cutoff) = std::env::var("COUNT_CUTOFF")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.weight_cutoff = cutoff;
+    }
     Setup {
         arm,
         eyes: world.eyes,

@@ -63,7 +63,7 @@ fn usage() -> ! {
         "usage: study [seeds=100..120] [movements=20000] [FIELD=VALUE ...]\n\
          FIELD is a scalar field of GoalBabblingParams (radius, eta, eta_slope, \
          prototype_site=outcome|goal, sigma, sigma_delta, steps_per_line, p_home, home_steps, \
-         w_eff_max, max_prototypes)"
+         w_eff_max, max_prototypes, weight_cutoff)"
     );
     std::process::exit(2)
 }
@@ -101,6 +101,7 @@ fn parse_args() -> Options {
             "home_steps" => params.home_steps = int(),
             "w_eff_max" => params.w_eff_max = float(),
             "max_prototypes" => params.max_prototypes = int(),
+            "weight_cutoff" => params.weight_cutoff = float(),
             _ => usage(),
         }
     }

@@ -160,7 +160,8 @@ impl Learner {
             .see(arm.end_effector(&params.q_home))
             .ok_or(GoalBabblingError::HomeUnseen)?;
         let n = params.joint_count();
-        let map = LocalLinearMap::constant(home_seen, &params.q_home, params.radius);
+        let map = LocalLinearMap::constant(home_seen, &params.q_home, params.radius)
+            .with_weight_cutoff(params.weight_cutoff);
         let noise = ExplorationNoise::new(n, params.sigma, params.sigma_delta, rng);
         Ok(Self {
             previous: Previous {

@@ -71,7 +71,8 @@
 //! move's Jacobian are the weighted slope `sum_k psi_k M_k` (leaving out the weights' gradient
 //! terms); the noise walks once per arm movement, returns home included; a zero goal or outcome
 //! step has cosine 0, a zero joint step `w_eff = 0`; an unseen outcome is not learned, nor the
-//! movement after it; `max_prototypes`; every number of `configs/goal-babbling-5dof.toml`, chosen
+//! movement after it; `max_prototypes`; the optional `weight_cutoff` (off by default), which
+//! leaves out prototypes of negligible weight for speed; every number of `configs/goal-babbling-5dof.toml`, chosen
 //! on development seeds 100..119 (`examples/study.rs` has the measured table).
 //!
 //! This crate does no I/O, prints nothing and reads no clock; randomness comes only from the

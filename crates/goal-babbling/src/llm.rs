@@ -9,6 +9,12 @@
 //! nearest prototype (`exp(-(|x - c_k|^2 - min_j |x - c_j|^2) / (2 d^2))`), which leaves every
 //! `psi_k` unchanged and keeps the sum `>= 1`, so `g` is finite everywhere, however far `x` lies
 //! from every prototype.
+//!
+//! With a weight cutoff `epsilon > 0` ([`LocalLinearMap::with_weight_cutoff`]) the prototypes
+//! whose weight relative to the nearest one is below it, `w_k / w_nearest < epsilon`, weigh zero:
+//! they are left out of `g`, its slope and the learning step, which then cost an exponential and
+//! a local model only for the prototypes near `x`. That changes the numbers (by less than
+//! `epsilon` in every normalised weight); the default, `epsilon = 0`, weighs every prototype.
 
 /// A locally linear map `g: R^4 -> R^n` (see the module docs). Slopes are stored row-major,
 /// `n x 4` per prototype.
@@ -16,6 +22,8 @@
 pub struct LocalLinearMap {
     joints: usize,
     radius: f64,
+    /// `ln(1 / epsilon)`: weights `exp(-a)` with `a` above it are zero (`inf`: none).
+    cutoff_exponent: f64,
     centres: Vec<[f64; 4]>,
     /// `o_k`, `n` a prototype.
     offsets: Vec<f64>,
@@ -52,19 +60,27 @@ fn nearest(d2: &[f64]) -> f64 {
     d2.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// `$fixed::<n>(args)` for a joint count `n` of 1 to 8, `$general(n, args)` for any other.
+/// `$fixed::<n, cut>(args)` for a joint count `n` of 1 to 8, `$general::<cut>(n, args)` for any
+/// other; `cut` says whether weights may be zero by the cutoff (the kernels then skip them).
 macro_rules! by_joints {
-    ($n:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
+    ($n:expr, $cut:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
+        if $cut {
+            by_joints!(@n $n, true, $fixed, $general, $($arg),*)
+        } else {
+            by_joints!(@n $n, false, $fixed, $general, $($arg),*)
+        }
+    };
+    (@n $n:expr, $cut:literal, $fixed:ident, $general:ident, $($arg:expr),*) => {
         match $n {
-            1 => $fixed::<1>($($arg),*),
-            2 => $fixed::<2>($($arg),*),
-            3 => $fixed::<3>($($arg),*),
-            4 => $fixed::<4>($($arg),*),
-            5 => $fixed::<5>($($arg),*),
-            6 => $fixed::<6>($($arg),*),
-            7 => $fixed::<7>($($arg),*),
-            8 => $fixed::<8>($($arg),*),
-            n => $general(n, $($arg),*),
+            1 => $fixed::<1, $cut>($($arg),*),
+            2 => $fixed::<2, $cut>($($arg),*),
+            3 => $fixed::<3, $cut>($($arg),*),
+            4 => $fixed::<4, $cut>($($arg),*),
+            5 => $fixed::<5, $cut>($($arg),*),
+            6 => $fixed::<6, $cut>($($arg),*),
+            7 => $fixed::<7, $cut>($($arg),*),
+            8 => $fixed::<8, $cut>($($arg),*),
+            n => $general::<$cut>(n, $($arg),*),
         }
     };
 }
@@ -77,10 +93,27 @@ impl LocalLinearMap {
         Self {
             joints,
             radius,
+            cutoff_exponent: f64::INFINITY,
             centres: vec![centre],
             offsets: output.to_vec(),
             slopes: vec![[0.0; 4]; joints],
         }
+    }
+
+    /// The map with the weight cutoff `epsilon` (see the module docs): weights below `epsilon`
+    /// times the nearest prototype's are zero. `0` (the default) weighs every prototype. The
+    /// caller validates `epsilon` (finite, in `[0, 1)`).
+    pub fn with_weight_cutoff(mut self, epsilon: f64) -> Self {
+        self.cutoff_exponent = if epsilon > 0.0 {
+            -epsilon.ln()
+        } else {
+            f64::INFINITY
+        };
+        self
+    }
+
+    fn has_cutoff(&self) -> bool {
+        self.cutoff_exponent.is_finite()
     }
 
     /// The number of prototypes `K`.
@@ -152,9 +185,21 @@ impl LocalLinearMap {
         let nearest = nearest(psi);
         let scale = 1.0 / (2.0 * self.radius * self.radius);
         let mut sum = 0.0;
-        for p in psi.iter_mut() {
-            *p = (-(*p - nearest) * scale).exp();
-            sum += *p;
+        if self.has_cutoff() {
+            for p in psi.iter_mut() {
+                let a = (*p - nearest) * scale;
+                *p = if a > self.cutoff_exponent {
+                    0.0
+                } else {
+                    (-a).exp()
+                };
+                sum += *p;
+            }
+        } else {
+            for p in psi.iter_mut() {
+                *p = (-(*p - nearest) * scale).exp();
+                sum += *p;
+            }
         }
         for p in psi.iter_mut() {
             *p /= sum;
@@ -175,6 +220,7 @@ impl LocalLinearMap {
         let (c, o, m) = (&self.centres[..], &self.offsets[..], &self.slopes[..]);
         by_joints!(
             self.joints,
+            self.has_cutoff(),
             output_fixed,
             output_general,
             c,
@@ -192,6 +238,7 @@ impl LocalLinearMap {
         let mut out = vec![[0.0; 4]; self.joints];
         by_joints!(
             self.joints,
+            self.has_cutoff(),
             slope_fixed,
             slope_general,
             &self.slopes,
@@ -288,12 +335,13 @@ impl LocalLinearMap {
             rate,
             slope_scale: slope_rate / (self.radius * self.radius),
         };
+        let (n, cut) = (self.joints, self.has_cutoff());
         let (c, o, m) = (
             &self.centres[..],
             &mut self.offsets[..],
             &mut self.slopes[..],
         );
-        by_joints!(self.joints, step_fixed, step_general, c, o, m, &psi, &step);
+        by_joints!(n, cut, step_fixed, step_general, c, o, m, &psi, &step);
         Some(err)
     }
 
@@ -307,7 +355,9 @@ impl LocalLinearMap {
 
 // The kernels: one pass over the prototypes each. Every number is computed by the same
 // expression in the same order in either form; the fixed form, compiled for the joint counts
-// `by_joints!` lists, has the joint loops unrolled and the sums in registers.
+// `by_joints!` lists, has the joint loops unrolled and the sums in registers. With `CUT` (a
+// weight cutoff), a prototype of weight zero is skipped; without, every term is added as the
+// plain sum adds it.
 
 /// `acc += p (o + M dx)`, one prototype's term of `g(x)`.
 #[inline(always)]
@@ -319,7 +369,7 @@ fn add_model(acc: &mut [f64], o: &[f64], m: &[[f64; 4]], p: f64, dx: &[f64; 4]) 
 }
 
 #[allow(clippy::too_many_arguments)]
-fn output_fixed<const N: usize>(
+fn output_fixed<const N: usize, const CUT: bool>(
     centres: &[[f64; 4]],
     offsets: &[f64],
     slopes: &[[f64; 4]],
@@ -334,13 +384,15 @@ fn output_fixed<const N: usize>(
         .iter()
         .zip(slopes.as_chunks::<N>().0);
     for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        add_model(&mut acc, o, m, p, &sub4(x, c));
+        if !(CUT && p == 0.0) {
+            add_model(&mut acc, o, m, p, &sub4(x, c));
+        }
     }
     out.copy_from_slice(&acc);
 }
 
 #[allow(clippy::too_many_arguments)]
-fn output_general(
+fn output_general<const CUT: bool>(
     n: usize,
     centres: &[[f64; 4]],
     offsets: &[f64],
@@ -351,7 +403,9 @@ fn output_general(
 ) {
     let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
     for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        add_model(out, o, m, p, &sub4(x, c));
+        if !(CUT && p == 0.0) {
+            add_model(out, o, m, p, &sub4(x, c));
+        }
     }
 }
 
@@ -365,17 +419,30 @@ fn add_slope(acc: &mut [[f64; 4]], m: &[[f64; 4]], p: f64) {
     }
 }
 
-fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], psi: &[f64], out: &mut [[f64; 4]]) {
+fn slope_fixed<const N: usize, const CUT: bool>(
+    slopes: &[[f64; 4]],
+    psi: &[f64],
+    out: &mut [[f64; 4]],
+) {
     let mut acc = [[0.0; 4]; N];
     for (m, &p) in slopes.as_chunks::<N>().0.iter().zip(psi) {
-        add_slope(&mut acc, m, p);
+        if !(CUT && p == 0.0) {
+            add_slope(&mut acc, m, p);
+        }
     }
     out.copy_from_slice(&acc);
 }
 
-fn slope_general(n: usize, slopes: &[[f64; 4]], psi: &[f64], out: &mut [[f64; 4]]) {
+fn slope_general<const CUT: bool>(
+    n: usize,
+    slopes: &[[f64; 4]],
+    psi: &[f64],
+    out: &mut [[f64; 4]],
+) {
     for (m, &p) in slopes.chunks_exact(n).zip(psi) {
-        add_slope(out, m, p);
+        if !(CUT && p == 0.0) {
+            add_slope(out, m, p);
+        }
     }
 }
 
@@ -411,7 +478,7 @@ fn step_model(o: &mut [f64], m: &mut [[f64; 4]], c: &[f64; 4], p: f64, e: &[f64]
     }
 }
 
-fn step_fixed<const N: usize>(
+fn step_fixed<const N: usize, const CUT: bool>(
     centres: &[[f64; 4]],
     offsets: &mut [f64],
     slopes: &mut [[f64; 4]],
@@ -425,11 +492,13 @@ fn step_fixed<const N: usize>(
         .iter_mut()
         .zip(slopes.as_chunks_mut::<N>().0);
     for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        step_model(o, m, c, p, e, s);
+        if !(CUT && p == 0.0) {
+            step_model(o, m, c, p, e, s);
+        }
     }
 }
 
-fn step_general(
+fn step_general<const CUT: bool>(
     n: usize,
     centres: &[[f64; 4]],
     offsets: &mut [f64],
@@ -439,7 +508,9 @@ fn step_general(
 ) {
     let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
     for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        step_model(o, m, c, p, s.e, s);
+        if !(CUT && p == 0.0) {
+            step_model(o, m, c, p, s.e, s);
+        }
     }
 }
 
@@ -475,33 +546,42 @@ mod tests {
         xs.iter().map(|v| v.to_bits()).collect()
     }
 
+    /// The fixed and the general kernels on `map` at `x` give the same bits.
+    fn kernels_agree<const CUT: bool>(map: &LocalLinearMap, x: [f64; 4]) {
+        let (c, n) = (&map.centres[..], map.joints);
+        let mut psi = Vec::new();
+        map.normalised_weights(&x, &mut psi);
+        assert_eq!(psi.contains(&0.0), CUT, "{psi:?}");
+        let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
+        output_fixed::<3, CUT>(c, &map.offsets, &map.slopes, &x, &psi, &mut fixed);
+        output_general::<CUT>(n, c, &map.offsets, &map.slopes, &x, &psi, &mut general);
+        assert_eq!(bits(&fixed), bits(&general));
+        let (mut fixed, mut general) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
+        slope_fixed::<3, CUT>(&map.slopes, &psi, &mut fixed);
+        slope_general::<CUT>(n, &map.slopes, &psi, &mut general);
+        assert_eq!(bits(fixed.as_flattened()), bits(general.as_flattened()));
+        let step = Step {
+            x,
+            e: &[0.3, -0.1, 0.02],
+            rate: 0.7,
+            slope_scale: 40.0,
+        };
+        let (mut a, mut b) = (map.clone(), map.clone());
+        step_fixed::<3, CUT>(c, &mut a.offsets, &mut a.slopes, &psi, &step);
+        step_general::<CUT>(n, c, &mut b.offsets, &mut b.slopes, &psi, &step);
+        assert_eq!(bits(&a.offsets), bits(&b.offsets));
+        assert_eq!(bits(a.slopes.as_flattened()), bits(b.slopes.as_flattened()));
+        assert_ne!(&a, map, "the step moved something");
+    }
+
     #[test]
     fn the_fixed_kernels_are_the_general_ones_to_the_bit() {
         let map = busy_map();
-        let (c, n) = (&map.centres[..], map.joints);
+        // The busy map spans about 4 radii: a cutoff of 0.05 drops some weights.
+        let cut = map.clone().with_weight_cutoff(0.05);
         for x in [[0.07, 0.01, 0.02, -0.01], [0.3, -0.2, 0.1, 0.0]] {
-            let mut psi = Vec::new();
-            map.normalised_weights(&x, &mut psi);
-            let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
-            output_fixed::<3>(c, &map.offsets, &map.slopes, &x, &psi, &mut fixed);
-            output_general(n, c, &map.offsets, &map.slopes, &x, &psi, &mut general);
-            assert_eq!(bits(&fixed), bits(&general));
-            let (mut fixed, mut general) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
-            slope_fixed::<3>(&map.slopes, &psi, &mut fixed);
-            slope_general(n, &map.slopes, &psi, &mut general);
-            assert_eq!(bits(fixed.as_flattened()), bits(general.as_flattened()));
-            let step = Step {
-                x,
-                e: &[0.3, -0.1, 0.02],
-                rate: 0.7,
-                slope_scale: 40.0,
-            };
-            let (mut a, mut b) = (map.clone(), map.clone());
-            step_fixed::<3>(c, &mut a.offsets, &mut a.slopes, &psi, &step);
-            step_general(n, c, &mut b.offsets, &mut b.slopes, &psi, &step);
-            assert_eq!(bits(&a.offsets), bits(&b.offsets));
-            assert_eq!(bits(a.slopes.as_flattened()), bits(b.slopes.as_flattened()));
-            assert_ne!(a, map, "the step moved something");
+            kernels_agree::<false>(&map, x);
+            kernels_agree::<true>(&cut, x);
         }
     }
 
@@ -519,6 +599,39 @@ mod tests {
         map.insert(x);
         assert!(close(&g, &map.output(&x), 1e-14));
         assert_eq!(map.weighted_slope(&x).len(), 36);
+    }
+
+    #[test]
+    fn a_cutoff_drops_only_the_far_weights() {
+        // Prototypes 0, 1 and 6 radii from x = 0 (radius 0.1): relative weights 1, exp(-1/2),
+        // exp(-18). A cutoff of 1e-6 (exp(-13.8)) drops the third and leaves the others.
+        let mut exact = LocalLinearMap::constant([0.0; 4], &[1.0], 0.1);
+        for (c, o) in [(0.1, 2.0), (0.6, 5.0)] {
+            exact.centres.push([c, 0.0, 0.0, 0.0]);
+            exact.offsets.push(o);
+            exact.slopes.push([1.0, 0.0, 0.0, 0.0]);
+        }
+        let cut = exact.clone().with_weight_cutoff(1e-6);
+        let x = [0.0; 4];
+        let (mut psi, mut psi_cut) = (Vec::new(), Vec::new());
+        exact.normalised_weights(&x, &mut psi);
+        cut.normalised_weights(&x, &mut psi_cut);
+        let w1 = (-0.5f64).exp();
+        assert_eq!(psi_cut, vec![1.0 / (1.0 + w1), w1 / (1.0 + w1), 0.0]);
+        assert!(psi[2] > 0.0 && psi[2] < 1e-7, "{psi:?}");
+        // The far model is left out of the output and the slope, and is not learned.
+        let g = (1.0 + w1 * (2.0 - 0.1)) / (1.0 + w1);
+        assert_eq!(cut.output(&x), vec![g]);
+        assert_eq!(cut.weighted_slope(&x), vec![w1 / (1.0 + w1), 0.0, 0.0, 0.0]);
+        let mut learned = cut.clone();
+        learned.learn(&x, &[0.0], 0.5, 0.5).unwrap();
+        assert_eq!(
+            (learned.offset(2), learned.slope(2)),
+            (cut.offset(2), cut.slope(2))
+        );
+        assert_ne!(learned.offset(1), cut.offset(1));
+        // A cutoff of zero is the exact map.
+        assert_eq!(exact.clone().with_weight_cutoff(0.0), exact);
     }
 
     #[test]

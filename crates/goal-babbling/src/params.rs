@@ -60,6 +60,13 @@ pub struct GoalBabblingParams {
     /// The most prototypes the map may hold; once full, no more are inserted (a bound on memory
     /// and time, not the papers'). `>= 1`.
     pub max_prototypes: usize,
+    /// `epsilon`, a cutoff of the Gaussian weights (ours, for speed): a prototype whose weight is
+    /// below `epsilon` times the nearest prototype's, `exp(-(|x - c_k|^2 - min_j |x - c_j|^2) /
+    /// (2 d^2)) < epsilon`, weighs zero in the estimate, its slope and the learning step, which
+    /// then visit only the prototypes near `x` ([`crate::LocalLinearMap::with_weight_cutoff`]).
+    /// It changes the numbers; `0`, the default, weighs every prototype. Finite, in `[0, 1)`.
+    #[serde(default)]
+    pub weight_cutoff: f64,
 }
 
 impl GoalBabblingParams {
@@ -79,6 +86,7 @@ impl GoalBabblingParams {
             home_steps: 10,
             w_eff_max: 1.0,
             max_prototypes: 5000,
+            weight_cutoff: 0.0,
         }
     }
 
@@ -119,6 +127,13 @@ impl GoalBabblingParams {
         at_least_one("home_steps", self.home_steps)?;
         positive("w_eff_max", self.w_eff_max)?;
         at_least_one("max_prototypes", self.max_prototypes)?;
+        if !(self.weight_cutoff.is_finite() && (0.0..1.0).contains(&self.weight_cutoff)) {
+            return Err(invalid(
+                "weight_cutoff",
+                "finite, in [0, 1)",
+                self.weight_cutoff,
+            ));
+        }
         Ok(())
     }
 }
@@ -204,6 +219,9 @@ mod tests {
             ("w_eff_max", Box::new(|p| p.w_eff_max = 0.0)),
             ("w_eff_max", Box::new(|p| p.w_eff_max = f64::INFINITY)),
             ("max_prototypes", Box::new(|p| p.max_prototypes = 0)),
+            ("weight_cutoff", Box::new(|p| p.weight_cutoff = -1e-6)),
+            ("weight_cutoff", Box::new(|p| p.weight_cutoff = 1.0)),
+            ("weight_cutoff", Box::new(|p| p.weight_cutoff = f64::NAN)),
         ];
         for (field, spoil) in cases {
             let mut p = ok.clone();
@@ -229,6 +247,7 @@ mod tests {
         p.p_home = 0.0;
         p.validate().unwrap();
         p.p_home = 1.0;
+        p.weight_cutoff = 0.5;
         p.validate().unwrap();
     }
 
