@@ -8,6 +8,10 @@
 //! - `late_movements`: 1000 movements after 10 000 (run untimed in `warm_up`);
 //! - `eval_reaches`: 1000 reaches with the fine move (10 x the suite's 100 test targets) with the
 //!   map of 11 000 movements;
+//! - `part_weights`, `part_output`, `part_slope`, `part_learn`, `part_nearest`: 1000 calls each of
+//!   the map's `normalised_weights`, `output`, `weighted_slope`, `learn` and `nearest_distance` on
+//!   that map (at the seen outcomes of 1000 more movements), and `part_noise`, `part_body`: 1000
+//!   steps of the exploration noise's walk and 1000 postures through the arm and the eyes;
 //! - `suite_seed` (only with `COUNT_SUITE=1`): one seed as the baselines suite runs it, 20 000
 //!   movements with 100 test reaches with the fine move every 200, and on the 5-joint arm the
 //!   tool fork at 14 000 (last link +45 mm) measured every 20 movements for 1000, then every 200.
@@ -146,6 +150,75 @@ fn suite_seed(s: &Setup, seed: u64, targets: &[(glam::DVec3, [f64; 4])]) -> (Lea
     (l, sum)
 }
 
+/// The map's parts, one function each so that callgrind counts them apart; each returns a
+/// different number so that the linker keeps them apart.
+mod parts {
+    use super::*;
+    use goal_babbling::{ExplorationNoise, LocalLinearMap, StepRecord};
+
+    #[inline(never)]
+    pub fn part_weights(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        let mut psi = Vec::new();
+        let mut sum = 0.0;
+        for x in r.iter().filter_map(|r| r.seen) {
+            m.normalised_weights(&x, &mut psi);
+            sum += psi[0];
+        }
+        sum
+    }
+
+    #[inline(never)]
+    pub fn part_output(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.output(&x)[0])
+            .sum()
+    }
+
+    #[inline(never)]
+    pub fn part_slope(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.weighted_slope(&x)[1])
+            .sum()
+    }
+
+    #[inline(never)]
+    pub fn part_nearest(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.nearest_distance(&x))
+            .sum()
+    }
+
+    /// Learning the records' examples with a typical weight (0.3).
+    #[inline(never)]
+    pub fn part_learn(m: &mut LocalLinearMap, r: &[StepRecord]) -> f64 {
+        let mut sum = 0.0;
+        for r in r {
+            if let Some(x) = r.seen {
+                sum += m.learn(&x, &r.posture, 0.3, 1.2).unwrap_or(0.0);
+            }
+        }
+        sum
+    }
+
+    #[inline(never)]
+    pub fn part_noise(n: &mut ExplorationNoise, rng: &mut ChaCha8Rng) -> f64 {
+        for _ in 0..1000 {
+            n.drift(rng);
+        }
+        n.b()[0]
+    }
+
+    #[inline(never)]
+    pub fn part_body(s: &Setup, r: &[StepRecord]) -> usize {
+        r.iter()
+            .filter(|r| s.eyes.see(s.arm.end_effector(&r.posture)).is_some())
+            .count()
+    }
+}
+
 fn hash(l: &Learner) -> u64 {
     let map = l.map();
     let mut h = 0xcbf2_9ce4_8422_2325u64;
@@ -204,6 +277,24 @@ fn main() {
     let t = Instant::now();
     let sum = black_box(eval_reaches(&l, &s, &targets));
     let reach = t.elapsed().as_secs_f64() / (10 * targets.len()) as f64;
+    {
+        use parts::*;
+        let (mut l2, mut rng2) = (l.clone(), rng.clone());
+        let records: Vec<_> = (0..1000)
+            .map(|_| {
+                l2.step(&s.arm, &s.eyes, &s.work_space, &mut rng2)
+                    .expect("step")
+            })
+            .collect();
+        let m = l.map();
+        black_box(part_weights(m, &records));
+        black_box(part_output(m, &records));
+        black_box(part_slope(m, &records));
+        black_box(part_nearest(m, &records));
+        black_box(part_learn(&mut m.clone(), &records));
+        black_box(part_noise(&mut l.noise().clone(), &mut rng2));
+        black_box(part_body(&s, &records));
+    }
     println!(
         "count: {:.3} us per early movement ({k_early} prototypes at 1000), {:.3} us per late \
          movement ({} prototypes at 11 000), {:.3} us per corrected reach (state hash {:016x}, \
