@@ -6,7 +6,9 @@
 //! - `movement/late/N`: 100 movements from the learner of 10 000 movements (restored, untimed,
 //!   before every 100);
 //! - `reach/gross/N`, `reach/corrected/N`: the suite's 100 test reaches with the map of 10 000
-//!   movements, without and with the fine move.
+//!   movements, without and with the fine move;
+//! - `movement/late-cutoff/N`, `reach/corrected-cutoff/N`: the same with a weight cutoff of 1e-6
+//!   (`GoalBabblingParams::weight_cutoff`).
 //!
 //! ```sh
 //! cargo bench -p goal-babbling --features bench --bench movement
@@ -25,6 +27,14 @@ struct Setup {
     eyes: stereo_vision::StereoPair,
     work_space: WorkSpace,
     params: GoalBabblingParams,
+}
+
+/// The weight cutoff of the `-cutoff` benchmarks.
+const CUTOFF: f64 = 1e-6;
+
+fn with_cutoff(mut s: Setup) -> Setup {
+    s.params.weight_cutoff = CUTOFF;
+    s
 }
 
 fn setup(joints: usize) -> Setup {
@@ -80,19 +90,21 @@ fn movements(c: &mut Criterion) {
                 BatchSize::SmallInput,
             )
         });
-        let late = trained(&s, 10_000);
         group.throughput(Throughput::Elements(100));
-        group.bench_function(BenchmarkId::new("late", joints), |b| {
-            b.iter_batched(
-                || late.clone(),
-                |(mut l, mut rng)| {
-                    l.babble(&s.arm, &s.eyes, &s.work_space, 100, &mut rng)
-                        .expect("babbling runs");
-                    (l, rng)
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        for (name, s) in [("late", s), ("late-cutoff", with_cutoff(setup(joints)))] {
+            let late = trained(&s, 10_000);
+            group.bench_function(BenchmarkId::new(name, joints), |b| {
+                b.iter_batched(
+                    || late.clone(),
+                    |(mut l, mut rng)| {
+                        l.babble(&s.arm, &s.eyes, &s.work_space, 100, &mut rng)
+                            .expect("babbling runs");
+                        (l, rng)
+                    },
+                    BatchSize::SmallInput,
+                )
+            });
+        }
     }
     group.finish();
 }
@@ -107,7 +119,13 @@ fn reaches(c: &mut Criterion) {
             .filter_map(|_| s.eyes.see(s.work_space.sample(&mut rng)))
             .collect();
         group.throughput(Throughput::Elements(goals.len() as u64));
-        for (name, correct) in [("gross", false), ("corrected", true)] {
+        let cut = with_cutoff(setup(joints));
+        let (lc, _) = trained(&cut, 10_000);
+        for (name, l, correct) in [
+            ("gross", &l, false),
+            ("corrected", &l, true),
+            ("corrected-cutoff", &lc, true),
+        ] {
             group.bench_function(BenchmarkId::new(name, joints), |b| {
                 b.iter(|| {
                     for &goal in &goals {

@@ -15,6 +15,9 @@
 //! they are left out of `g`, its slope and the learning step, which then cost an exponential and
 //! a local model only for the prototypes near `x`. That changes the numbers (by less than
 //! `epsilon` in every normalised weight); the default, `epsilon = 0`, weighs every prototype.
+//! The squared distances are still computed to every prototype (a few operations each, against
+//! an exponential and a local model): with the few hundred prototypes the map grows, a spatial
+//! index over the centres would save little.
 
 /// A locally linear map `g: R^4 -> R^n` (see the module docs). Slopes are stored row-major,
 /// `n x 4` per prototype.
@@ -60,29 +63,29 @@ fn nearest(d2: &[f64]) -> f64 {
     d2.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// `$fixed::<n, cut>(args)` for a joint count `n` of 1 to 8, `$general::<cut>(n, args)` for any
-/// other; `cut` says whether weights may be zero by the cutoff (the kernels then skip them).
+/// `$fixed::<n>(args)` for a joint count `n` of 1 to 8, `$general(n, args)` for any other.
 macro_rules! by_joints {
-    ($n:expr, $cut:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
-        if $cut {
-            by_joints!(@n $n, true, $fixed, $general, $($arg),*)
-        } else {
-            by_joints!(@n $n, false, $fixed, $general, $($arg),*)
-        }
-    };
-    (@n $n:expr, $cut:literal, $fixed:ident, $general:ident, $($arg:expr),*) => {
+    ($n:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
         match $n {
-            1 => $fixed::<1, $cut>($($arg),*),
-            2 => $fixed::<2, $cut>($($arg),*),
-            3 => $fixed::<3, $cut>($($arg),*),
-            4 => $fixed::<4, $cut>($($arg),*),
-            5 => $fixed::<5, $cut>($($arg),*),
-            6 => $fixed::<6, $cut>($($arg),*),
-            7 => $fixed::<7, $cut>($($arg),*),
-            8 => $fixed::<8, $cut>($($arg),*),
-            n => $general::<$cut>(n, $($arg),*),
+            1 => $fixed::<1>($($arg),*),
+            2 => $fixed::<2>($($arg),*),
+            3 => $fixed::<3>($($arg),*),
+            4 => $fixed::<4>($($arg),*),
+            5 => $fixed::<5>($($arg),*),
+            6 => $fixed::<6>($($arg),*),
+            7 => $fixed::<7>($($arg),*),
+            8 => $fixed::<8>($($arg),*),
+            n => $general(n, $($arg),*),
         }
     };
+}
+
+/// The normalised weights `psi_k` at one point: of every prototype, in prototype order, or with
+/// a weight cutoff of the prototypes above it (`index`, in prototype order).
+#[derive(Clone, Debug)]
+struct Weights {
+    psi: Vec<f64>,
+    index: Option<Vec<usize>>,
 }
 
 impl LocalLinearMap {
@@ -112,6 +115,7 @@ impl LocalLinearMap {
         self
     }
 
+    /// Whether some weights may be cut to zero.
     fn has_cutoff(&self) -> bool {
         self.cutoff_exponent.is_finite()
     }
@@ -175,74 +179,83 @@ impl LocalLinearMap {
 
     /// The normalised weights `psi_k(x)` into `psi` (resized to `K`).
     pub fn normalised_weights(&self, x: &[f64; 4], psi: &mut Vec<f64>) {
+        let w = self.weights_at(&self.distances(x));
         psi.clear();
-        psi.extend(self.centres.iter().map(|c| dist2(x, c)));
-        self.normalise(psi);
-    }
-
-    /// Turns squared distances into the normalised weights, in place.
-    fn normalise(&self, psi: &mut [f64]) {
-        let nearest = nearest(psi);
-        let scale = 1.0 / (2.0 * self.radius * self.radius);
-        let mut sum = 0.0;
-        if self.has_cutoff() {
-            for p in psi.iter_mut() {
-                let a = (*p - nearest) * scale;
-                *p = if a > self.cutoff_exponent {
-                    0.0
-                } else {
-                    (-a).exp()
-                };
-                sum += *p;
+        match w.index {
+            None => psi.extend(w.psi),
+            Some(index) => {
+                psi.resize(self.len(), 0.0);
+                for (k, p) in index.into_iter().zip(w.psi) {
+                    psi[k] = p;
+                }
             }
-        } else {
-            for p in psi.iter_mut() {
-                *p = (-(*p - nearest) * scale).exp();
-                sum += *p;
-            }
-        }
-        for p in psi.iter_mut() {
-            *p /= sum;
         }
     }
 
     /// The normalised weights at the point of `d`.
-    fn weights_at(&self, d: &Distances) -> Vec<f64> {
+    fn weights_at(&self, d: &Distances) -> Weights {
         debug_assert_eq!(d.d2.len(), self.len(), "distances to another map");
-        let mut psi = d.d2.clone();
-        self.normalise(&mut psi);
-        psi
+        let nearest = nearest(&d.d2);
+        let scale = 1.0 / (2.0 * self.radius * self.radius);
+        let (mut psi, index) = if self.has_cutoff() {
+            // The prototypes above the cutoff, gathered without a branch on each: which pass
+            // follows no pattern, and a mispredicted branch a prototype costs about what the
+            // cutoff saves.
+            let mut index = vec![0; d.d2.len()];
+            let mut kept = 0;
+            for (k, &d2) in d.d2.iter().enumerate() {
+                index[kept] = k;
+                // A NaN weighs (and spoils the sum), as without a cutoff.
+                let a = (d2 - nearest) * scale;
+                kept += usize::from((a <= self.cutoff_exponent) | a.is_nan());
+            }
+            index.truncate(kept);
+            let psi = index
+                .iter()
+                .map(|&k| (-((d.d2[k] - nearest) * scale)).exp())
+                .collect();
+            (psi, Some(index))
+        } else {
+            let psi = d.d2.iter().map(|&d2| (-(d2 - nearest) * scale).exp());
+            (psi.collect::<Vec<f64>>(), None)
+        };
+        let mut sum = 0.0;
+        for p in &psi {
+            sum += p;
+        }
+        for p in &mut psi {
+            *p /= sum;
+        }
+        Weights { psi, index }
     }
 
-    /// `g(x) = sum_k psi_k (o_k + M_k (x - c_k))` with the weights `psi` of `x`.
-    fn output_with(&self, x: &[f64; 4], psi: &[f64]) -> Vec<f64> {
+    /// `g(x) = sum_k psi_k (o_k + M_k (x - c_k))` with the weights `w` of `x`.
+    fn output_with(&self, x: &[f64; 4], w: &Weights) -> Vec<f64> {
         let mut out = vec![0.0; self.joints];
         let (c, o, m) = (&self.centres[..], &self.offsets[..], &self.slopes[..]);
         by_joints!(
             self.joints,
-            self.has_cutoff(),
             output_fixed,
             output_general,
             c,
             o,
             m,
             x,
-            psi,
+            w,
             &mut out
         );
         out
     }
 
-    /// `sum_k psi_k M_k` with the weights `psi`, n x 4 row-major.
-    fn slope_with(&self, psi: &[f64]) -> Vec<f64> {
+    /// `sum_k psi_k M_k` with the weights `w`, n x 4 row-major.
+    fn slope_with(&self, w: &Weights) -> Vec<f64> {
         let mut out = vec![[0.0; 4]; self.joints];
         by_joints!(
             self.joints,
-            self.has_cutoff(),
             slope_fixed,
             slope_general,
             &self.slopes,
-            psi,
+            w,
             &mut out
         );
         out.into_flattened()
@@ -265,8 +278,8 @@ impl LocalLinearMap {
     /// [`LocalLinearMap::output`] and [`LocalLinearMap::weighted_slope`] at `x` (the same
     /// numbers), the weights computed once.
     pub fn output_and_slope(&self, x: &[f64; 4]) -> (Vec<f64>, Vec<f64>) {
-        let psi = self.weights_at(&self.distances(x));
-        (self.output_with(x, &psi), self.slope_with(&psi))
+        let w = self.weights_at(&self.distances(x));
+        (self.output_with(x, &w), self.slope_with(&w))
     }
 
     /// Adds a prototype at `x`, initialised with `o = g(x)` and `M = sum_k psi_k(x) M_k` so that
@@ -281,9 +294,9 @@ impl LocalLinearMap {
     /// [`LocalLinearMap::insert`] at the point of `d`, which then holds the distance to the new
     /// prototype too (zero).
     pub(crate) fn insert_at(&mut self, d: &mut Distances) -> usize {
-        let psi = self.weights_at(d);
-        let o = self.output_with(&d.x, &psi);
-        let m = self.slope_with(&psi);
+        let w = self.weights_at(d);
+        let o = self.output_with(&d.x, &w);
+        let m = self.slope_with(&w);
         self.centres.push(d.x);
         self.offsets.extend_from_slice(&o);
         self.slopes.extend(
@@ -322,8 +335,8 @@ impl LocalLinearMap {
     ) -> Option<f64> {
         debug_assert_eq!(q.len(), self.joints);
         let x = &d.x;
-        let psi = self.weights_at(d);
-        let g = self.output_with(x, &psi);
+        let w = self.weights_at(d);
+        let g = self.output_with(x, &w);
         let e: Vec<f64> = q.iter().zip(&g).map(|(qi, gi)| qi - gi).collect();
         let err = e.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(err.is_finite() && rate.is_finite() && slope_rate.is_finite()) {
@@ -335,13 +348,12 @@ impl LocalLinearMap {
             rate,
             slope_scale: slope_rate / (self.radius * self.radius),
         };
-        let (n, cut) = (self.joints, self.has_cutoff());
         let (c, o, m) = (
             &self.centres[..],
             &mut self.offsets[..],
             &mut self.slopes[..],
         );
-        by_joints!(n, cut, step_fixed, step_general, c, o, m, &psi, &step);
+        by_joints!(self.joints, step_fixed, step_general, c, o, m, &w, &step);
         Some(err)
     }
 
@@ -353,11 +365,9 @@ impl LocalLinearMap {
     }
 }
 
-// The kernels: one pass over the prototypes each. Every number is computed by the same
-// expression in the same order in either form; the fixed form, compiled for the joint counts
-// `by_joints!` lists, has the joint loops unrolled and the sums in registers. With `CUT` (a
-// weight cutoff), a prototype of weight zero is skipped; without, every term is added as the
-// plain sum adds it.
+// The kernels: one pass over the weighted prototypes each. Every number is computed by the
+// same expression in the same order in either form; the fixed form, compiled for the joint
+// counts `by_joints!` lists, has the joint loops unrolled and the sums in registers.
 
 /// `acc += p (o + M dx)`, one prototype's term of `g(x)`.
 #[inline(always)]
@@ -369,42 +379,53 @@ fn add_model(acc: &mut [f64], o: &[f64], m: &[[f64; 4]], p: f64, dx: &[f64; 4]) 
 }
 
 #[allow(clippy::too_many_arguments)]
-fn output_fixed<const N: usize, const CUT: bool>(
+fn output_fixed<const N: usize>(
     centres: &[[f64; 4]],
     offsets: &[f64],
     slopes: &[[f64; 4]],
     x: &[f64; 4],
-    psi: &[f64],
+    w: &Weights,
     out: &mut [f64],
 ) {
+    let (o, m) = (offsets.as_chunks::<N>().0, slopes.as_chunks::<N>().0);
     let mut acc = [0.0; N];
-    let models = offsets
-        .as_chunks::<N>()
-        .0
-        .iter()
-        .zip(slopes.as_chunks::<N>().0);
-    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        if !(CUT && p == 0.0) {
-            add_model(&mut acc, o, m, p, &sub4(x, c));
+    match &w.index {
+        None => {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter().zip(m)).zip(&w.psi) {
+                add_model(&mut acc, o, m, p, &sub4(x, c));
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_model(&mut acc, &o[k], &m[k], p, &sub4(x, &centres[k]));
+            }
         }
     }
     out.copy_from_slice(&acc);
 }
 
 #[allow(clippy::too_many_arguments)]
-fn output_general<const CUT: bool>(
+fn output_general(
     n: usize,
     centres: &[[f64; 4]],
     offsets: &[f64],
     slopes: &[[f64; 4]],
     x: &[f64; 4],
-    psi: &[f64],
+    w: &Weights,
     out: &mut [f64],
 ) {
-    let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
-    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        if !(CUT && p == 0.0) {
-            add_model(out, o, m, p, &sub4(x, c));
+    match &w.index {
+        None => {
+            let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+                add_model(out, o, m, p, &sub4(x, c));
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                let (o, m) = (&offsets[k * n..(k + 1) * n], &slopes[k * n..(k + 1) * n]);
+                add_model(out, o, m, p, &sub4(x, &centres[k]));
+            }
         }
     }
 }
@@ -419,29 +440,35 @@ fn add_slope(acc: &mut [[f64; 4]], m: &[[f64; 4]], p: f64) {
     }
 }
 
-fn slope_fixed<const N: usize, const CUT: bool>(
-    slopes: &[[f64; 4]],
-    psi: &[f64],
-    out: &mut [[f64; 4]],
-) {
+fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
+    let m = slopes.as_chunks::<N>().0;
     let mut acc = [[0.0; 4]; N];
-    for (m, &p) in slopes.as_chunks::<N>().0.iter().zip(psi) {
-        if !(CUT && p == 0.0) {
-            add_slope(&mut acc, m, p);
+    match &w.index {
+        None => {
+            for (m, &p) in m.iter().zip(&w.psi) {
+                add_slope(&mut acc, m, p);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_slope(&mut acc, &m[k], p);
+            }
         }
     }
     out.copy_from_slice(&acc);
 }
 
-fn slope_general<const CUT: bool>(
-    n: usize,
-    slopes: &[[f64; 4]],
-    psi: &[f64],
-    out: &mut [[f64; 4]],
-) {
-    for (m, &p) in slopes.chunks_exact(n).zip(psi) {
-        if !(CUT && p == 0.0) {
-            add_slope(out, m, p);
+fn slope_general(n: usize, slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
+    match &w.index {
+        None => {
+            for (m, &p) in slopes.chunks_exact(n).zip(&w.psi) {
+                add_slope(out, m, p);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_slope(out, &slopes[k * n..(k + 1) * n], p);
+            }
         }
     }
 }
@@ -478,38 +505,55 @@ fn step_model(o: &mut [f64], m: &mut [[f64; 4]], c: &[f64; 4], p: f64, e: &[f64]
     }
 }
 
-fn step_fixed<const N: usize, const CUT: bool>(
+fn step_fixed<const N: usize>(
     centres: &[[f64; 4]],
     offsets: &mut [f64],
     slopes: &mut [[f64; 4]],
-    psi: &[f64],
+    w: &Weights,
     s: &Step<'_>,
 ) {
     let e: &[f64; N] = s.e.try_into().expect("one error per joint");
-    let models = offsets
-        .as_chunks_mut::<N>()
-        .0
-        .iter_mut()
-        .zip(slopes.as_chunks_mut::<N>().0);
-    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        if !(CUT && p == 0.0) {
-            step_model(o, m, c, p, e, s);
+    let (o, m) = (
+        offsets.as_chunks_mut::<N>().0,
+        slopes.as_chunks_mut::<N>().0,
+    );
+    match &w.index {
+        None => {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter_mut().zip(m)).zip(&w.psi) {
+                step_model(o, m, c, p, e, s);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                step_model(&mut o[k], &mut m[k], &centres[k], p, e, s);
+            }
         }
     }
 }
 
-fn step_general<const CUT: bool>(
+fn step_general(
     n: usize,
     centres: &[[f64; 4]],
     offsets: &mut [f64],
     slopes: &mut [[f64; 4]],
-    psi: &[f64],
+    w: &Weights,
     s: &Step<'_>,
 ) {
-    let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
-    for ((c, (o, m)), &p) in centres.iter().zip(models).zip(psi) {
-        if !(CUT && p == 0.0) {
-            step_model(o, m, c, p, s.e, s);
+    match &w.index {
+        None => {
+            let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+                step_model(o, m, c, p, s.e, s);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                let (o, m) = (
+                    &mut offsets[k * n..(k + 1) * n],
+                    &mut slopes[k * n..(k + 1) * n],
+                );
+                step_model(o, m, &centres[k], p, s.e, s);
+            }
         }
     }
 }
@@ -547,18 +591,16 @@ mod tests {
     }
 
     /// The fixed and the general kernels on `map` at `x` give the same bits.
-    fn kernels_agree<const CUT: bool>(map: &LocalLinearMap, x: [f64; 4]) {
+    fn kernels_agree(map: &LocalLinearMap, x: [f64; 4]) {
         let (c, n) = (&map.centres[..], map.joints);
-        let mut psi = Vec::new();
-        map.normalised_weights(&x, &mut psi);
-        assert_eq!(psi.contains(&0.0), CUT, "{psi:?}");
+        let w = map.weights_at(&map.distances(&x));
         let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
-        output_fixed::<3, CUT>(c, &map.offsets, &map.slopes, &x, &psi, &mut fixed);
-        output_general::<CUT>(n, c, &map.offsets, &map.slopes, &x, &psi, &mut general);
+        output_fixed::<3>(c, &map.offsets, &map.slopes, &x, &w, &mut fixed);
+        output_general(n, c, &map.offsets, &map.slopes, &x, &w, &mut general);
         assert_eq!(bits(&fixed), bits(&general));
         let (mut fixed, mut general) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
-        slope_fixed::<3, CUT>(&map.slopes, &psi, &mut fixed);
-        slope_general::<CUT>(n, &map.slopes, &psi, &mut general);
+        slope_fixed::<3>(&map.slopes, &w, &mut fixed);
+        slope_general(n, &map.slopes, &w, &mut general);
         assert_eq!(bits(fixed.as_flattened()), bits(general.as_flattened()));
         let step = Step {
             x,
@@ -567,8 +609,8 @@ mod tests {
             slope_scale: 40.0,
         };
         let (mut a, mut b) = (map.clone(), map.clone());
-        step_fixed::<3, CUT>(c, &mut a.offsets, &mut a.slopes, &psi, &step);
-        step_general::<CUT>(n, c, &mut b.offsets, &mut b.slopes, &psi, &step);
+        step_fixed::<3>(c, &mut a.offsets, &mut a.slopes, &w, &step);
+        step_general(n, c, &mut b.offsets, &mut b.slopes, &w, &step);
         assert_eq!(bits(&a.offsets), bits(&b.offsets));
         assert_eq!(bits(a.slopes.as_flattened()), bits(b.slopes.as_flattened()));
         assert_ne!(&a, map, "the step moved something");
@@ -580,8 +622,13 @@ mod tests {
         // The busy map spans about 4 radii: a cutoff of 0.05 drops some weights.
         let cut = map.clone().with_weight_cutoff(0.05);
         for x in [[0.07, 0.01, 0.02, -0.01], [0.3, -0.2, 0.1, 0.0]] {
-            kernels_agree::<false>(&map, x);
-            kernels_agree::<true>(&cut, x);
+            kernels_agree(&map, x);
+            let w = cut.weights_at(&cut.distances(&x));
+            assert!(
+                w.index.as_ref().is_some_and(|k| k.len() < cut.len()),
+                "{w:?}"
+            );
+            kernels_agree(&cut, x);
         }
     }
 
