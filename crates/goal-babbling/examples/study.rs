@@ -13,7 +13,7 @@
 //! cargo run --release -p goal-babbling --example study -- seeds=100..110 movements=10000 eta=0.5
 //! ```
 //!
-//! Measured (Intel(R) Xeon(R) Processor @ 2.00GHz, one thread; 22 s for the 20 seeds), dev seeds
+//! Measured (one thread; 4.5 s of CPU for the 20 seeds on an AMD EPYC, Zen 2), dev seeds
 //! 100..119, median [p10, p90] over seeds of the per-seed mean error, as a fraction of `D`:
 //!
 //! | movements | without fine move | with fine move |
