@@ -183,3 +183,17 @@ fn goal_sites_and_a_full_map_are_unchanged() {
         "hash {hash:#018x}"
     );
 }
+
+#[test]
+fn the_weight_cutoff_is_unchanged() {
+    // Recorded when the cutoff was added: its own numbers, pinned as the exact map's are.
+    let mut params = GoalBabblingParams::five_joint_default();
+    params.weight_cutoff = 1e-6;
+    let arm = kinematics::Arm::paper_five_joint();
+    let (hash, prototypes) = run(params, &arm, 100, 5000, 1000);
+    assert_eq!(
+        (hash, prototypes),
+        (0x6bf4_44e1_5073_a3e4, 218),
+        "hash {hash:#018x}"
+    );
+}
