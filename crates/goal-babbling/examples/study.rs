@@ -13,7 +13,7 @@
 //! cargo run --release -p goal-babbling --example study -- seeds=100..110 movements=10000 eta=0.5
 //! ```
 //!
-//! Measured (Intel(R) Xeon(R) Processor @ 2.00GHz, one thread; 22 s for the 20 seeds), dev seeds
+//! Measured (one thread; 4.5 s of CPU for the 20 seeds on an AMD EPYC, Zen 2), dev seeds
 //! 100..119, median [p10, p90] over seeds of the per-seed mean error, as a fraction of `D`:
 //!
 //! | movements | without fine move | with fine move |
@@ -63,7 +63,7 @@ fn usage() -> ! {
         "usage: study [seeds=100..120] [movements=20000] [FIELD=VALUE ...]\n\
          FIELD is a scalar field of GoalBabblingParams (radius, eta, eta_slope, \
          prototype_site=outcome|goal, sigma, sigma_delta, steps_per_line, p_home, home_steps, \
-         w_eff_max, max_prototypes)"
+         w_eff_max, max_prototypes, weight_cutoff)"
     );
     std::process::exit(2)
 }
@@ -101,6 +101,7 @@ fn parse_args() -> Options {
             "home_steps" => params.home_steps = int(),
             "w_eff_max" => params.w_eff_max = float(),
             "max_prototypes" => params.max_prototypes = int(),
+            "weight_cutoff" => params.weight_cutoff = float(),
             _ => usage(),
         }
     }

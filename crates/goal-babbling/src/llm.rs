@@ -9,6 +9,15 @@
 //! nearest prototype (`exp(-(|x - c_k|^2 - min_j |x - c_j|^2) / (2 d^2))`), which leaves every
 //! `psi_k` unchanged and keeps the sum `>= 1`, so `g` is finite everywhere, however far `x` lies
 //! from every prototype.
+//!
+//! With a weight cutoff `epsilon > 0` ([`LocalLinearMap::with_weight_cutoff`]) the prototypes
+//! whose weight relative to the nearest one is below it, `w_k / w_nearest < epsilon`, weigh zero:
+//! they are left out of `g`, its slope and the learning step, which then cost an exponential and
+//! a local model only for the prototypes near `x`. That changes the numbers (by less than
+//! `epsilon` in every normalised weight); the default, `epsilon = 0`, weighs every prototype.
+//! The squared distances are still computed to every prototype (a few operations each, against
+//! an exponential and a local model): with the few hundred prototypes the map grows, a spatial
+//! index over the centres would save little.
 
 /// A locally linear map `g: R^4 -> R^n` (see the module docs). Slopes are stored row-major,
 /// `n x 4` per prototype.
@@ -16,13 +25,67 @@
 pub struct LocalLinearMap {
     joints: usize,
     radius: f64,
+    /// `ln(1 / epsilon)`: weights `exp(-a)` with `a` above it are zero (`inf`: none).
+    cutoff_exponent: f64,
     centres: Vec<[f64; 4]>,
+    /// `o_k`, `n` a prototype.
     offsets: Vec<f64>,
-    slopes: Vec<f64>,
+    /// The rows of `M_k`, `n` a prototype.
+    slopes: Vec<[f64; 4]>,
 }
 
 fn dist2(a: &[f64; 4], b: &[f64; 4]) -> f64 {
-    (0..4).map(|j| (a[j] - b[j]) * (a[j] - b[j])).sum()
+    let d = sub4(a, b);
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + d[3] * d[3]
+}
+
+fn sub4(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+}
+
+/// The squared distances from one point `x` to every prototype, in prototype order: one pass
+/// shared by the nearest-prototype test, an insertion at `x` and a learning step at `x`.
+#[derive(Clone, Debug)]
+pub(crate) struct Distances {
+    x: [f64; 4],
+    d2: Vec<f64>,
+}
+
+impl Distances {
+    /// The distance from `x` to the nearest prototype.
+    pub(crate) fn nearest(&self) -> f64 {
+        nearest(&self.d2).sqrt()
+    }
+}
+
+/// The smallest of `d2` (`inf` if empty).
+fn nearest(d2: &[f64]) -> f64 {
+    d2.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// `$fixed::<n>(args)` for a joint count `n` of 1 to 8, `$general(n, args)` for any other.
+macro_rules! by_joints {
+    ($n:expr, $fixed:ident, $general:ident, $($arg:expr),* $(,)?) => {
+        match $n {
+            1 => $fixed::<1>($($arg),*),
+            2 => $fixed::<2>($($arg),*),
+            3 => $fixed::<3>($($arg),*),
+            4 => $fixed::<4>($($arg),*),
+            5 => $fixed::<5>($($arg),*),
+            6 => $fixed::<6>($($arg),*),
+            7 => $fixed::<7>($($arg),*),
+            8 => $fixed::<8>($($arg),*),
+            n => $general(n, $($arg),*),
+        }
+    };
+}
+
+/// The normalised weights `psi_k` at one point: of every prototype, in prototype order, or with
+/// a weight cutoff of the prototypes above it (`index`, in prototype order).
+#[derive(Clone, Debug)]
+struct Weights {
+    psi: Vec<f64>,
+    index: Option<Vec<usize>>,
 }
 
 impl LocalLinearMap {
@@ -33,10 +96,28 @@ impl LocalLinearMap {
         Self {
             joints,
             radius,
+            cutoff_exponent: f64::INFINITY,
             centres: vec![centre],
             offsets: output.to_vec(),
-            slopes: vec![0.0; joints * 4],
+            slopes: vec![[0.0; 4]; joints],
         }
+    }
+
+    /// The map with the weight cutoff `epsilon` (see the module docs): weights below `epsilon`
+    /// times the nearest prototype's are zero. `0` (the default) weighs every prototype. The
+    /// caller validates `epsilon` (finite, in `[0, 1)`).
+    pub fn with_weight_cutoff(mut self, epsilon: f64) -> Self {
+        self.cutoff_exponent = if epsilon > 0.0 {
+            -epsilon.ln()
+        } else {
+            f64::INFINITY
+        };
+        self
+    }
+
+    /// Whether some weights may be cut to zero.
+    fn has_cutoff(&self) -> bool {
+        self.cutoff_exponent.is_finite()
     }
 
     /// The number of prototypes `K`.
@@ -80,56 +161,109 @@ impl LocalLinearMap {
     /// # Panics
     /// If `k >= len()`.
     pub fn slope(&self, k: usize) -> &[f64] {
-        &self.slopes[k * self.joints * 4..(k + 1) * self.joints * 4]
+        self.slopes[k * self.joints..(k + 1) * self.joints].as_flattened()
+    }
+
+    /// The squared distances from `x` to every prototype.
+    pub(crate) fn distances(&self, x: &[f64; 4]) -> Distances {
+        Distances {
+            x: *x,
+            d2: self.centres.iter().map(|c| dist2(x, c)).collect(),
+        }
     }
 
     /// The distance from `x` to the nearest prototype.
     pub fn nearest_distance(&self, x: &[f64; 4]) -> f64 {
-        self.centres
-            .iter()
-            .map(|c| dist2(x, c))
-            .fold(f64::INFINITY, f64::min)
-            .sqrt()
+        self.distances(x).nearest()
     }
 
     /// The normalised weights `psi_k(x)` into `psi` (resized to `K`).
     pub fn normalised_weights(&self, x: &[f64; 4], psi: &mut Vec<f64>) {
+        let w = self.weights_at(&self.distances(x));
         psi.clear();
-        psi.extend(self.centres.iter().map(|c| dist2(x, c)));
-        let nearest = psi.iter().copied().fold(f64::INFINITY, f64::min);
-        let scale = 1.0 / (2.0 * self.radius * self.radius);
-        let mut sum = 0.0;
-        for p in psi.iter_mut() {
-            *p = (-(*p - nearest) * scale).exp();
-            sum += *p;
-        }
-        for p in psi.iter_mut() {
-            *p /= sum;
+        match w.index {
+            None => psi.extend(w.psi),
+            Some(index) => {
+                psi.resize(self.len(), 0.0);
+                for (k, p) in index.into_iter().zip(w.psi) {
+                    psi[k] = p;
+                }
+            }
         }
     }
 
-    /// `o_k + M_k (x - c_k)`, the local model `k` at `x`, added with factor `f` into `out`.
-    fn add_local(&self, k: usize, x: &[f64; 4], f: f64, out: &mut [f64]) {
-        let c = &self.centres[k];
-        let dx = [x[0] - c[0], x[1] - c[1], x[2] - c[2], x[3] - c[3]];
-        let o = self.offset(k);
-        let m = self.slope(k);
-        for (i, out_i) in out.iter_mut().enumerate() {
-            let row = &m[i * 4..i * 4 + 4];
-            let local = o[i] + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3];
-            *out_i += f * local;
+    /// The normalised weights at the point of `d`.
+    fn weights_at(&self, d: &Distances) -> Weights {
+        debug_assert_eq!(d.d2.len(), self.len(), "distances to another map");
+        let nearest = nearest(&d.d2);
+        let scale = 1.0 / (2.0 * self.radius * self.radius);
+        let (mut psi, index) = if self.has_cutoff() {
+            // The prototypes above the cutoff, gathered without a branch on each: which pass
+            // follows no pattern, and a mispredicted branch a prototype costs about what the
+            // cutoff saves.
+            let mut index = vec![0; d.d2.len()];
+            let mut kept = 0;
+            for (k, &d2) in d.d2.iter().enumerate() {
+                index[kept] = k;
+                // A NaN weighs (and spoils the sum), as without a cutoff.
+                let a = (d2 - nearest) * scale;
+                kept += usize::from((a <= self.cutoff_exponent) | a.is_nan());
+            }
+            index.truncate(kept);
+            let psi = index
+                .iter()
+                .map(|&k| (-((d.d2[k] - nearest) * scale)).exp())
+                .collect();
+            (psi, Some(index))
+        } else {
+            let psi = d.d2.iter().map(|&d2| (-(d2 - nearest) * scale).exp());
+            (psi.collect::<Vec<f64>>(), None)
+        };
+        let mut sum = 0.0;
+        for p in &psi {
+            sum += p;
         }
+        for p in &mut psi {
+            *p /= sum;
+        }
+        Weights { psi, index }
+    }
+
+    /// `g(x) = sum_k psi_k (o_k + M_k (x - c_k))` with the weights `w` of `x`.
+    fn output_with(&self, x: &[f64; 4], w: &Weights) -> Vec<f64> {
+        let mut out = vec![0.0; self.joints];
+        let (c, o, m) = (&self.centres[..], &self.offsets[..], &self.slopes[..]);
+        by_joints!(
+            self.joints,
+            output_fixed,
+            output_general,
+            c,
+            o,
+            m,
+            x,
+            w,
+            &mut out
+        );
+        out
+    }
+
+    /// `sum_k psi_k M_k` with the weights `w`, n x 4 row-major.
+    fn slope_with(&self, w: &Weights) -> Vec<f64> {
+        let mut out = vec![[0.0; 4]; self.joints];
+        by_joints!(
+            self.joints,
+            slope_fixed,
+            slope_general,
+            &self.slopes,
+            w,
+            &mut out
+        );
+        out.into_flattened()
     }
 
     /// `g(x)`, the estimate's posture for the goal `x`.
     pub fn output(&self, x: &[f64; 4]) -> Vec<f64> {
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut out = vec![0.0; self.joints];
-        for (k, &p) in psi.iter().enumerate() {
-            self.add_local(k, x, p, &mut out);
-        }
-        out
+        self.output_with(x, &self.weights_at(&self.distances(x)))
     }
 
     /// `sum_k psi_k(x) M_k`, the weighted slope at `x` (n x 4 row-major): the map's own estimate of
@@ -138,15 +272,14 @@ impl LocalLinearMap {
     /// It leaves out the terms of `dg/dx` that come from the weights' gradients
     /// (`sum_k (o_k + M_k (x - c_k)) d psi_k / dx`), which vanish where the local models agree.
     pub fn weighted_slope(&self, x: &[f64; 4]) -> Vec<f64> {
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut slope = vec![0.0; self.joints * 4];
-        for (k, &p) in psi.iter().enumerate() {
-            for (s, m) in slope.iter_mut().zip(self.slope(k)) {
-                *s += p * m;
-            }
-        }
-        slope
+        self.slope_with(&self.weights_at(&self.distances(x)))
+    }
+
+    /// [`LocalLinearMap::output`] and [`LocalLinearMap::weighted_slope`] at `x` (the same
+    /// numbers), the weights computed once.
+    pub fn output_and_slope(&self, x: &[f64; 4]) -> (Vec<f64>, Vec<f64>) {
+        let w = self.weights_at(&self.distances(x));
+        (self.output_with(x, &w), self.slope_with(&w))
     }
 
     /// Adds a prototype at `x`, initialised with `o = g(x)` and `M = sum_k psi_k(x) M_k` so that
@@ -155,11 +288,22 @@ impl LocalLinearMap {
     /// Why the output is unchanged: with `W = sum_k w_k(x)` and the new weight `w_new(x) = 1`
     /// (its centre is `x`), the new output is `(W g(x) + 1 * g(x)) / (W + 1) = g(x)`.
     pub fn insert(&mut self, x: [f64; 4]) -> usize {
-        let o = self.output(&x);
-        let m = self.weighted_slope(&x);
-        self.centres.push(x);
+        self.insert_at(&mut self.distances(&x))
+    }
+
+    /// [`LocalLinearMap::insert`] at the point of `d`, which then holds the distance to the new
+    /// prototype too (zero).
+    pub(crate) fn insert_at(&mut self, d: &mut Distances) -> usize {
+        let w = self.weights_at(d);
+        let o = self.output_with(&d.x, &w);
+        let m = self.slope_with(&w);
+        self.centres.push(d.x);
         self.offsets.extend_from_slice(&o);
-        self.slopes.extend_from_slice(&m);
+        self.slopes.extend(
+            m.chunks_exact(4)
+                .map(|row| [row[0], row[1], row[2], row[3]]),
+        );
+        d.d2.push(0.0);
         self.centres.len() - 1
     }
 
@@ -178,42 +322,38 @@ impl LocalLinearMap {
     /// Returns `|e|` before the step, or `None` (and changes nothing) when `q`, `rate`,
     /// `slope_rate` or the error are not finite.
     pub fn learn(&mut self, x: &[f64; 4], q: &[f64], rate: f64, slope_rate: f64) -> Option<f64> {
+        self.learn_at(&self.distances(x), q, rate, slope_rate)
+    }
+
+    /// [`LocalLinearMap::learn`] at the point of `d`.
+    pub(crate) fn learn_at(
+        &mut self,
+        d: &Distances,
+        q: &[f64],
+        rate: f64,
+        slope_rate: f64,
+    ) -> Option<f64> {
         debug_assert_eq!(q.len(), self.joints);
-        let mut psi = Vec::with_capacity(self.len());
-        self.normalised_weights(x, &mut psi);
-        let mut e = q.to_vec();
-        let mut g = vec![0.0; self.joints];
-        for (k, &p) in psi.iter().enumerate() {
-            self.add_local(k, x, p, &mut g);
-        }
-        for (ei, gi) in e.iter_mut().zip(&g) {
-            *ei -= gi;
-        }
+        let x = &d.x;
+        let w = self.weights_at(d);
+        let g = self.output_with(x, &w);
+        let e: Vec<f64> = q.iter().zip(&g).map(|(qi, gi)| qi - gi).collect();
         let err = e.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(err.is_finite() && rate.is_finite() && slope_rate.is_finite()) {
             return None;
         }
-        let n = self.joints;
-        let slope_scale = slope_rate / (self.radius * self.radius);
-        for (k, &p) in psi.iter().enumerate() {
-            let f = rate * p;
-            let fm = slope_scale * p;
-            if f == 0.0 && fm == 0.0 {
-                continue;
-            }
-            let c = self.centres[k];
-            let dx = [x[0] - c[0], x[1] - c[1], x[2] - c[2], x[3] - c[3]];
-            let o = &mut self.offsets[k * n..(k + 1) * n];
-            for (oi, ei) in o.iter_mut().zip(&e) {
-                *oi += f * ei;
-            }
-            let m = &mut self.slopes[k * n * 4..(k + 1) * n * 4];
-            for (i, ei) in e.iter().enumerate() {
-                for j in 0..4 {
-                    m[i * 4 + j] += fm * ei * dx[j];
-                }
-            }
-        }
+        let step = Step {
+            x: *x,
+            e: &e,
+            rate,
+            slope_scale: slope_rate / (self.radius * self.radius),
+        };
+        let (c, o, m) = (
+            &self.centres[..],
+            &mut self.offsets[..],
+            &mut self.slopes[..],
+        );
+        by_joints!(self.joints, step_fixed, step_general, c, o, m, &w, &step);
         Some(err)
     }
 
@@ -221,7 +361,200 @@ impl LocalLinearMap {
     pub fn is_finite(&self) -> bool {
         self.centres.iter().flatten().all(|v| v.is_finite())
             && self.offsets.iter().all(|v| v.is_finite())
-            && self.slopes.iter().all(|v| v.is_finite())
+            && self.slopes.iter().flatten().all(|v| v.is_finite())
+    }
+}
+
+// The kernels: one pass over the weighted prototypes each. Every number is computed by the
+// same expression in the same order in either form; the fixed form, compiled for the joint
+// counts `by_joints!` lists, has the joint loops unrolled and the sums in registers.
+
+/// `acc += p (o + M dx)`, one prototype's term of `g(x)`.
+#[inline(always)]
+fn add_model(acc: &mut [f64], o: &[f64], m: &[[f64; 4]], p: f64, dx: &[f64; 4]) {
+    for ((a, o), row) in acc.iter_mut().zip(o).zip(m) {
+        let local = o + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3];
+        *a += p * local;
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn output_fixed<const N: usize>(
+    centres: &[[f64; 4]],
+    offsets: &[f64],
+    slopes: &[[f64; 4]],
+    x: &[f64; 4],
+    w: &Weights,
+    out: &mut [f64],
+) {
+    let (o, m) = (offsets.as_chunks::<N>().0, slopes.as_chunks::<N>().0);
+    let mut acc = [0.0; N];
+    match &w.index {
+        None => {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter().zip(m)).zip(&w.psi) {
+                add_model(&mut acc, o, m, p, &sub4(x, c));
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_model(&mut acc, &o[k], &m[k], p, &sub4(x, &centres[k]));
+            }
+        }
+    }
+    out.copy_from_slice(&acc);
+}
+
+#[allow(clippy::too_many_arguments)]
+fn output_general(
+    n: usize,
+    centres: &[[f64; 4]],
+    offsets: &[f64],
+    slopes: &[[f64; 4]],
+    x: &[f64; 4],
+    w: &Weights,
+    out: &mut [f64],
+) {
+    match &w.index {
+        None => {
+            let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+                add_model(out, o, m, p, &sub4(x, c));
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                let (o, m) = (&offsets[k * n..(k + 1) * n], &slopes[k * n..(k + 1) * n]);
+                add_model(out, o, m, p, &sub4(x, &centres[k]));
+            }
+        }
+    }
+}
+
+/// `acc += p M`.
+#[inline(always)]
+fn add_slope(acc: &mut [[f64; 4]], m: &[[f64; 4]], p: f64) {
+    for (a, row) in acc.iter_mut().zip(m) {
+        for (a, m) in a.iter_mut().zip(row) {
+            *a += p * m;
+        }
+    }
+}
+
+fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
+    let m = slopes.as_chunks::<N>().0;
+    let mut acc = [[0.0; 4]; N];
+    match &w.index {
+        None => {
+            for (m, &p) in m.iter().zip(&w.psi) {
+                add_slope(&mut acc, m, p);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_slope(&mut acc, &m[k], p);
+            }
+        }
+    }
+    out.copy_from_slice(&acc);
+}
+
+fn slope_general(n: usize, slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
+    match &w.index {
+        None => {
+            for (m, &p) in slopes.chunks_exact(n).zip(&w.psi) {
+                add_slope(out, m, p);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                add_slope(out, &slopes[k * n..(k + 1) * n], p);
+            }
+        }
+    }
+}
+
+/// One learning step's numbers: the point, the error `e = q - g(x)`, the offsets' rate and the
+/// slopes' rate over `d^2`.
+struct Step<'a> {
+    x: [f64; 4],
+    e: &'a [f64],
+    rate: f64,
+    slope_scale: f64,
+}
+
+/// `o += rate p e`, `M += slope_scale p e (x - c)^T` for one prototype.
+#[inline(always)]
+fn step_model(o: &mut [f64], m: &mut [[f64; 4]], c: &[f64; 4], p: f64, e: &[f64], s: &Step<'_>) {
+    let f = s.rate * p;
+    let fm = s.slope_scale * p;
+    if f == 0.0 && fm == 0.0 {
+        return;
+    }
+    let dx = sub4(&s.x, c);
+    for (oi, ei) in o.iter_mut().zip(e) {
+        *oi += f * ei;
+    }
+    for (row, ei) in m.iter_mut().zip(e) {
+        let fe = fm * ei;
+        *row = [
+            row[0] + fe * dx[0],
+            row[1] + fe * dx[1],
+            row[2] + fe * dx[2],
+            row[3] + fe * dx[3],
+        ];
+    }
+}
+
+fn step_fixed<const N: usize>(
+    centres: &[[f64; 4]],
+    offsets: &mut [f64],
+    slopes: &mut [[f64; 4]],
+    w: &Weights,
+    s: &Step<'_>,
+) {
+    let e: &[f64; N] = s.e.try_into().expect("one error per joint");
+    let (o, m) = (
+        offsets.as_chunks_mut::<N>().0,
+        slopes.as_chunks_mut::<N>().0,
+    );
+    match &w.index {
+        None => {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter_mut().zip(m)).zip(&w.psi) {
+                step_model(o, m, c, p, e, s);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                step_model(&mut o[k], &mut m[k], &centres[k], p, e, s);
+            }
+        }
+    }
+}
+
+fn step_general(
+    n: usize,
+    centres: &[[f64; 4]],
+    offsets: &mut [f64],
+    slopes: &mut [[f64; 4]],
+    w: &Weights,
+    s: &Step<'_>,
+) {
+    match &w.index {
+        None => {
+            let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+                step_model(o, m, c, p, s.e, s);
+            }
+        }
+        Some(index) => {
+            for (&k, &p) in index.iter().zip(&w.psi) {
+                let (o, m) = (
+                    &mut offsets[k * n..(k + 1) * n],
+                    &mut slopes[k * n..(k + 1) * n],
+                );
+                step_model(o, m, &centres[k], p, s.e, s);
+            }
+        }
     }
 }
 
@@ -251,6 +584,101 @@ mod tests {
             }
         }
         map
+    }
+
+    fn bits(xs: &[f64]) -> Vec<u64> {
+        xs.iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// The fixed and the general kernels on `map` at `x` give the same bits.
+    fn kernels_agree(map: &LocalLinearMap, x: [f64; 4]) {
+        let (c, n) = (&map.centres[..], map.joints);
+        let w = map.weights_at(&map.distances(&x));
+        let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
+        output_fixed::<3>(c, &map.offsets, &map.slopes, &x, &w, &mut fixed);
+        output_general(n, c, &map.offsets, &map.slopes, &x, &w, &mut general);
+        assert_eq!(bits(&fixed), bits(&general));
+        let (mut fixed, mut general) = (vec![[0.0; 4]; n], vec![[0.0; 4]; n]);
+        slope_fixed::<3>(&map.slopes, &w, &mut fixed);
+        slope_general(n, &map.slopes, &w, &mut general);
+        assert_eq!(bits(fixed.as_flattened()), bits(general.as_flattened()));
+        let step = Step {
+            x,
+            e: &[0.3, -0.1, 0.02],
+            rate: 0.7,
+            slope_scale: 40.0,
+        };
+        let (mut a, mut b) = (map.clone(), map.clone());
+        step_fixed::<3>(c, &mut a.offsets, &mut a.slopes, &w, &step);
+        step_general(n, c, &mut b.offsets, &mut b.slopes, &w, &step);
+        assert_eq!(bits(&a.offsets), bits(&b.offsets));
+        assert_eq!(bits(a.slopes.as_flattened()), bits(b.slopes.as_flattened()));
+        assert_ne!(&a, map, "the step moved something");
+    }
+
+    #[test]
+    fn the_fixed_kernels_are_the_general_ones_to_the_bit() {
+        let map = busy_map();
+        // The busy map spans about 4 radii: a cutoff of 0.05 drops some weights.
+        let cut = map.clone().with_weight_cutoff(0.05);
+        for x in [[0.07, 0.01, 0.02, -0.01], [0.3, -0.2, 0.1, 0.0]] {
+            kernels_agree(&map, x);
+            let w = cut.weights_at(&cut.distances(&x));
+            assert!(
+                w.index.as_ref().is_some_and(|k| k.len() < cut.len()),
+                "{w:?}"
+            );
+            kernels_agree(&cut, x);
+        }
+    }
+
+    #[test]
+    fn many_joints_take_the_general_kernels() {
+        // Nine joints: beyond the fixed kernels. The map still learns and inserts as with few.
+        let q: Vec<f64> = (0..9).map(|i| 0.1 * i as f64).collect();
+        let mut map = LocalLinearMap::constant([0.0; 4], &q, 0.1);
+        let x = [0.05, 0.0, 0.0, 0.0];
+        let target: Vec<f64> = q.iter().map(|v| v + 0.5).collect();
+        let e0 = map.learn(&x, &target, 0.5, 0.5).unwrap();
+        let e1 = map.learn(&x, &target, 0.5, 0.5).unwrap();
+        assert!(e1 < e0, "{e1} >= {e0}");
+        let g = map.output(&x);
+        map.insert(x);
+        assert!(close(&g, &map.output(&x), 1e-14));
+        assert_eq!(map.weighted_slope(&x).len(), 36);
+    }
+
+    #[test]
+    fn a_cutoff_drops_only_the_far_weights() {
+        // Prototypes 0, 1 and 6 radii from x = 0 (radius 0.1): relative weights 1, exp(-1/2),
+        // exp(-18). A cutoff of 1e-6 (exp(-13.8)) drops the third and leaves the others.
+        let mut exact = LocalLinearMap::constant([0.0; 4], &[1.0], 0.1);
+        for (c, o) in [(0.1, 2.0), (0.6, 5.0)] {
+            exact.centres.push([c, 0.0, 0.0, 0.0]);
+            exact.offsets.push(o);
+            exact.slopes.push([1.0, 0.0, 0.0, 0.0]);
+        }
+        let cut = exact.clone().with_weight_cutoff(1e-6);
+        let x = [0.0; 4];
+        let (mut psi, mut psi_cut) = (Vec::new(), Vec::new());
+        exact.normalised_weights(&x, &mut psi);
+        cut.normalised_weights(&x, &mut psi_cut);
+        let w1 = (-0.5f64).exp();
+        assert_eq!(psi_cut, vec![1.0 / (1.0 + w1), w1 / (1.0 + w1), 0.0]);
+        assert!(psi[2] > 0.0 && psi[2] < 1e-7, "{psi:?}");
+        // The far model is left out of the output and the slope, and is not learned.
+        let g = (1.0 + w1 * (2.0 - 0.1)) / (1.0 + w1);
+        assert_eq!(cut.output(&x), vec![g]);
+        assert_eq!(cut.weighted_slope(&x), vec![w1 / (1.0 + w1), 0.0, 0.0, 0.0]);
+        let mut learned = cut.clone();
+        learned.learn(&x, &[0.0], 0.5, 0.5).unwrap();
+        assert_eq!(
+            (learned.offset(2), learned.slope(2)),
+            (cut.offset(2), cut.slope(2))
+        );
+        assert_ne!(learned.offset(1), cut.offset(1));
+        // A cutoff of zero is the exact map.
+        assert_eq!(exact.clone().with_weight_cutoff(0.0), exact);
     }
 
     #[test]
@@ -286,7 +714,7 @@ mod tests {
         let mut map = LocalLinearMap::constant([0.0; 4], &[1.0], 0.1);
         map.centres.push([0.1, 0.0, 0.0, 0.0]);
         map.offsets.push(3.0);
-        map.slopes.extend_from_slice(&[10.0, 0.0, 0.0, 0.0]);
+        map.slopes.push([10.0, 0.0, 0.0, 0.0]);
         let w1 = (-0.5f64).exp();
         // Local model 2 at x = 0: 3 + 10 * (0 - 0.1) = 2.
         let expect = (1.0 + w1 * 2.0) / (1.0 + w1);

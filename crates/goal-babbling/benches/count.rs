@@ -1,0 +1,324 @@
+//! A fixed workload for profilers and instruction counters: Goal Babbling on the paper's setup
+//! (the 5-joint arm, or with `COUNT_JOINTS=7` the baselines suite's 7-joint arm), seed
+//! `COUNT_SEED` (default 100), with `COUNT_CUTOFF=1e-6` the weight cutoff
+//! (`GoalBabblingParams::weight_cutoff`, default 0: every prototype weighs). Each phase is a function of its own, so that callgrind gives its
+//! inclusive cost:
+//!
+//! - `early_movements`: the first 1000 movements of a fresh learner;
+//! - `late_movements`: 1000 movements after 10 000 (run untimed in `warm_up`);
+//! - `eval_reaches`: 1000 reaches with the fine move (10 x the suite's 100 test targets) with the
+//!   map of 11 000 movements;
+//! - `part_weights`, `part_output`, `part_slope`, `part_learn`, `part_nearest`: 1000 calls each of
+//!   the map's `normalised_weights`, `output`, `weighted_slope`, `learn` and `nearest_distance` on
+//!   that map (at the seen outcomes of 1000 more movements), and `part_noise`, `part_body`: 1000
+//!   steps of the exploration noise's walk and 1000 postures through the arm and the eyes;
+//! - `suite_seed` (only with `COUNT_SUITE=1`): one seed as the baselines suite runs it, 20 000
+//!   movements with 100 test reaches with the fine move every 200, and on the 5-joint arm the
+//!   tool fork at 14 000 (last link +45 mm) measured every 20 movements for 1000, then every 200.
+//!
+//! ```sh
+//! cargo bench -p goal-babbling --bench count --no-run
+//! valgrind --tool=callgrind --callgrind-out-file=/tmp/gb.cg target/release/deps/count-*
+//! callgrind_annotate --inclusive=yes /tmp/gb.cg | grep -E 'movements|reaches|suite_seed'
+//! ```
+//!
+//! Its only output: each phase's wall time per movement or reach and a hash of every bit of the
+//! final learner (equal before and after an optimisation means bit-exact).
+//!
+//! Measured (callgrind instructions; seed 100; user CPU time on an AMD EPYC family 23 model 49,
+//! Zen 2), before the map's passes were reworked, after (the same bits), and with the weight
+//! cutoff 1e-6:
+//!
+//! | per | before | after | cutoff 1e-6 |
+//! |---|---:|---:|---:|
+//! | early movement, 5 / 7 joints | 74.8k / 91.6k | 44.2k / 58.0k | 36.8k / 45.3k |
+//! | late movement (275 / 307 prototypes) | 217k / 271k | 122k / 164k | 88.9k / 112k |
+//! | corrected reach (at 11 000 movements) | 129k / 160k | 59.0k / 79.6k | 41.7k / 51.5k |
+//! | suite seed, 5 joints (26 000 movements, 17 700 reaches) | 7.76G, 0.57 s | 4.11G, 0.37 s | 2.96G, 0.26 s |
+//! | suite seed, 7 joints (20 000 movements, 10 100 reaches) | 6.48G, 0.47 s | 3.78G, 0.34 s | 2.56G, 0.22 s |
+//!
+//! A late movement after the rework (5 joints, 275 prototypes): the weights at the goal and at the
+//! outcome, 2 x 24.7k (the exponentials 2 x ~14k of it), the local models' sums there,
+//! 2 x 20.5k, the learning step's update 26k, the noise's walk 5.6k, the arm and the eyes 1k.
+#![allow(clippy::print_stdout, missing_docs)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use goal_babbling::{GoalBabblingParams, Learner};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use world::{Eyes, PaperWorld, WorkSpace};
+
+struct Setup {
+    arm: kinematics::Arm,
+    eyes: stereo_vision::StereoPair,
+    work_space: WorkSpace,
+    params: GoalBabblingParams,
+}
+
+fn setup(joints: usize) -> Setup {
+    let world = PaperWorld::new();
+    let mut params = GoalBabblingParams::five_joint_default();
+    let arm = match joints {
+        5 => world.arm,
+        7 => {
+            params.q_home = vec![0.0, 0.6, -0.54, -0.54, -0.54, -0.54, -0.54];
+            kinematics::Arm::new(kinematics::YawPitchDescription {
+                base_height: 0.30,
+                link_lengths: vec![0.24, 0.20, 0.16, 0.13, 0.10, 0.07],
+                joint_limits: None,
+            })
+            .expect("valid arm")
+        }
+        n => panic!("COUNT_JOINTS: 5 or 7, got {n}"),
+    };
+    if let Some(cutoff) = std::env::var("COUNT_CUTOFF")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.weight_cutoff = cutoff;
+    }
+    Setup {
+        arm,
+        eyes: world.eyes,
+        work_space: world.work_space,
+        params,
+    }
+}
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn babble(l: &mut Learner, s: &Setup, arm: &kinematics::Arm, n: u64, rng: &mut ChaCha8Rng) {
+    l.babble(arm, &s.eyes, &s.work_space, n, rng)
+        .expect("babbling runs");
+}
+
+// The phases return different counters, so that the linker does not fold them into one symbol.
+#[inline(never)]
+fn early_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> usize {
+    babble(l, s, &s.arm, 1000, rng);
+    l.map().len()
+}
+
+#[inline(never)]
+fn warm_up(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
+    babble(l, s, &s.arm, 9000, rng);
+}
+
+#[inline(never)]
+fn late_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> u64 {
+    babble(l, s, &s.arm, 1000, rng);
+    l.stats().learned
+}
+
+/// The suite's error measure: the mean distance to the targets, without and with the fine move.
+fn test_error(
+    l: &Learner,
+    s: &Setup,
+    arm: &kinematics::Arm,
+    targets: &[(glam::DVec3, [f64; 4])],
+) -> f64 {
+    let mut sum = 0.0;
+    for (x, goal) in targets {
+        let r = l.reach_corrected(arm, &s.eyes, *goal, true).expect("reach");
+        sum += (arm.end_effector(&r.gross) - *x).length();
+        sum += (arm.end_effector(r.final_posture()) - *x).length();
+    }
+    sum
+}
+
+#[inline(never)]
+fn eval_reaches(l: &Learner, s: &Setup, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
+    (0..10).map(|_| test_error(l, s, &s.arm, targets)).sum()
+}
+
+#[inline(never)]
+fn suite_seed(s: &Setup, seed: u64, targets: &[(glam::DVec3, [f64; 4])]) -> (Learner, f64) {
+    const BUDGET: u64 = 20_000;
+    const PICKUP: u64 = 14_000;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
+    let mut sum = test_error(&l, s, &s.arm, targets);
+    let mut fork = None;
+    for _ in 0..BUDGET / 200 {
+        babble(&mut l, s, &s.arm, 200, &mut rng);
+        if l.stats().movements == PICKUP && s.arm.joint_count() == 5 {
+            fork = Some((l.clone(), rng.clone()));
+        }
+        sum += test_error(&l, s, &s.arm, targets);
+    }
+    if let Some((mut tooled, mut rng)) = fork {
+        let tool = s.arm.with_tool(0.045).expect("tool arm");
+        while tooled.stats().movements < BUDGET {
+            let m = tooled.stats().movements;
+            let every = if m < PICKUP + 1000 { 20 } else { 200 };
+            sum += test_error(&tooled, s, &tool, targets);
+            babble(&mut tooled, s, &tool, every, &mut rng);
+        }
+        sum += test_error(&tooled, s, &tool, targets);
+    }
+    (l, sum)
+}
+
+/// The map's parts, one function each so that callgrind counts them apart; each returns a
+/// different number so that the linker keeps them apart.
+mod parts {
+    use super::*;
+    use goal_babbling::{ExplorationNoise, LocalLinearMap, StepRecord};
+
+    #[inline(never)]
+    pub fn part_weights(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        let mut psi = Vec::new();
+        let mut sum = 0.0;
+        for x in r.iter().filter_map(|r| r.seen) {
+            m.normalised_weights(&x, &mut psi);
+            sum += psi[0];
+        }
+        sum
+    }
+
+    #[inline(never)]
+    pub fn part_output(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.output(&x)[0])
+            .sum()
+    }
+
+    #[inline(never)]
+    pub fn part_slope(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.weighted_slope(&x)[1])
+            .sum()
+    }
+
+    #[inline(never)]
+    pub fn part_nearest(m: &LocalLinearMap, r: &[StepRecord]) -> f64 {
+        r.iter()
+            .filter_map(|r| r.seen)
+            .map(|x| m.nearest_distance(&x))
+            .sum()
+    }
+
+    /// Learning the records' examples with a typical weight (0.3).
+    #[inline(never)]
+    pub fn part_learn(m: &mut LocalLinearMap, r: &[StepRecord]) -> f64 {
+        let mut sum = 0.0;
+        for r in r {
+            if let Some(x) = r.seen {
+                sum += m.learn(&x, &r.posture, 0.3, 1.2).unwrap_or(0.0);
+            }
+        }
+        sum
+    }
+
+    #[inline(never)]
+    pub fn part_noise(n: &mut ExplorationNoise, rng: &mut ChaCha8Rng) -> f64 {
+        for _ in 0..1000 {
+            n.drift(rng);
+        }
+        n.b()[0]
+    }
+
+    #[inline(never)]
+    pub fn part_body(s: &Setup, r: &[StepRecord]) -> usize {
+        r.iter()
+            .filter(|r| s.eyes.see(s.arm.end_effector(&r.posture)).is_some())
+            .count()
+    }
+}
+
+fn hash(l: &Learner) -> u64 {
+    let map = l.map();
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |xs: &[f64]| {
+        for x in xs {
+            h = (h ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for k in 0..map.len() {
+        eat(&map.centre(k));
+        eat(map.offset(k));
+        eat(map.slope(k));
+    }
+    eat(l.noise().a());
+    eat(l.noise().b());
+    h
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter that excludes this target skips it.
+    if std::env::args()
+        .skip(1)
+        .any(|a| !a.starts_with('-') && a != "count")
+    {
+        return;
+    }
+    let s = setup(env("COUNT_JOINTS", 5) as usize);
+    let seed = env("COUNT_SEED", 100);
+    let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);
+    let targets: Vec<_> = (0..100)
+        .filter_map(|_| {
+            let x = s.work_space.sample(&mut test_rng);
+            s.eyes.see(x).map(|goal| (x, goal))
+        })
+        .collect();
+    if env("COUNT_SUITE", 0) == 1 {
+        let start = Instant::now();
+        let (l, sum) = black_box(suite_seed(&s, seed, &targets));
+        println!(
+            "suite seed: {:.3} s, {} prototypes (state hash {:016x}, errors {sum:.6})",
+            start.elapsed().as_secs_f64(),
+            l.map().len(),
+            hash(&l)
+        );
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
+    let t = Instant::now();
+    let k_early = black_box(early_movements(&mut l, &s, &mut rng));
+    let early = t.elapsed().as_secs_f64() / 1000.0;
+    warm_up(&mut l, &s, &mut rng);
+    let t = Instant::now();
+    black_box(late_movements(&mut l, &s, &mut rng));
+    let late = t.elapsed().as_secs_f64() / 1000.0;
+    let t = Instant::now();
+    let sum = black_box(eval_reaches(&l, &s, &targets));
+    let reach = t.elapsed().as_secs_f64() / (10 * targets.len()) as f64;
+    {
+        use parts::*;
+        let (mut l2, mut rng2) = (l.clone(), rng.clone());
+        let records: Vec<_> = (0..1000)
+            .map(|_| {
+                l2.step(&s.arm, &s.eyes, &s.work_space, &mut rng2)
+                    .expect("step")
+            })
+            .collect();
+        let m = l.map();
+        black_box(part_weights(m, &records));
+        black_box(part_output(m, &records));
+        black_box(part_slope(m, &records));
+        black_box(part_nearest(m, &records));
+        black_box(part_learn(&mut m.clone(), &records));
+        black_box(part_noise(&mut l.noise().clone(), &mut rng2));
+        black_box(part_body(&s, &records));
+    }
+    println!(
+        "count: {:.3} us per early movement ({k_early} prototypes at 1000), {:.3} us per late \
+         movement ({} prototypes at 11 000), {:.3} us per corrected reach (state hash {:016x}, \
+         errors {sum:.6})",
+        early * 1e6,
+        late * 1e6,
+        l.map().len(),
+        reach * 1e6,
+        hash(&l)
+    );
+}
