@@ -1,6 +1,7 @@
 // Opens a viewer.html written by `vmc` in headless Chromium (Debian's, driven by playwright-core)
 // and checks it as a person would: no console or page error, no network request, a picture that
-// is not blank, and a different picture after moving the snapshot slider.
+// is not blank, a different picture after moving the snapshot slider, a page that fits 1024,
+// 1280 and 1920 px wide, and arms drawn in the colour the legend gives them.
 // Usage: node viewer-test.cjs VIEWER.html OUT_DIR   (PLAYWRIGHT_CORE: the module's directory)
 "use strict";
 const fs = require("fs");
@@ -97,6 +98,30 @@ async function stats(page, before, after) {
     check("the slider changes the snapshot", first !== last && s.differ > 1000,
           `${JSON.stringify(first)} -> ${JSON.stringify(last)}, ${s.differ} pixels differ`);
     check("play steps to the next snapshot", playing !== last, `${JSON.stringify(playing)}`);
+
+    const colours = await page.evaluate(() => {
+      const legend = [...document.querySelectorAll("#legend .entry")]
+        .find((e) => e.textContent.startsWith("arm after the fine move"));
+      const glyph = legend && legend.querySelector("polyline").getAttribute("stroke");
+      const arms = new Set([...document.querySelectorAll("#grid .panel:not(#legend) polyline[stroke-width='2.5']")]
+        .map((p) => p.getAttribute("stroke")));
+      return { glyph, arms: [...arms] };
+    });
+    check("the arms are drawn in the legend's colour",
+          colours.glyph && colours.arms.length === 1 && colours.arms[0] === colours.glyph, JSON.stringify(colours));
+    for (const [w, h] of [[1024, 768], [1280, 800], [1920, 1080]]) {
+      const sized = await browser.newPage();
+      await sized.setViewportSize({ width: w, height: h });
+      await sized.goto("file://" + path.resolve(viewer));
+      await sized.waitForFunction(() => window.viewerReady === true, null, { timeout: 10000 });
+      const r = await sized.evaluate(() => ({
+        scroll: document.documentElement.scrollWidth, width: document.documentElement.clientWidth,
+        right: Math.max(...[...document.querySelectorAll(".panel")].map((p) => p.getBoundingClientRect().right)),
+      }));
+      await sized.screenshot({ path: path.join(outDir, `fit-${w}.png`) });
+      check(`the page fits ${w} px wide`, r.scroll <= r.width && r.right <= r.width, JSON.stringify(r));
+      await sized.close();
+    }
   } finally {
     await browser.close();
     fs.rmSync(profile, { recursive: true, force: true });
