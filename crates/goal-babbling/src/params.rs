@@ -64,7 +64,8 @@ pub struct GoalBabblingParams {
     /// below `epsilon` times the nearest prototype's, `exp(-(|x - c_k|^2 - min_j |x - c_j|^2) /
     /// (2 d^2)) < epsilon`, weighs zero in the estimate, its slope and the learning step, which
     /// then visit only the prototypes near `x` ([`crate::LocalLinearMap::with_weight_cutoff`]).
-    /// It changes the numbers; `0`, the default, weighs every prototype. Finite, in `[0, 1)`.
+    /// It changes the numbers; `0` (when a file leaves it out) weighs every prototype. Finite,
+    /// in `[0, 1)`.
     #[serde(default)]
     pub weight_cutoff: f64,
 }
@@ -86,7 +87,7 @@ impl GoalBabblingParams {
             home_steps: 10,
             w_eff_max: 1.0,
             max_prototypes: 5000,
-            weight_cutoff: 0.0,
+            weight_cutoff: 1e-6,
         }
     }
 

@@ -128,6 +128,14 @@ fn run(
     (h.0, learner.map().len())
 }
 
+/// The shipped parameters, every prototype weighed (no cutoff): the exact map.
+fn exact() -> GoalBabblingParams {
+    GoalBabblingParams {
+        weight_cutoff: 0.0,
+        ..GoalBabblingParams::five_joint_default()
+    }
+}
+
 fn seven_joint() -> (GoalBabblingParams, kinematics::Arm) {
     // The baselines suite's 7-joint body: the same total length, six links; the 5-joint home's
     // yaw and shoulder and its total bend spread over the other five pitch joints.
@@ -137,7 +145,7 @@ fn seven_joint() -> (GoalBabblingParams, kinematics::Arm) {
         joint_limits: None,
     })
     .unwrap();
-    let mut params = GoalBabblingParams::five_joint_default();
+    let mut params = exact();
     params.q_home = vec![0.0, 0.6, -0.54, -0.54, -0.54, -0.54, -0.54];
     (params, arm)
 }
@@ -145,13 +153,7 @@ fn seven_joint() -> (GoalBabblingParams, kinematics::Arm) {
 #[test]
 fn the_paper_setup_seed_100_is_unchanged() {
     let arm = kinematics::Arm::paper_five_joint();
-    let (hash, prototypes) = run(
-        GoalBabblingParams::five_joint_default(),
-        &arm,
-        100,
-        5000,
-        1000,
-    );
+    let (hash, prototypes) = run(exact(), &arm, 100, 5000, 1000);
     assert_eq!(
         (hash, prototypes),
         (0x792a_af9c_d6f5_84a7, 218),
@@ -172,7 +174,7 @@ fn the_seven_joint_arm_is_unchanged() {
 
 #[test]
 fn goal_sites_and_a_full_map_are_unchanged() {
-    let mut params = GoalBabblingParams::five_joint_default();
+    let mut params = exact();
     params.prototype_site = PrototypeSite::Goal;
     params.max_prototypes = 40;
     let arm = kinematics::Arm::paper_five_joint();
