@@ -45,7 +45,9 @@ pub fn variants_of(suites: &[&dyn Suite], configs: &Path) -> Result<Vec<Variant>
                     if x.setup.config != v.setup.config || x.params != v.params {
                         return Err(Error::DuplicateVariant(v.id.to_string()));
                     }
-                    x.suites.extend(v.suites);
+                    let (at, suites) = (v.test_at, v.suites);
+                    *x = x.clone().tested_at(at);
+                    x.suites.extend(suites);
                     x.posture_paths |= v.posture_paths;
                     x.diagnose |= v.diagnose;
                 }

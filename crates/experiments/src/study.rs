@@ -13,6 +13,7 @@ use crate::Error;
 use runs::config::Setup;
 use runs::diagnose::{self, Diagnosis};
 use runs::measure::{self, LEVEL, Paths, paths_of};
+use runs::test_protocol::{Checkpoint, Plan, TestCurve, Tester};
 use runs::training;
 
 /// A variant's name: declared once, as a constant or by one function, by the suite that owns
@@ -68,6 +69,9 @@ pub struct Variant {
     /// Whether its per-trial errors go into the learning-curve file (the long runs and the
     /// remedy candidates write their own, smaller files).
     pub curves: bool,
+    /// The checkpoints at which each seed's map is tested on the held-out targets
+    /// ([`runs::test_protocol`]); empty: not tested.
+    pub test_at: Vec<u64>,
 }
 
 /// The seeds a variant runs on, given the run's seed count `N` (`--seeds N`).
@@ -112,7 +116,16 @@ impl Variant {
             seeds: SeedSet::Reported,
             diagnose: false,
             curves: true,
+            test_at: Vec::new(),
         }
+    }
+
+    /// The same variant, also tested at `at` (merged with the checkpoints it has).
+    pub fn tested_at(mut self, at: impl IntoIterator<Item = u64>) -> Self {
+        self.test_at.extend(at);
+        self.test_at.sort_unstable();
+        self.test_at.dedup();
+        self
     }
 
     /// The same variant learnt with `remedies` in place of its own (none for the paper's rule).
@@ -145,6 +158,8 @@ pub struct SeedResult {
     pub paths: Option<Paths>,
     /// The trained map's diagnosis, where the variant asks for it.
     pub diagnosis: Option<Diagnosis>,
+    /// The map's test curve, where the variant asks for it.
+    pub test: Option<TestCurve>,
 }
 
 /// All seeds of one variant.
@@ -170,6 +185,39 @@ impl VariantResult {
     /// The final error (mean of the last 100 trials), per seed.
     pub fn final_errors(&self) -> Vec<f64> {
         self.per_seed(|s| measure::final_error(&s.errors))
+    }
+
+    /// The test curve of every seed (the variant must be tested).
+    fn tests(&self) -> impl Iterator<Item = &TestCurve> {
+        self.seeds
+            .iter()
+            .map(|s| s.test.as_ref().expect("a tested variant"))
+    }
+
+    /// `f` of each seed's checkpoint after `trial` trials (NaN where it was not tested then).
+    pub fn at_checkpoint(&self, trial: u64, f: impl Fn(&Checkpoint) -> f64) -> Vec<f64> {
+        self.tests()
+            .map(|t| t.at(trial).map_or(f64::NAN, &f))
+            .collect()
+    }
+
+    /// Each seed's median test error after `k` corrections at checkpoint `trial`, a fraction of
+    /// `D`.
+    pub fn test_errors_at(&self, trial: u64, k: usize) -> Vec<f64> {
+        let d = self.variant.setup.config.work_space.linear_dimension();
+        self.at_checkpoint(trial, |c| c.at(k).median_m / d)
+    }
+
+    /// Each seed's first checkpoint whose median test error after `k` corrections is at most
+    /// `level` (a fraction of `D`); infinite if none.
+    pub fn test_trials_to(&self, k: usize, level: f64) -> Vec<f64> {
+        let d = self.variant.setup.config.work_space.linear_dimension();
+        self.tests()
+            .map(|t| {
+                t.first_at_most(k, level * d)
+                    .map_or(f64::INFINITY, |t| t as f64)
+            })
+            .collect()
     }
 
     /// Trials until the error (the windowed error of method.md) is at most [`LEVEL`], per seed; infinite if never.
@@ -224,12 +272,29 @@ pub fn run_seed(
     let setup = &variant.setup;
     let trials = setup.config.trials;
     let context = || format!("{}: seed {seed}", variant.id);
-    let run = training::train(setup, variant.params.clone(), seed, trials, progress).map_err(
-        |source| Error::Learner {
-            context: context(),
-            source,
+    let mut tester = (!variant.test_at.is_empty()).then(|| {
+        let plan = Plan {
+            at: variant.test_at.clone(),
+            ..Plan::default_for(trials)
+        };
+        Tester::new(setup, plan)
+    });
+    let run = training::train_observed(
+        setup,
+        variant.params.clone(),
+        seed,
+        trials,
+        progress,
+        |step, _, _| {
+            if let Some(t) = &mut tester {
+                t.observe(step);
+            }
         },
-    )?;
+    )
+    .map_err(|source| Error::Learner {
+        context: context(),
+        source,
+    })?;
     let paths = if variant.posture_paths {
         Some(paths_of(setup, &run).map_err(|source| Error::Reference {
             context: context(),
@@ -239,6 +304,7 @@ pub fn run_seed(
         None
     };
     let diagnosis = variant.diagnose.then(|| diagnose::of_run(setup, &run));
+    let test = tester.map(|t| t.finish(&run));
     Ok(SeedResult {
         seed,
         diagnosis,
@@ -249,6 +315,7 @@ pub fn run_seed(
         errors: run.errors,
         errors_gross: run.errors_gross,
         paths,
+        test,
     })
 }
 

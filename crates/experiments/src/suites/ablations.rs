@@ -182,6 +182,7 @@ fn edited(
         change,
         seeds: SeedSet::Reported,
         diagnose: false,
+        test_at: Vec::new(),
         curves: true,
     })
 }
