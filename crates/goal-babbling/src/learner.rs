@@ -90,6 +90,31 @@ impl Reach {
     }
 }
 
+/// A reach with iterated corrections ([`Learner::reach_iterated`]): every step's posture and
+/// what the eyes saw after it, and the step the arm ends in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IteratedReach {
+    /// Step 0 the gross move `g(x*)`, step `k` the `k`-th correction.
+    pub postures: Vec<Vec<f64>>,
+    /// What the eyes saw after each step (`None`: not seen).
+    pub seen: Vec<Option<[f64; 4]>>,
+    /// The step the arm ends in.
+    pub kept: usize,
+    /// The step after which the reach decided to stop early (`None`: it made every correction).
+    pub stopped_at: Option<usize>,
+}
+
+impl IteratedReach {
+    /// The step the same reach ends in when allowed at most `max` corrections (the corrections
+    /// do not depend on how many are allowed).
+    pub fn kept_within(&self, max: usize) -> usize {
+        match self.stopped_at {
+            Some(at) if at <= max => self.kept,
+            _ => max.min(self.kept),
+        }
+    }
+}
+
 /// Where the goal sequence is.
 #[derive(Clone, Debug, PartialEq)]
 enum Phase {
@@ -258,6 +283,48 @@ impl Learner {
             fine,
             movements,
         })
+    }
+
+    /// Reaches for a goal the eyes see at `goal` with up to `corrections` visual corrections
+    /// through the map's own slope at the goal, `theta_k = theta_{k-1} + J_g (goal - seen_{k-1})`
+    /// (the first is [`Learner::reach_corrected`]'s fine move); a correction that does not bring
+    /// what the eyes see closer to the goal (or loses sight) is undone and ends the reach, as the
+    /// SOM controller's do. Learns nothing and counts nothing.
+    ///
+    /// # Errors
+    /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count.
+    pub fn reach_iterated<A: Body, E: Eyes>(
+        &self,
+        arm: &A,
+        eyes: &E,
+        goal: [f64; 4],
+        corrections: usize,
+    ) -> Result<IteratedReach, GoalBabblingError> {
+        check_joints(&self.params, arm)?;
+        let (gross, slope) = self.map.output_and_slope(&goal);
+        let mut out = IteratedReach {
+            seen: vec![eyes.see(arm.end_effector(&gross))],
+            postures: vec![gross],
+            kept: 0,
+            stopped_at: None,
+        };
+        let distance = |v: &[f64; 4]| sub4(&goal, v).iter().map(|d| d * d).sum::<f64>().sqrt();
+        for k in 1..=corrections {
+            let Some(seen) = out.seen[k - 1] else {
+                out.stopped_at = Some(k - 1);
+                break;
+            };
+            let next = fine_with(&slope, goal, &out.postures[k - 1], seen);
+            let now = eyes.see(arm.end_effector(&next));
+            out.postures.push(next);
+            out.seen.push(now);
+            if now.is_none_or(|v| distance(&v) >= distance(&seen)) {
+                out.stopped_at = Some(k);
+                break;
+            }
+            out.kept = k;
+        }
+        Ok(out)
     }
 
     /// Runs `movements` arm movements of babbling ([`Learner::step`]).

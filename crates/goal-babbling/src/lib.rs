@@ -84,7 +84,7 @@ mod noise;
 mod params;
 pub mod weights;
 
-pub use learner::{Learner, MAX_TARGET_DRAWS, MoveKind, Reach, Stats, StepRecord};
+pub use learner::{IteratedReach, Learner, MAX_TARGET_DRAWS, MoveKind, Reach, Stats, StepRecord};
 pub use llm::LocalLinearMap;
 pub use noise::{ExplorationNoise, standard_normal};
 pub use params::{GoalBabblingParams, PrototypeSite};

@@ -327,3 +327,39 @@ fn unseen_outcomes_are_counted_and_not_learned() {
     assert_eq!(s.learned, learned);
     assert!(learner.map().is_finite());
 }
+
+/// Iterated corrections through the map's own slope: the first is the one-correction reach's
+/// fine move; on a partly learnt map more corrections bring the end effector closer, and a
+/// reach allowed many corrections answers for every smaller number.
+#[test]
+fn iterated_corrections_continue_the_fine_move() {
+    let (arm, eyes, ws) = world();
+    let mut rng = ChaCha8Rng::seed_from_u64(103);
+    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
+    learner.babble(&arm, &eyes, &ws, 3000, &mut rng).unwrap();
+    let (mut one, mut three) = (Vec::new(), Vec::new());
+    for _ in 0..50 {
+        let x = ws.sample(&mut rng);
+        let goal = eyes.see(x).unwrap();
+        let it = learner.reach_iterated(&arm, &eyes, goal, 5).unwrap();
+        let single = learner.reach_corrected(&arm, &eyes, goal, true).unwrap();
+        assert_eq!(it.postures[0], single.gross);
+        if it.kept >= 1 {
+            assert_eq!(Some(&it.postures[1]), single.fine.as_ref());
+        }
+        for max in 0..=5 {
+            let fewer = learner.reach_iterated(&arm, &eyes, goal, max).unwrap();
+            assert_eq!(it.kept_within(max), fewer.kept, "max {max}");
+        }
+        let miss = |k: usize| (arm.end_effector(&it.postures[it.kept_within(k)]) - x).length();
+        one.push(miss(1));
+        three.push(miss(3));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    assert!(
+        mean(&three) < mean(&one),
+        "{} vs {}",
+        mean(&three),
+        mean(&one)
+    );
+}

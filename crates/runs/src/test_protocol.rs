@@ -127,7 +127,9 @@ pub fn test<A: Body + ?Sized, E: Eyes + ?Sized>(
     let policy = Corrections::up_to(corrections);
     let mut out = Reaching::default();
     // errors[k][i]: target i after k corrections.
-    let mut errors: Vec<Vec<f64>> = vec![Vec::with_capacity(targets.len()); corrections + 1];
+    let mut errors: Vec<Vec<f64>> = (0..=corrections)
+        .map(|_| Vec::with_capacity(targets.len()))
+        .collect();
     let mut unseen = 0;
     for &x in targets {
         if net
@@ -141,6 +143,12 @@ pub fn test<A: Body + ?Sized, E: Eyes + ?Sized>(
             e.push(out.position(out.kept_within(k)).distance(x));
         }
     }
+    checkpoint(trial, &errors, unseen)
+}
+
+/// The checkpoint of any learner's test: `errors[k][i]` the error (metres) of target `i` after
+/// `k` corrections (`errors[0]` after the gross move), `unseen` the targets not reached.
+pub fn checkpoint(trial: u64, errors: &[Vec<f64>], unseen: usize) -> Checkpoint {
     let (gross, one) = (&errors[0], errors.get(1).unwrap_or(&errors[0]));
     Checkpoint {
         trial,

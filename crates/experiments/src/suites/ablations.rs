@@ -160,7 +160,7 @@ pub const DRIFTS: [(VariantId, &str, bool); 4] = [
 ];
 
 /// `base` with `edit` applied and validated again, as a variant named `name`.
-fn edited(
+pub fn edited(
     base: &Setup,
     id: VariantId,
     change: String,

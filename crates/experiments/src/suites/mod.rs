@@ -15,17 +15,19 @@ use visuomotor::Remedies;
 
 pub mod ablations;
 pub mod baselines;
+pub mod held_out;
 pub mod redundancy;
 pub mod remedies;
 pub mod robustness;
 pub mod tool_pickup;
 
 /// Every suite, in the order they run and report.
-pub static ALL: [&'static dyn Suite; 6] = [
+pub static ALL: [&'static dyn Suite; 7] = [
     &redundancy::Redundancy,
     &tool_pickup::ToolPickup,
     &ablations::Ablations,
     &robustness::Robustness,
+    &held_out::HeldOut,
     &remedies::RemedyCandidates,
     &baselines::Baselines,
 ];

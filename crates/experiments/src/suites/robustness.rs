@@ -23,6 +23,7 @@ use runs::files::write_atomic;
 use runs::format::{band_of, level, pct, thousands};
 use runs::measure::{FINAL_WINDOW, LEVEL, mean_over};
 use runs::stats::Spread;
+use runs::test_protocol::TARGETS;
 
 /// The suite's name in output files.
 pub const NAME: &str = "robustness";
@@ -69,6 +70,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     }
     for body in &mut v {
         body.diagnose = true;
+        body.test_at = vec![body.setup.config.trials];
     }
     let mut long = Variant::with_rule(NAME, LONG, &five, Rule::New);
     long.setup.config.trials *= LONG_FACTOR;
@@ -79,6 +81,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     );
     long.seeds = SeedSet::FirstReported(LONG_SEEDS);
     long.curves = false;
+    let long = long.tested_at([five.config.trials, five.config.trials * LONG_FACTOR]);
     v.push(long);
     Ok(v)
 }
@@ -174,6 +177,60 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
         LEVEL,
         Direction::Below,
         late,
+    ));
+    claims.extend(test_claims(results)?);
+    Ok(claims)
+}
+
+/// R1, R3 and R4 judged on what the maps do: the median test error after one correction (the
+/// paper's reach) on the held-out targets, learning off, at the end of the run.
+fn test_claims(results: &Results) -> Result<Vec<Claim>, Error> {
+    let k = 1;
+    let end = |r: &VariantResult| r.test_errors_at(r.variant.setup.config.trials, k);
+    let how = |what: &str| {
+        format!(
+            "share of seeds whose median test error after one correction ({TARGETS} held-out \
+             targets, learning off) at the end is below {} of D, {what}",
+            level()
+        )
+    };
+    let mut claims = vec![Claim::share_below(
+        "R1a-t",
+        "every seed learns, on the test protocol (target: 49 of 50 seeds)",
+        &how("5 joints"),
+        LEVEL,
+        SHARE_PAPER_BODY,
+        end(results.get(&NEW_5DOF)?),
+    )];
+    let letters = ["a", "b", "c", "d", "e", "f"];
+    for (id, letter) in bodies().iter().skip(1).zip(letters) {
+        claims.push(Claim::share_below(
+            &format!("R3{letter}-t"),
+            &format!("every seed learns on {id}, on the test protocol (target: 47 of 50)"),
+            &how(&id.to_string()),
+            LEVEL,
+            SHARE_OTHER_BODIES,
+            end(results.get(id)?),
+        ));
+    }
+    let long = results.get(&LONG)?;
+    let (early, last) = (early_end(long) as u64, long.variant.setup.config.trials);
+    let (at_early, at_last) = (long.test_errors_at(early, k), long.test_errors_at(last, k));
+    claims.push(Claim::every_seed(
+        "R4a-t",
+        "a learnt map stays learnt, on the test protocol (target: at most 1.5x on every seed of 0..9)",
+        &format!("median test error after one correction at t={last} / at t={early}, worst seed"),
+        1.5,
+        Direction::AtMost,
+        at_last.iter().zip(&at_early).map(|(l, e)| l / e).collect(),
+    ));
+    claims.push(Claim::every_seed(
+        "R4b-t",
+        "... and below 1% on every seed, on the test protocol",
+        &format!("median test error after one correction at t={last} (fraction of D), worst seed"),
+        LEVEL,
+        Direction::Below,
+        at_last,
     ));
     Ok(claims)
 }

@@ -16,9 +16,9 @@ use rand::{RngExt, SeedableRng};
 const TRIALS: u64 = 500;
 /// Variants in `learning_curve.parquet` (and `learning_curve_robust.parquet`), each written once: 4
 /// redundancy + 2 tool pickup + 27 ablation variants (the two shipped robots among them), 3 of
-/// which are redundancy's; the robustness suite's bodies are theirs, its long run and the remedy
-/// candidates write their own files.
-const VARIANTS: u64 = 30;
+/// which are redundancy's, and the held-out suite's close cameras; the robustness suite's bodies
+/// are theirs, the long runs and the remedy candidates write their own files.
+const VARIANTS: u64 = 31;
 /// Seeds of `--quick`.
 const SEEDS: u64 = 2;
 
@@ -89,32 +89,52 @@ fn assert_whole(name: &str, bytes: &[u8]) {
         ),
         "postures.csv" => assert_eq!(rows(text), SEEDS * 3 * 50, "{name}"),
         "baselines.csv" => {
-            // Per body, learner and seed: 4 measures (+3 of the pickup on the 5-joint arm) and
-            // the curve points; the SOM's every 50 trials and the last, Goal Babbling's at its
-            // checkpoints, and the pickup curves.
-            let som = TRIALS.div_ceil(50) + 1;
-            let budget = 2 * TRIALS;
-            let regular: Vec<u64> = (0..=budget)
-                .step_by(baselines::CHECKPOINT_EVERY as usize)
-                .chain([budget])
-                .collect::<std::collections::BTreeSet<u64>>()
+            // Per body, learner, seed, curve and checkpoint: one row per k = 0..3. Goal
+            // Babbling is tested at twice the SOM's trials of the grid, in movements; the tool
+            // fork (5-joint arm, all three learners) at the pickup and after it.
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            let mut groups: BTreeMap<(String, String, String, String, u64), usize> =
+                BTreeMap::new();
+            for rec in r.records() {
+                let rec = rec.expect("a whole CSV row");
+                assert_eq!(rec.len(), 10, "{name}");
+                let key = |i: usize| rec[i].to_string();
+                let movement: u64 = rec[4].parse().expect("a movement count");
+                *groups
+                    .entry((key(0), key(1), key(2), key(3), movement))
+                    .or_default() += 1;
+            }
+            assert!(groups.values().all(|&n| n == 4), "{name}: k = 0..3 everywhere");
+            let gb_run: Vec<u64> = groups
+                .keys()
+                .filter(|(b, l, s, c, _)| {
+                    b == "new-5dof" && l == "Goal Babbling" && s == "0" && c == "run"
+                })
+                .map(|k| k.4)
+                .collect();
+            let grid: Vec<u64> = baselines::GRID
                 .into_iter()
+                .filter(|&t| t < TRIALS)
+                .chain([TRIALS])
+                .map(|t| 2 * t)
                 .collect();
-            let gb = regular.len() as u64;
-            let at = budget / 2;
-            let dense = (at..(at + baselines::DENSE_FOR).min(budget + 1))
-                .step_by(baselines::DENSE_EVERY as usize);
-            let tool_after: std::collections::BTreeSet<u64> = regular
-                .iter()
-                .copied()
-                .filter(|&m| m >= at)
-                .chain(dense)
-                .collect();
-            let gb_pickup =
-                regular.iter().filter(|&&m| m < at).count() as u64 + tool_after.len() as u64;
-            let five = 2 * (7 + som + som) + 2 * (7 + gb + gb_pickup);
-            let seven = 2 * (4 + som) + 2 * (4 + gb);
-            assert_eq!(rows(text), SEEDS * (five + seven), "{name}")
+            assert_eq!(gb_run, grid, "{name}: Goal Babbling's checkpoints");
+            for body in ["new-5dof", "new-7dof"] {
+                for learner in baselines::LEARNERS {
+                    for curve in ["run", "pickup"] {
+                        let n = groups
+                            .keys()
+                            .filter(|(b, l, _, c, _)| b == body && l == learner && c == curve)
+                            .count();
+                        let want_pickup = body == "new-5dof";
+                        assert_eq!(
+                            n > 0,
+                            curve == "run" || want_pickup,
+                            "{name}: {body} {learner} {curve}"
+                        );
+                    }
+                }
+            }
         }
         "summary.json" => {
             let v: serde_json::Value = serde_json::from_str(text).expect("summary.json parses");
