@@ -15,24 +15,43 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let before = names.len();
     names.dedup();
     assert_eq!(names.len(), before, "a variant runs twice");
-    // 30 of the paper's suites (the two shipped robots among them), the long run and the remedy
-    // candidates.
+    // 30 of the paper's suites (the two shipped robots among them), the long run, the close
+    // cameras and their long run, and the remedy candidates.
     let candidates = experiments::suites::remedies::candidates().len();
-    assert_eq!(all.len(), 30 + 1 + candidates);
+    assert_eq!(all.len(), 30 + 1 + 2 + candidates);
     let get = |name: &str| all.iter().find(|v| v.id.as_str() == name).unwrap();
     assert_eq!(
         get("new-5dof").suites,
-        ["redundancy", "ablations", "robustness", "baselines"]
+        [
+            "redundancy",
+            "ablations",
+            "robustness",
+            "held_out",
+            "baselines"
+        ]
     );
     assert_eq!(
         get("new-7dof").suites,
-        ["ablations", "robustness", "baselines"]
+        ["ablations", "robustness", "held_out", "baselines"]
+    );
+    // A variant two suites test is tested at the checkpoints of both.
+    let at = &get("new-5dof").test_at;
+    for t in [0, 50, 200, 6000, 10_000] {
+        assert!(at.contains(&t), "{t} in {at:?}");
+    }
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "ascending, once each");
+    assert!(
+        get("old-5dof").test_at.is_empty(),
+        "only what a measure reads is tested"
     );
     assert!(
         get("new-7dof").posture_paths,
         "the baselines suite measures J on the 7-joint arm"
     );
-    assert_eq!(get("new-5dof-tool").suites, ["tool_pickup", "baselines"]);
+    assert_eq!(
+        get("new-5dof-tool").suites,
+        ["tool_pickup", "held_out", "baselines"]
+    );
     assert_eq!(
         get("new-5dof-long").seeds.seeds(20),
         (0..10).collect::<Vec<_>>()

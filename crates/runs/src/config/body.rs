@@ -11,7 +11,8 @@
 //!
 //! Initial postures are either convex ones of the yaw-and-pitch arm (`yaw`, `shoulder`, `bend`:
 //! the paper's) or, for any arm with limits, uniform within `spread` radians of a `home` posture
-//! and within the limits (`home` defaults to the limits' midpoints).
+//! and within the limits (`home` defaults to a posture whose tip is at the work space's centre:
+//! [`default_home`]).
 
 use std::path::Path;
 
@@ -201,8 +202,13 @@ impl ArmConfig {
 }
 
 impl PostureConfig {
-    /// The sampler for `arm` (its joint count and limits), validated.
-    pub(super) fn sampler(&self, arm: &kinematics::Arm) -> Result<PostureSampler, Problem> {
+    /// The sampler for `arm` (its joint count and limits), validated. A home posture that is
+    /// not given is [`default_home`]'s, for the work space's `centre`.
+    pub(super) fn sampler(
+        &self,
+        arm: &kinematics::Arm,
+        centre: glam::DVec3,
+    ) -> Result<PostureSampler, Problem> {
         let convex = self.yaw.is_some() || self.shoulder.is_some() || self.bend.is_some();
         let home = self.home.is_some() || self.spread.is_some();
         match (convex, home) {
@@ -265,14 +271,33 @@ impl PostureConfig {
                         "missing: how far (radians) each joint may start from `home`",
                     ));
                 };
-                let home = self
-                    .home
-                    .clone()
-                    .unwrap_or_else(|| limits.iter().map(|[lo, hi]| 0.5 * (lo + hi)).collect());
+                let home = match &self.home {
+                    Some(home) => home.clone(),
+                    None => default_home(arm, centre)?,
+                };
                 HomePostures::within(limits, &home, spread)
                     .map(PostureSampler::Home)
                     .map_err(|e| super::kinematics_field("postures", &e))
             }
         }
     }
+}
+
+/// The tolerance of a computed home posture: the tip within this of the work space's centre.
+pub const HOME_TOLERANCE_M: f64 = 1e-6;
+
+/// The home posture of an arm whose `[postures]` table gives none: a posture within the limits
+/// whose tip is at the work space's `centre`, found by the damped-least-squares reference from
+/// deterministic starts, the one farthest from the limits
+/// ([`kinematics::Arm::posture_reaching`]): the same config gives the same home, to the bit.
+pub fn default_home(arm: &kinematics::Arm, centre: glam::DVec3) -> Result<Vec<f64>, Problem> {
+    arm.posture_reaching(centre, HOME_TOLERANCE_M).map_err(|e| {
+        problem(
+            "postures.home",
+            format!(
+                "missing, and none could be computed: {e}; give the posture the neurons start \
+                 around (one angle per joint, radians, within the limits)"
+            ),
+        )
+    })
 }

@@ -279,16 +279,6 @@ impl Config {
                 ),
             ));
         }
-        let postures = self
-            .postures
-            .sampler(&arm)
-            .map_err(|(field, message)| invalid(&field, message))?;
-        let eyes = StereoPair::from_description(&self.cameras).map_err(|e| match e {
-            stereo_vision::VisionError::Camera { side, source } => {
-                invalid(&format!("cameras.{side}"), source.to_string())
-            }
-            e => invalid("cameras", e.to_string()),
-        })?;
         self.work_space.validate().map_err(|e| {
             invalid(
                 &format!("work_space.min[{0}] / max[{0}]", e.axis),
@@ -297,6 +287,17 @@ impl Config {
                     e.min, e.max
                 ),
             )
+        })?;
+        let centre = self.work_space.centre();
+        let postures = self
+            .postures
+            .sampler(&arm, centre)
+            .map_err(|(field, message)| invalid(&field, message))?;
+        let eyes = StereoPair::from_description(&self.cameras).map_err(|e| match e {
+            stereo_vision::VisionError::Camera { side, source } => {
+                invalid(&format!("cameras.{side}"), source.to_string())
+            }
+            e => invalid("cameras", e.to_string()),
         })?;
         let lattice = Lattice::new(&self.lattice.shape)
             .map_err(|e| invalid("lattice.shape", e.to_string()))?;

@@ -104,7 +104,10 @@ fn assert_whole(name: &str, bytes: &[u8]) {
                     .entry((key(0), key(1), key(2), key(3), movement))
                     .or_default() += 1;
             }
-            assert!(groups.values().all(|&n| n == 4), "{name}: k = 0..3 everywhere");
+            assert!(
+                groups.values().all(|&n| n == 4),
+                "{name}: k = 0..3 everywhere"
+            );
             let gb_run: Vec<u64> = groups
                 .keys()
                 .filter(|(b, l, s, c, _)| {
