@@ -9,7 +9,7 @@
 //!
 //! ```
 //! use std::path::Path;
-//! use runs::{config::Config, maps, training};
+//! use runs::{config::Config, maps, reaching, training};
 //!
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let toml = include_str!("../../../configs/redundant-5dof.toml");
@@ -18,11 +18,13 @@
 //! let r = training::train(&setup, setup.config.learning.clone(), seed, 3000, &|_| ())?;
 //!
 //! // The map file holds the network, its setup, the seed and the verdict.
-//! let json = maps::map_file(&setup, &r, "example")?.to_json();
+//! let json = maps::map_file(&setup, &r, None, "example")?.to_json();
 //! let map = maps::from_json(&json, Path::new("map.json"), None)?;
-//! let out = maps::reach(&map, [0.5, 0.1, 0.1])?;
+//! // Three visual corrections (the default); 1 is the paper's reach.
+//! let options = reaching::ReachOptions::default();
+//! let out = &reaching::reach_all(&map, &[[0.5, 0.1, 0.1]], &options)?[0];
 //! assert_eq!(out.final_posture.len(), setup.arm.joint_count());
-//! assert!(out.error_fraction_of_d < 0.05, "{out:?}");
+//! assert!(out.error_fraction_of_d.unwrap() < 0.05, "{out:?}");
 //! # Ok(())
 //! # }
 //! ```

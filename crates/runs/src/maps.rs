@@ -117,7 +117,8 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
         path: map.to_owned(),
         message,
     };
-    if !text.trim_start().starts_with('{') {
+    let first = text.trim_start().chars().next();
+    if first.is_some_and(|c| c != '{') {
         return Err(problem(
             "this is not a map file: a map is the JSON file `vmc train` writes (DIR/map.json); \
              a TOML config is given with --config, or trained into a map with `vmc train \

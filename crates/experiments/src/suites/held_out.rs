@@ -346,12 +346,10 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
 /// A variant's test error after `k` corrections over its checkpoints: the median over seeds of
 /// each seed's median, and the 10-90% band.
 pub fn test_band(r: &VariantResult, k: usize, label: String) -> Band {
-    let at: Vec<u64> = r
-        .variant
-        .test_at
-        .iter()
-        .copied()
-        .filter(|&t| t > 0)
+    // The checkpoints within the run (the initial map's is off a log axis).
+    let trials = r.variant.setup.config.trials;
+    let at: Vec<u64> = (r.variant.test_at.iter().copied())
+        .filter(|&t| t > 0 && t <= trials)
         .collect();
     let spreads: Vec<Spread> = at
         .iter()
