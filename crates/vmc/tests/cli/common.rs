@@ -15,14 +15,15 @@ pub fn vmc() -> Command {
     c
 }
 
-/// Runs `vmc ARGS` and checks the contract for bad input: exit 0 or 1, never a panic (101) or a
-/// signal, and a message on stderr when it fails.
+/// Runs `vmc ARGS` and checks the contract for bad input: one of the documented exit codes (0
+/// success, 1 bad input or a failed check, 2 a usage error, 3 some target not reached), never a
+/// panic (101) or a signal, and a message on stderr when it fails.
 pub fn vmc_ok_or_message(args: &[&str]) -> Output {
     let out = vmc().args(args).output().expect("start vmc");
     let stderr = String::from_utf8_lossy(&out.stderr);
     let code = out.status.code();
     assert!(
-        matches!(code, Some(0 | 1)),
+        matches!(code, Some(0..=3)),
         "vmc {args:?} exited with {:?}: {stderr}",
         out.status
     );

@@ -187,7 +187,7 @@ fn killed_runs_leave_no_torn_files_and_reruns_overwrite_cleanly() {
     assert!(reproduce(&configs, &base).status().unwrap().success());
     let whole_time = started.elapsed();
     let whole = files(&base);
-    assert_eq!(whole.len(), 18, "{:?}", whole.keys());
+    assert_eq!(whole.len(), 19, "{:?}", whole.keys());
     for (name, bytes) in &whole {
         assert_whole(name, bytes);
     }
@@ -260,7 +260,7 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let one = run("one-thread", "1");
     let two = run("two-threads", "2");
     let again = run("two-threads-again", "2");
-    assert_eq!(one.len(), 18);
+    assert_eq!(one.len(), 19);
     for curves in ["learning_curve.parquet", "learning_curve_robust.parquet"] {
         assert!(one.contains_key(curves), "{curves} is compared too");
     }
@@ -298,7 +298,7 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let (a, b) = (train("train-a"), train("train-b"));
     assert_eq!(
         a.keys().collect::<Vec<_>>(),
-        ["learning_curve.csv", "map.json"]
+        ["learning_curve.csv", "map.json", "test_error.csv"]
     );
     assert_eq!(a, b);
     std::fs::remove_dir_all(&dir).unwrap();
