@@ -59,22 +59,149 @@ pub fn winner<const D: usize>(weights: &[[f64; D]], u: &[f64; D]) -> usize {
 /// Nodes per block of a [`WinnerIndex`].
 const BLOCK: usize = 8;
 
+/// Blocks whose bounds are computed and searched together (a stack buffer of bounds).
+const CHUNK: usize = 64;
+
+/// Changes to a block after which its box is recomputed from its nodes; in between every change
+/// only widens it.
+const REBOX: u32 = 64;
+
 /// The weights transposed in blocks of 8 nodes (coordinate `k` of node `8 b + j` at
-/// `blocks[b][k][j]`), so that the winner search is a loop over contiguous lanes that the
-/// compiler vectorises. [`WinnerIndex::winner`] returns what [`winner`] returns on the same
-/// weights: the same distances (the same operations in the same order), the lowest index on ties,
-/// a NaN distance never preferred, 0 if no distance is below `+inf`. The caller keeps it in step
-/// with the weights ([`WinnerIndex::set`]).
+/// `blocks[b][k][j]`), so that distances are computed over contiguous lanes that the compiler
+/// vectorises, and for every block a box (per coordinate a least and a greatest weight of its
+/// nodes) that lets [`WinnerIndex::winner`] skip the blocks that cannot hold the winner.
+///
+/// [`WinnerIndex::winner`] returns what [`winner`] returns on the same weights: the same
+/// distances (the same operations in the same order), the lowest index on ties, a NaN distance
+/// never preferred, 0 if no distance is below `+inf`. The caller keeps it in step with the
+/// weights ([`WinnerIndex::set`]).
 #[derive(Clone, Debug, Default)]
 pub struct WinnerIndex<const D: usize> {
     blocks: Vec<[[f64; BLOCK]; D]>,
+    /// Per block a box holding each of its weights that is not NaN, coordinate by coordinate.
+    boxes: Vec<Aabb<D>>,
     len: usize,
+}
+
+/// An axis-aligned box `lo <= w <= hi`, and the changes since it was made tight.
+#[derive(Clone, Copy, Debug)]
+struct Aabb<const D: usize> {
+    lo: [f64; D],
+    hi: [f64; D],
+    changes: u32,
+}
+
+/// `a < b ? a : b`, the form of `minpd` (a NaN `a` is never taken).
+#[inline(always)]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// `a > b ? a : b`, the form of `maxpd` (a NaN `a` is never taken).
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The greatest of `xs` leaving NaN out, `-inf` if none: two running lanes, so it vectorises.
+#[inline(always)]
+fn greatest(xs: &[f64]) -> f64 {
+    let mut m = [f64::NEG_INFINITY; 2];
+    let mut pairs = xs.chunks_exact(2);
+    for p in &mut pairs {
+        for i in 0..2 {
+            m[i] = greater(p[i], m[i]);
+        }
+    }
+    for &x in pairs.remainder() {
+        m[0] = greater(x, m[0]);
+    }
+    greater(m[0], m[1])
+}
+
+/// The least of `xs` leaving NaN out (a running `lesser(x, acc)` never takes a NaN `x`), `+inf`
+/// if none: two running lanes, so it vectorises.
+#[inline(always)]
+fn least(xs: &[f64]) -> f64 {
+    let mut m = [f64::INFINITY; 2];
+    let mut pairs = xs.chunks_exact(2);
+    for p in &mut pairs {
+        for i in 0..2 {
+            m[i] = lesser(p[i], m[i]);
+        }
+    }
+    for &x in pairs.remainder() {
+        m[0] = lesser(x, m[0]);
+    }
+    lesser(m[0], m[1])
+}
+
+/// Bit `i` set for every `xs[i] <= limit` (`xs.len() <= 64`).
+#[inline(always)]
+fn at_most(xs: &[f64], limit: f64) -> u64 {
+    let mut mask = 0;
+    let mut pairs = xs.chunks_exact(2);
+    for (i, p) in (&mut pairs).enumerate() {
+        let two = u64::from(p[0] <= limit) | u64::from(p[1] <= limit) << 1;
+        mask |= two << (2 * i);
+    }
+    if let [x] = pairs.remainder() {
+        mask |= u64::from(*x <= limit) << (xs.len() - 1);
+    }
+    mask
+}
+
+/// The least distance below `+inf` found so far and the lowest node with it (`usize::MAX`: none).
+struct Best {
+    d: f64,
+    r: usize,
+}
+
+impl Best {
+    /// Takes block `b`'s node of least distance `d` if it is better (a lower index on a tie).
+    #[inline(always)]
+    fn offer(&mut self, d: &[f64; BLOCK], b: usize) {
+        let m = least(d);
+        if m < self.d || (m == self.d && m < f64::INFINITY && b * BLOCK < self.r) {
+            let j = d.iter().position(|&x| x == m).expect("m is one of d");
+            if m < self.d || b * BLOCK + j < self.r {
+                (self.d, self.r) = (m, b * BLOCK + j);
+            }
+        }
+    }
+}
+
+impl<const D: usize> Aabb<D> {
+    /// The tight box of a block's nodes (NaN lanes, padding included, left out).
+    fn of(block: &[[f64; BLOCK]; D]) -> Self {
+        Aabb {
+            lo: std::array::from_fn(|k| least(&block[k])),
+            hi: std::array::from_fn(|k| greatest(&block[k])),
+            changes: 0,
+        }
+    }
+
+    /// A lower bound on the squared distance [`WinnerIndex::distances`] computes from a finite
+    /// `u` to any finite `w` in the box.
+    ///
+    /// Per coordinate the gap `g = max(lo - u, u - hi, 0)` is at most `|fl(w - u)|` (rounding is
+    /// monotone: `w >= lo` gives `fl(w - u) >= fl(lo - u)`, and likewise for `hi`), so
+    /// `fl(g g) <= fl(x x)`, and the sum taken in the same order keeps the inequality term by
+    /// term.
+    #[inline(always)]
+    fn bound(&self, u: &[f64; D]) -> f64 {
+        let mut sum = 0.0;
+        for ((&lo, &hi), &u) in self.lo.iter().zip(&self.hi).zip(u) {
+            let g = greater(greater(lo - u, u - hi), 0.0);
+            sum += g * g;
+        }
+        sum
+    }
 }
 
 impl<const D: usize> WinnerIndex<D> {
     /// The index of `weights`.
     pub fn new(weights: &[[f64; D]]) -> Self {
-        // Padding lanes at +inf: their distance is +inf, never below a lane's minimum.
         let mut index = WinnerIndex::default();
         index.refill(weights);
         index
@@ -83,9 +210,10 @@ impl<const D: usize> WinnerIndex<D> {
     /// Sets every node's weight (`weights.len()` nodes, as [`WinnerIndex::new`]), reusing the
     /// storage.
     pub fn refill(&mut self, weights: &[[f64; D]]) {
+        let nb = weights.len().div_ceil(BLOCK);
+        // Padding lanes are NaN: their distance is NaN, never preferred, and no box includes them.
         self.blocks.clear();
-        self.blocks
-            .resize(weights.len().div_ceil(BLOCK), [[f64::INFINITY; BLOCK]; D]);
+        self.blocks.resize(nb, [[f64::NAN; BLOCK]; D]);
         self.len = weights.len();
         for (block, ws) in self.blocks.iter_mut().zip(weights.chunks(BLOCK)) {
             for (j, w) in ws.iter().enumerate() {
@@ -94,6 +222,8 @@ impl<const D: usize> WinnerIndex<D> {
                 }
             }
         }
+        self.boxes.clear();
+        self.boxes.extend(self.blocks.iter().map(Aabb::of));
     }
 
     /// The number of nodes.
@@ -110,33 +240,99 @@ impl<const D: usize> WinnerIndex<D> {
     ///
     /// # Panics
     /// If `r >= self.len()`.
-    #[inline]
+    #[inline(always)]
     pub fn set(&mut self, r: usize, w: &[f64; D]) {
         assert!(r < self.len, "WinnerIndex::set: node {r} of {}", self.len);
-        let block = &mut self.blocks[r / BLOCK];
+        let (b, j) = (r / BLOCK, r % BLOCK);
+        let block = &mut self.blocks[b];
         for k in 0..D {
-            block[k][r % BLOCK] = w[k];
+            block[k][j] = w[k];
+        }
+        let bx = &mut self.boxes[b];
+        bx.changes += 1;
+        if bx.changes < REBOX {
+            // Widen the box to the new weight (a NaN is left out).
+            for ((lo, hi), &x) in bx.lo.iter_mut().zip(&mut bx.hi).zip(w) {
+                *lo = lesser(x, *lo);
+                *hi = greater(x, *hi);
+            }
+        } else {
+            // Tight again: a weight that moved away from a face no longer holds it out.
+            *bx = Aabb::of(block);
+        }
+    }
+
+    /// The squared distances from `u` of block `b`'s nodes, each as [`winner`] computes it.
+    #[inline(always)]
+    fn distances(&self, b: usize, u: &[f64; D]) -> [f64; BLOCK] {
+        let block = &self.blocks[b];
+        let mut d = [0.0f64; BLOCK];
+        for k in 0..D {
+            for j in 0..BLOCK {
+                let x = block[k][j] - u[k];
+                d[j] += x * x;
+            }
+        }
+        d
+    }
+
+    /// Lower bounds on the distances [`WinnerIndex::distances`] computes for the finite nodes of
+    /// blocks `first..first + bounds.len()` (`u` finite; [`Aabb::bound`]).
+    #[inline(always)]
+    fn bounds(&self, first: usize, u: &[f64; D], bounds: &mut [f64]) {
+        for (lb, bx) in bounds.iter_mut().zip(&self.boxes[first..]) {
+            *lb = bx.bound(u);
         }
     }
 
     /// The winner `s = argmin_r |u - w_r|^2`, exactly as [`winner`].
+    ///
+    /// The blocks are visited in chunks: in each, the block of the least bound first, then every
+    /// block whose bound is not above the best distance found so far. A skipped block has every
+    /// distance above the best (or NaN), so it holds neither the winner nor a tie.
     ///
     /// # Panics
     /// If there are no nodes.
     #[inline]
     pub fn winner(&self, u: &[f64; D]) -> usize {
         assert!(self.len > 0, "winner: weights must not be empty");
+        if !u.iter().all(|x| x.is_finite()) {
+            // The bounds assume a finite `u`.
+            return self.winner_scan(u);
+        }
+        let mut best = Best {
+            d: f64::INFINITY,
+            r: usize::MAX,
+        };
+        let mut bounds = [0.0f64; CHUNK];
+        for first in (0..self.blocks.len()).step_by(CHUNK) {
+            let bounds = &mut bounds[..CHUNK.min(self.blocks.len() - first)];
+            self.bounds(first, u, bounds);
+            let least = least(bounds);
+            let at = bounds.iter().position(|&x| x == least).unwrap_or(0);
+            if bounds[at] <= best.d {
+                best.offer(&self.distances(first + at, u), first + at);
+            }
+            // The blocks that may hold a better node (the best distance only falls from here).
+            let mut candidates = at_most(bounds, best.d) & !(1 << at);
+            while candidates != 0 {
+                let i = candidates.trailing_zeros() as usize;
+                candidates &= candidates - 1;
+                if bounds[i] <= best.d {
+                    best.offer(&self.distances(first + i, u), first + i);
+                }
+            }
+        }
+        if best.r == usize::MAX { 0 } else { best.r }
+    }
+
+    /// [`WinnerIndex::winner`] without the boxes: every block's distances, one minimum per lane.
+    fn winner_scan(&self, u: &[f64; D]) -> usize {
         let mut lane_d = [f64::INFINITY; BLOCK];
         // Block numbers as f64 (exact below 2^53), so that the selects stay in vector registers.
         let mut lane_b = [0.0f64; BLOCK];
-        for (b, block) in self.blocks.iter().enumerate() {
-            let mut d = [0.0f64; BLOCK];
-            for k in 0..D {
-                for j in 0..BLOCK {
-                    let x = block[k][j] - u[k];
-                    d[j] += x * x;
-                }
-            }
+        for b in 0..self.blocks.len() {
+            let d = self.distances(b, u);
             let bf = b as f64;
             for j in 0..BLOCK {
                 // `<`: false for NaN, and a lane keeps its first (lowest) block on ties.
@@ -317,6 +513,74 @@ impl<const D: usize> Som<D> {
 mod tests {
     use super::*;
 
+    /// An ordered map, as training leaves one (neighbours close), moved Kohonen-like toward the
+    /// queries: the pruned search is the full one on every query, across many widenings and
+    /// re-tightenings of the boxes, with exact ties (a weight copied to another block, queries
+    /// exactly on a weight) and with more blocks than one chunk.
+    #[test]
+    fn winner_index_prunes_to_the_same_winner_on_an_ordered_map() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for shape in [[7usize, 12, 4], [3, 5, 2], [9, 16, 5]] {
+            let n = shape.iter().product::<usize>();
+            let mut w: Vec<[f64; 4]> = (0..n)
+                .map(|r| {
+                    let (i0, i1, i2) = (
+                        r / (shape[1] * shape[2]),
+                        r / shape[2] % shape[1],
+                        r % shape[2],
+                    );
+                    let c = [i0 as f64 * 0.1, i1 as f64 * 0.07, i2 as f64 * 0.13];
+                    let e = 1e-3 * rng.random_range(-1.0..1.0);
+                    [c[0] + e, c[1] - e, c[2], c[0] + c[1] - c[2] + e]
+                })
+                .collect();
+            let mut index = WinnerIndex::new(&w);
+            for round in 0..3000 {
+                let u: [f64; 4] = match round % 5 {
+                    // Exactly on a weight.
+                    0 => w[rng.random_range(0..n)],
+                    _ => std::array::from_fn(|k| {
+                        rng.random_range(-0.1..1.2) * [1.0, 1.0, 0.5, 1.0][k]
+                    }),
+                };
+                let s = winner(&w, &u);
+                assert_eq!(index.winner(&u), s, "{shape:?}, round {round}");
+                if round % 7 == 3 {
+                    // A tie: a copy of the winner in another block, above or below it.
+                    let r = (s + rng.random_range(9..n)) % n;
+                    w[r] = w[s];
+                    index.set(r, &w[r]);
+                    assert_eq!(index.winner(&u), winner(&w, &u), "tie, round {round}");
+                    assert_eq!(index.winner(&u), s.min(r), "tie, round {round}");
+                }
+                // The Kohonen step on a run of nodes around the winner.
+                let eps = rng.random_range(0.0..0.5);
+                let first = s.saturating_sub(6);
+                for (r, wr) in w.iter_mut().enumerate().take(s + 6).skip(first) {
+                    for (x, &uk) in wr.iter_mut().zip(&u) {
+                        *x += eps * (uk - *x);
+                    }
+                    index.set(r, wr);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn winner_index_on_a_non_finite_input_is_winner() {
+        let w: Vec<[f64; 2]> = (0..20).map(|r| [r as f64, -(r as f64)]).collect();
+        let index = WinnerIndex::new(&w);
+        for u in [
+            [f64::NAN, 0.0],
+            [f64::INFINITY, 3.0],
+            [f64::NEG_INFINITY, f64::INFINITY],
+            [1e308, -1e308],
+        ] {
+            assert_eq!(index.winner(&u), winner(&w, &u), "{u:?}");
+        }
+    }
+
     #[test]
     fn winner_index_is_winner() {
         use rand::{RngExt, SeedableRng};
@@ -344,7 +608,7 @@ mod tests {
                         "{len} nodes, {w:?}, {u:?}"
                     );
                 }
-                // Padding lanes of a refilled index stay at +inf.
+                // Padding lanes of a refilled index never win.
                 let mut refilled = WinnerIndex::new(&w[..len.div_ceil(2)]);
                 refilled.refill(&w);
                 let u = [0.5, 0.25, 0.5, 0.75];

@@ -67,6 +67,22 @@ fn min_abs(ys: &[f64]) -> f64 {
     if m[0] < m[1] { m[0] } else { m[1] }
 }
 
+/// `a < b ? a : b` (the form of `minsd`).
+#[inline(always)]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// The smallest `|y|` of four (as [`min_abs`]).
+#[inline(always)]
+fn min_abs4(y: &[f64; 4]) -> f64 {
+    let m = [
+        lesser(y[0].abs(), y[2].abs()),
+        lesser(y[1].abs(), y[3].abs()),
+    ];
+    lesser(m[0], m[1])
+}
+
 /// The largest `|y|` of `ys`.
 #[inline(always)]
 fn max_abs(ys: &[f64]) -> f64 {
@@ -278,6 +294,14 @@ impl Floor {
         }
     }
 
+    /// Lowers the bound to `y` (the least `|y|` of numbers just written) when it is kept.
+    #[inline(always)]
+    fn lower_to(&mut self, y: f64) {
+        if self.valid {
+            self.value = self.value.min(y);
+        }
+    }
+
     /// Forgets the bound (the state changed without [`Floor::lower`]).
     fn forget(&mut self) {
         self.valid = false;
@@ -329,32 +353,47 @@ impl LatticeBox {
         b
     }
 
-    /// Calls `f(r, h)` for every run of the box along the last axis: `r` its first neuron, `h`
-    /// its values `h_rs = g(d_0) * (g(d_1) * (.. * g(d_last)))`, the products of
-    /// [`som_lattice::Lattice::neighbourhood_into`] in its order, so the same bits.
+    /// Calls `f(r, g_last, outer)` for every run of the box along the last axis: `r` its first
+    /// neuron, `g_last` the last axis's factors along the run (the same in every run, kept in
+    /// `row`), `outer` the other axes' factors, last but one first, then 1s (`L >= dims - 1`);
+    /// neuron `r + i` has [`h_of`]`(g_last[i], outer)`.
     #[inline(always)]
-    fn runs(&self, g: &[f64], row: &mut Vec<f64>, mut f: impl FnMut(usize, &[f64])) {
+    fn runs<const L: usize>(
+        &self,
+        g: &[f64],
+        row: &mut Vec<f64>,
+        mut f: impl FnMut(usize, &[f64], &[f64; L]),
+    ) {
         let last = self.dims - 1;
-        let (lo_l, n) = (self.lo[last], self.hi[last] - self.lo[last] + 1);
-        row.resize(n.max(row.len()), 0.0);
-        let row = &mut row[..n];
-        let mut c = self.lo;
-        loop {
-            let base = lo_l
-                + (c[..last].iter())
-                    .zip(&self.strides)
-                    .map(|(c, s)| c * s)
-                    .sum::<usize>();
-            for (i, h) in row.iter_mut().enumerate() {
-                *h = g[(lo_l + i).abs_diff(self.s[last])];
-            }
-            for a in (0..last).rev() {
-                let ga = g[c[a].abs_diff(self.s[a])];
-                for h in row.iter_mut() {
-                    *h *= ga; // ga * h: the same bits (commutative)
+        assert!(last <= L, "{L} factors for {} axes", self.dims);
+        let (lo_l, hi_l) = (self.lo[last], self.hi[last]);
+        row.clear();
+        row.extend((lo_l..=hi_l).map(|c| g[c.abs_diff(self.s[last])]));
+        if L == 2 && self.dims == 3 {
+            // The paper's lattice: two plain loops.
+            let mut outer = [1.0; L];
+            for c0 in self.lo[0]..=self.hi[0] {
+                outer[1] = g[c0.abs_diff(self.s[0])];
+                for c1 in self.lo[1]..=self.hi[1] {
+                    outer[0] = g[c1.abs_diff(self.s[1])];
+                    f(
+                        c0 * self.strides[0] + c1 * self.strides[1] + lo_l,
+                        row,
+                        &outer,
+                    );
                 }
             }
-            f(base, row);
+            return;
+        }
+        let mut c = self.lo;
+        let mut base: usize = (0..self.dims).map(|a| c[a] * self.strides[a]).sum();
+        // outer[last - 1 - a] = g(|c_a - s_a|), in the order the factors multiply.
+        let mut outer = [1.0; L];
+        for a in 0..last {
+            outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
+        }
+        loop {
+            f(base, row, &outer);
             // The next run: the odometer over the axes before the last.
             let mut a = last;
             loop {
@@ -364,13 +403,30 @@ impl LatticeBox {
                 a -= 1;
                 if c[a] < self.hi[a] {
                     c[a] += 1;
+                    base += self.strides[a];
+                    outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
                     break;
                 }
+                base -= (c[a] - self.lo[a]) * self.strides[a];
                 c[a] = self.lo[a];
+                outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
             }
         }
     }
 }
+
+/// `h_rs = g(d_0) * (g(d_1) * (.. * g(d_last)))`, the product of
+/// [`som_lattice::Lattice::neighbourhood_into`] in its order (so the same bits), from the last
+/// axis's factor and the others', last but one first ([`LatticeBox::runs`]; a padding 1 changes
+/// no bit).
+#[inline(always)]
+fn h_of<const L: usize>(g_last: f64, outer: &[f64; L]) -> f64 {
+    // g_a * h: the same bits as h * g_a (commutative).
+    outer.iter().fold(g_last, |h, &ga| h * ga)
+}
+
+/// Factors per neuron of a lattice of any axis count up to [`MAX_DIMS`].
+const ANY: usize = MAX_DIMS - 1;
 
 /// What the box pass needs of a trial: [`Pass`]'s operands, without `h` (the pass computes it in
 /// the box), and the lattice and winner.
@@ -512,19 +568,38 @@ impl BoxPass<'_> {
         w: &mut [[f64; 4]],
         winners: &mut som_lattice::WinnerIndex<4>,
     ) {
+        // The paper's three axes unrolled; any other count with padding factors.
+        if bx.dims == 3 {
+            self.kohonen_l::<TRUNC, 2>(bs, bx, w, winners);
+        } else {
+            self.kohonen_l::<TRUNC, ANY>(bs, bx, w, winners);
+        }
+    }
+
+    /// [`BoxPass::kohonen`] with `L` factors per neuron.
+    fn kohonen_l<const TRUNC: bool, const L: usize>(
+        &self,
+        bs: &mut BoxScratch,
+        bx: &LatticeBox,
+        w: &mut [[f64; 4]],
+        winners: &mut som_lattice::WinnerIndex<4>,
+    ) {
         let p = &self.pass;
         let (u, eps, cut) = (*p.u, p.eps, p.cut);
-        let floor = &mut bs.floor_w;
-        bx.runs(bs.gauss_w.values(), &mut bs.row, |r, hs| {
-            for (i, (wr, &h)) in w[r..r + hs.len()].iter_mut().zip(hs).enumerate() {
+        let mut w_min = f64::INFINITY;
+        bx.runs::<L>(bs.gauss_w.values(), &mut bs.row, |r, g_last, outer| {
+            let run = &mut w[r..r + g_last.len()];
+            for (i, (wr, &gl)) in run.iter_mut().zip(g_last).enumerate() {
+                let h = h_of(gl, outer);
                 if TRUNC && h < cut {
                     continue;
                 }
                 equations::kohonen_move(wr, &u, eps * h);
-                floor.lower(wr);
+                w_min = lesser(min_abs4(wr), w_min);
                 winners.set(r + i, wr);
             }
         });
+        bs.floor_w.lower_to(w_min);
     }
 
     /// Eqs. (4) and (6) on the box, `N` joints (`M = 4 N`).
@@ -535,16 +610,33 @@ impl BoxPass<'_> {
         a: &mut [f64],
         theta: &mut [f64],
     ) {
+        if bx.dims == 3 {
+            self.outputs_l::<N, M, TRUNC, 2>(bs, bx, a, theta);
+        } else {
+            self.outputs_l::<N, M, TRUNC, ANY>(bs, bx, a, theta);
+        }
+    }
+
+    /// [`BoxPass::outputs`] with `L` factors per neuron.
+    fn outputs_l<const N: usize, const M: usize, const TRUNC: bool, const L: usize>(
+        &self,
+        bs: &mut BoxScratch,
+        bx: &LatticeBox,
+        a: &mut [f64],
+        theta: &mut [f64],
+    ) {
         let p = &self.pass;
         let a_star: Option<[f64; M]> = p.a_star.map(|x| x.try_into().expect("4 n entries"));
         let t_star: Option<[f64; N]> = p.theta_star.map(|x| x.try_into().expect("n entries"));
         let (eps_out, cut) = (p.eps_out, p.cut_out);
-        let floor = &mut bs.floor_out;
-        bx.runs(bs.gauss_out.values(), &mut bs.row, |r, hs| {
-            let rows = a[r * M..(r + hs.len()) * M]
+        let mut y_min = f64::INFINITY;
+        bx.runs::<L>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
+            let len = g_last.len();
+            let rows = a[r * M..(r + len) * M]
                 .chunks_exact_mut(M)
-                .zip(theta[r * N..(r + hs.len()) * N].chunks_exact_mut(N));
-            for ((ar, tr), &h) in rows.zip(hs) {
+                .zip(theta[r * N..(r + len) * N].chunks_exact_mut(N));
+            for ((ar, tr), &gl) in rows.zip(g_last) {
+                let h = h_of(gl, outer);
                 if TRUNC && h < cut {
                     continue;
                 }
@@ -557,10 +649,10 @@ impl BoxPass<'_> {
                 if let Some(t) = &t_star {
                     equations::step_toward(tr, t, g);
                 }
-                floor.lower(ar);
-                floor.lower(tr);
+                y_min = lesser(lesser(min_abs(ar), min_abs(tr)), y_min);
             }
         });
+        bs.floor_out.lower_to(y_min);
     }
 
     /// Eqs. (4) and (6) on the box, any joint count.
@@ -574,12 +666,14 @@ impl BoxPass<'_> {
     ) {
         let p = &self.pass;
         let (eps_out, cut, m) = (p.eps_out, p.cut_out, 4 * n);
-        let floor = &mut bs.floor_out;
-        bx.runs(bs.gauss_out.values(), &mut bs.row, |r, hs| {
-            let rows = a[r * m..(r + hs.len()) * m]
+        let mut y_min = f64::INFINITY;
+        bx.runs::<ANY>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
+            let len = g_last.len();
+            let rows = a[r * m..(r + len) * m]
                 .chunks_exact_mut(m)
-                .zip(theta[r * n..(r + hs.len()) * n].chunks_exact_mut(n));
-            for ((ar, tr), &h) in rows.zip(hs) {
+                .zip(theta[r * n..(r + len) * n].chunks_exact_mut(n));
+            for ((ar, tr), &gl) in rows.zip(g_last) {
+                let h = h_of(gl, outer);
                 if TRUNC && h < cut {
                     continue;
                 }
@@ -590,10 +684,10 @@ impl BoxPass<'_> {
                 if let Some(t) = p.theta_star {
                     equations::step_toward(tr, t, g);
                 }
-                floor.lower(ar);
-                floor.lower(tr);
+                y_min = lesser(lesser(min_abs(ar), min_abs(tr)), y_min);
             }
         });
+        bs.floor_out.lower_to(y_min);
     }
 }
 

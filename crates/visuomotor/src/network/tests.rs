@@ -153,6 +153,44 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
     }
 }
 
+/// The same on lattices of one, two and four axes (the box pass's general path; the paper's
+/// three axes take a path of their own), with as many neurons as the paper's.
+#[test]
+fn fused_trial_on_other_lattices_is_the_reference_trial_to_the_bit() {
+    for (seed, shape) in (40..).zip([&[336][..], &[12, 28], &[4, 7, 3, 4]]) {
+        for neighbourhood in [
+            Neighbourhood::Exact,
+            Neighbourhood::Truncated { cutoff: 1e-3 },
+        ] {
+            let setup = PaperSetup {
+                lattice: som_lattice::Lattice::new(shape).unwrap(),
+                ..PaperSetup::new()
+            };
+            let params = LearningParams {
+                neighbourhood,
+                t_max: 1500.0,
+                ..LearningParams::paper_default()
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut fused = setup.network(params, &mut rng).unwrap();
+            let mut reference = fused.clone();
+            let (mut rec_f, mut rec_r) = (TrialRecord::default(), TrialRecord::default());
+            for t in 0..2500 {
+                let x = setup.work_space.sample(&mut rng);
+                let outcome = fused.learn(&setup.arm, &setup.eyes, x, &mut rec_f);
+                let expected = reference.learn_reference(&setup.arm, &setup.eyes, x, &mut rec_r);
+                assert_eq!(outcome, expected, "{shape:?} {neighbourhood:?}, trial {t}");
+                assert_eq!(rec_f, rec_r, "{shape:?} {neighbourhood:?}, trial {t}");
+                let differs = fused
+                    .numbers()
+                    .zip(reference.numbers())
+                    .position(|(a, b)| a.to_bits() != b.to_bits());
+                assert_eq!(differs, None, "{shape:?} {neighbourhood:?}, trial {t}");
+            }
+        }
+    }
+}
+
 /// A map saved mid-run with remedies on resumes with exactly the noise it would have drawn (the
 /// noise of trial `t` depends only on the remedies' seed and `t`); without remedies nothing new
 /// is written.
