@@ -398,11 +398,19 @@ impl AxisGauss {
             thr > 0.0 && thr <= 0.5,
             "AxisGauss::reach: threshold {thr} outside (0, 1/2]"
         );
-        let mut d = 0;
-        while d < max_d && self.get(d + 1) >= thr {
-            d += 1;
+        assert!(self.sigma.is_some(), "AxisGauss: no sigma set");
+        // The cached values first, then one `exp` per further offset.
+        let cached = self.values.len().min(max_d.saturating_add(1));
+        match self.values[1..cached].iter().position(|&g| g < thr) {
+            Some(d) => d,
+            None => {
+                let mut d = cached - 1;
+                while d < max_d && self.get(d + 1) >= thr {
+                    d += 1;
+                }
+                d
+            }
         }
-        d
     }
 
     /// The cached values `g(0), g(1), ..` (at least `g(0..=d)` after [`AxisGauss::reach`]

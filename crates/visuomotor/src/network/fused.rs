@@ -86,7 +86,9 @@ fn min_abs4(y: &[f64; 4]) -> f64 {
 /// The largest `|y|` of `ys`.
 #[inline(always)]
 fn max_abs(ys: &[f64]) -> f64 {
-    ys.iter().fold(0.0, |m: f64, y| m.max(y.abs()))
+    // `y > m ? y : m`, the form of `maxsd` (NaN never occurs: the targets are finite).
+    ys.iter()
+        .fold(0.0, |m: f64, y| if y.abs() > m { y.abs() } else { m })
 }
 
 impl Pass<'_> {
@@ -353,6 +355,11 @@ impl LatticeBox {
         b
     }
 
+    /// Whether the box is the winner alone.
+    fn is_winner_only(&self) -> bool {
+        self.lo[..self.dims] == self.hi[..self.dims]
+    }
+
     /// Calls `f(r, g_last, outer)` for every run of the box along the last axis: `r` its first
     /// neuron, `g_last` the last axis's factors along the run (the same in every run, kept in
     /// `row`), `outer` the other axes' factors, last but one first, then 1s (`L >= dims - 1`);
@@ -368,7 +375,9 @@ impl LatticeBox {
         assert!(last <= L, "{L} factors for {} axes", self.dims);
         let (lo_l, hi_l) = (self.lo[last], self.hi[last]);
         row.clear();
-        row.extend((lo_l..=hi_l).map(|c| g[c.abs_diff(self.s[last])]));
+        for c in lo_l..hi_l + 1 {
+            row.push(g[c.abs_diff(self.s[last])]);
+        }
         if L == 2 && self.dims == 3 {
             // The paper's lattice: two plain loops.
             let mut outer = [1.0; L];
@@ -629,29 +638,43 @@ impl BoxPass<'_> {
         let a_star: Option<[f64; M]> = p.a_star.map(|x| x.try_into().expect("4 n entries"));
         let t_star: Option<[f64; N]> = p.theta_star.map(|x| x.try_into().expect("n entries"));
         let (eps_out, cut) = (p.eps_out, p.cut_out);
-        let mut y_min = f64::INFINITY;
-        bx.runs::<L>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
-            let len = g_last.len();
-            let rows = a[r * M..(r + len) * M]
-                .chunks_exact_mut(M)
-                .zip(theta[r * N..(r + len) * N].chunks_exact_mut(N));
-            for ((ar, tr), &gl) in rows.zip(g_last) {
-                let h = h_of(gl, outer);
-                if TRUNC && h < cut {
-                    continue;
-                }
-                let ar: &mut [f64; M] = ar.try_into().expect("rows of M");
-                let tr: &mut [f64; N] = tr.try_into().expect("rows of N");
-                let g = eps_out * h;
-                if let Some(t) = &a_star {
-                    equations::step_toward(ar, t, g);
-                }
-                if let Some(t) = &t_star {
-                    equations::step_toward(tr, t, g);
-                }
-                y_min = lesser(lesser(min_abs(ar), min_abs(tr)), y_min);
+        // One neuron's update; the least |y| it leaves.
+        let update = |ar: &mut [f64], tr: &mut [f64], h: f64| {
+            if TRUNC && h < cut {
+                return f64::INFINITY;
             }
-        });
+            let ar: &mut [f64; M] = ar.try_into().expect("rows of M");
+            let tr: &mut [f64; N] = tr.try_into().expect("rows of N");
+            let g = eps_out * h;
+            if let Some(t) = &a_star {
+                equations::step_toward(ar, t, g);
+            }
+            if let Some(t) = &t_star {
+                equations::step_toward(tr, t, g);
+            }
+            lesser(min_abs(ar), min_abs(tr))
+        };
+        let y_min = if bx.is_winner_only() {
+            // The winner alone (a narrow `h'`, late in training): `h_ss = 1` exactly.
+            let s = self.winner;
+            update(
+                &mut a[s * M..(s + 1) * M],
+                &mut theta[s * N..(s + 1) * N],
+                1.0,
+            )
+        } else {
+            let mut y_min = f64::INFINITY;
+            bx.runs::<L>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
+                let len = g_last.len();
+                let rows = a[r * M..(r + len) * M]
+                    .chunks_exact_mut(M)
+                    .zip(theta[r * N..(r + len) * N].chunks_exact_mut(N));
+                for ((ar, tr), &gl) in rows.zip(g_last) {
+                    y_min = lesser(update(ar, tr, h_of(gl, outer)), y_min);
+                }
+            });
+            y_min
+        };
         bs.floor_out.lower_to(y_min);
     }
 
