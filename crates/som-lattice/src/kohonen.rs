@@ -59,7 +59,15 @@ pub fn winner<const D: usize>(weights: &[[f64; D]], u: &[f64; D]) -> usize {
 /// Nodes per block of a [`WinnerIndex`].
 const BLOCK: usize = 8;
 
-/// Blocks whose bounds are computed and searched together (a stack buffer of bounds).
+/// Blocks up to which the search has one level (on ordered maps one level is the faster up to
+/// about 100 blocks).
+const FLAT: usize = 96;
+
+/// Blocks per super-block, the search's first level.
+const SUPER: usize = 8;
+
+/// Blocks, or super-blocks, whose bounds are computed and searched together (a stack buffer of
+/// bounds).
 const CHUNK: usize = 64;
 
 /// Changes to a block after which its box is recomputed from its nodes; in between every change
@@ -69,7 +77,8 @@ const REBOX: u32 = 64;
 /// The weights transposed in blocks of 8 nodes (coordinate `k` of node `8 b + j` at
 /// `blocks[b][k][j]`), so that distances are computed over contiguous lanes that the compiler
 /// vectorises, and for every block a box (per coordinate a least and a greatest weight of its
-/// nodes) that lets [`WinnerIndex::winner`] skip the blocks that cannot hold the winner.
+/// nodes), and (beyond 64 blocks) for every 8 blocks a box of their boxes, that let
+/// [`WinnerIndex::winner`] skip the blocks that cannot hold the winner.
 ///
 /// [`WinnerIndex::winner`] returns what [`winner`] returns on the same weights: the same
 /// distances (the same operations in the same order), the lowest index on ties, a NaN distance
@@ -80,6 +89,9 @@ pub struct WinnerIndex<const D: usize> {
     blocks: Vec<[[f64; BLOCK]; D]>,
     /// Per block a box holding each of its weights that is not NaN, coordinate by coordinate.
     boxes: Vec<Aabb<D>>,
+    /// Per super-block (blocks `SUPER sb ..`) a box holding its blocks' boxes; none up to
+    /// `FLAT` blocks.
+    supers: Vec<Aabb<D>>,
     len: usize,
 }
 
@@ -171,7 +183,52 @@ impl Best {
     }
 }
 
+/// Visits the entries of `bounds` (one level of the search, `bounds.len() <= 64`) that may hold
+/// a node better than `best`: the least bound first, then every other whose bound is not above
+/// the best distance found so far (which only falls).
+#[inline(always)]
+fn least_first(bounds: &[f64], best: &mut Best, mut visit: impl FnMut(usize, &mut Best)) {
+    let least = least(bounds);
+    let at = bounds.iter().position(|&x| x == least).unwrap_or(0);
+    if bounds[at] <= best.d {
+        visit(at, best);
+    }
+    let mut candidates = at_most(bounds, best.d) & !(1 << at);
+    while candidates != 0 {
+        let i = candidates.trailing_zeros() as usize;
+        candidates &= candidates - 1;
+        if bounds[i] <= best.d {
+            visit(i, best);
+        }
+    }
+}
+
 impl<const D: usize> Aabb<D> {
+    /// Widens the box to hold `w` (a NaN coordinate is left out).
+    #[inline(always)]
+    fn widen(&mut self, w: &[f64; D]) {
+        for ((lo, hi), &x) in self.lo.iter_mut().zip(&mut self.hi).zip(w) {
+            *lo = lesser(x, *lo);
+            *hi = greater(x, *hi);
+        }
+    }
+
+    /// The box of boxes.
+    fn union(boxes: &[Aabb<D>]) -> Self {
+        let mut u = Aabb {
+            lo: [f64::INFINITY; D],
+            hi: [f64::NEG_INFINITY; D],
+            changes: 0,
+        };
+        for bx in boxes {
+            for k in 0..D {
+                u.lo[k] = lesser(bx.lo[k], u.lo[k]);
+                u.hi[k] = greater(bx.hi[k], u.hi[k]);
+            }
+        }
+        u
+    }
+
     /// The tight box of a block's nodes (NaN lanes, padding included, left out).
     fn of(block: &[[f64; BLOCK]; D]) -> Self {
         Aabb {
@@ -224,6 +281,12 @@ impl<const D: usize> WinnerIndex<D> {
         }
         self.boxes.clear();
         self.boxes.extend(self.blocks.iter().map(Aabb::of));
+        // Up to one chunk of blocks the search is faster without the first level.
+        self.supers.clear();
+        if nb > FLAT {
+            self.supers
+                .extend(self.boxes.chunks(SUPER).map(Aabb::union));
+        }
     }
 
     /// The number of nodes.
@@ -251,14 +314,18 @@ impl<const D: usize> WinnerIndex<D> {
         let bx = &mut self.boxes[b];
         bx.changes += 1;
         if bx.changes < REBOX {
-            // Widen the box to the new weight (a NaN is left out).
-            for ((lo, hi), &x) in bx.lo.iter_mut().zip(&mut bx.hi).zip(w) {
-                *lo = lesser(x, *lo);
-                *hi = greater(x, *hi);
+            bx.widen(w);
+            if let Some(sup) = self.supers.get_mut(b / SUPER) {
+                sup.widen(w);
             }
         } else {
             // Tight again: a weight that moved away from a face no longer holds it out.
             *bx = Aabb::of(block);
+            let sb = b / SUPER;
+            if sb < self.supers.len() {
+                let end = self.boxes.len().min((sb + 1) * SUPER);
+                self.supers[sb] = Aabb::union(&self.boxes[sb * SUPER..end]);
+            }
         }
     }
 
@@ -276,20 +343,12 @@ impl<const D: usize> WinnerIndex<D> {
         d
     }
 
-    /// Lower bounds on the distances [`WinnerIndex::distances`] computes for the finite nodes of
-    /// blocks `first..first + bounds.len()` (`u` finite; [`Aabb::bound`]).
-    #[inline(always)]
-    fn bounds(&self, first: usize, u: &[f64; D], bounds: &mut [f64]) {
-        for (lb, bx) in bounds.iter_mut().zip(&self.boxes[first..]) {
-            *lb = bx.bound(u);
-        }
-    }
-
     /// The winner `s = argmin_r |u - w_r|^2`, exactly as [`winner`].
     ///
-    /// The blocks are visited in chunks: in each, the block of the least bound first, then every
-    /// block whose bound is not above the best distance found so far. A skipped block has every
-    /// distance above the best (or NaN), so it holds neither the winner nor a tie.
+    /// First the super-blocks (if any), then in each the blocks, are visited least bound first,
+    /// then every one whose bound is not above the best distance found so far ([`Aabb::bound`]).
+    /// A skipped block has every distance above the best (or NaN), so it holds neither the winner
+    /// nor a tie.
     ///
     /// # Panics
     /// If there are no nodes.
@@ -304,30 +363,47 @@ impl<const D: usize> WinnerIndex<D> {
             d: f64::INFINITY,
             r: usize::MAX,
         };
+        if self.supers.is_empty() {
+            // One level: every block's bound, a chunk at a time.
+            for first in (0..self.boxes.len()).step_by(CHUNK) {
+                self.search_blocks::<CHUNK>(first, u, &mut best);
+            }
+        }
         let mut bounds = [0.0f64; CHUNK];
-        for first in (0..self.blocks.len()).step_by(CHUNK) {
-            let bounds = &mut bounds[..CHUNK.min(self.blocks.len() - first)];
-            self.bounds(first, u, bounds);
-            let least = least(bounds);
-            let at = bounds.iter().position(|&x| x == least).unwrap_or(0);
-            if bounds[at] <= best.d {
-                best.offer(&self.distances(first + at, u), first + at);
+        for first in (0..self.supers.len()).step_by(CHUNK) {
+            let bounds = &mut bounds[..CHUNK.min(self.supers.len() - first)];
+            for (lb, bx) in bounds.iter_mut().zip(&self.supers[first..]) {
+                *lb = bx.bound(u);
             }
-            // The blocks that may hold a better node (the best distance only falls from here).
-            let mut candidates = at_most(bounds, best.d) & !(1 << at);
-            while candidates != 0 {
-                let i = candidates.trailing_zeros() as usize;
-                candidates &= candidates - 1;
-                if bounds[i] <= best.d {
-                    best.offer(&self.distances(first + i, u), first + i);
-                }
-            }
+            least_first(bounds, &mut best, |i, best| {
+                self.search_blocks::<SUPER>((first + i) * SUPER, u, best)
+            });
         }
         if best.r == usize::MAX { 0 } else { best.r }
     }
 
-    /// [`WinnerIndex::winner`] without the boxes: every block's distances, one minimum per lane.
-    fn winner_scan(&self, u: &[f64; D]) -> usize {
+    /// Offers `best` every block of `first..first + N` (those that exist) that may hold a better
+    /// node.
+    #[inline(never)]
+    fn search_blocks<const N: usize>(&self, first: usize, u: &[f64; D], best: &mut Best) {
+        let boxes = &self.boxes[first..self.boxes.len().min(first + N)];
+        let mut bounds = [0.0f64; N];
+        let bounds = &mut bounds[..boxes.len()];
+        for (lb, bx) in bounds.iter_mut().zip(boxes) {
+            *lb = bx.bound(u);
+        }
+        least_first(bounds, best, |i, best| {
+            best.offer(&self.distances(first + i, u), first + i)
+        });
+    }
+
+    /// [`WinnerIndex::winner`] without the boxes: every block's distances, one minimum per lane
+    /// (the search for a non-finite `u`; public for comparisons).
+    ///
+    /// # Panics
+    /// If there are no nodes.
+    pub fn winner_scan(&self, u: &[f64; D]) -> usize {
+        assert!(self.len > 0, "winner: weights must not be empty");
         let mut lane_d = [f64::INFINITY; BLOCK];
         // Block numbers as f64 (exact below 2^53), so that the selects stay in vector registers.
         let mut lane_b = [0.0f64; BLOCK];
@@ -515,13 +591,14 @@ mod tests {
 
     /// An ordered map, as training leaves one (neighbours close), moved Kohonen-like toward the
     /// queries: the pruned search is the full one on every query, across many widenings and
-    /// re-tightenings of the boxes, with exact ties (a weight copied to another block, queries
-    /// exactly on a weight) and with more blocks than one chunk.
+    /// re-tightenings of the boxes, with and without super-blocks, with exact ties (a weight
+    /// copied to another block, queries exactly on a weight) and with more super-blocks than one
+    /// chunk.
     #[test]
     fn winner_index_prunes_to_the_same_winner_on_an_ordered_map() {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        for shape in [[7usize, 12, 4], [3, 5, 2], [9, 16, 5]] {
+        for shape in [[7usize, 12, 4], [3, 5, 2], [9, 16, 5], [16, 24, 12]] {
             let n = shape.iter().product::<usize>();
             let mut w: Vec<[f64; 4]> = (0..n)
                 .map(|r| {
