@@ -359,6 +359,7 @@ impl AxisGauss {
     ///
     /// # Panics
     /// If `sigma` is not `> 0` (NaN included).
+    #[inline]
     pub fn set_sigma(&mut self, sigma: f64) {
         assert!(sigma > 0.0, "neighbourhood sigma must be > 0, got {sigma}");
         if self.sigma != Some(sigma.to_bits()) {
@@ -393,6 +394,7 @@ impl AxisGauss {
     ///
     /// # Panics
     /// If no `sigma` was set, or `thr` is not in `(0, 1/2]`.
+    #[inline]
     pub fn reach(&mut self, thr: f64, max_d: usize) -> usize {
         assert!(
             thr > 0.0 && thr <= 0.5,
