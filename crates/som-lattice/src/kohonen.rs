@@ -204,6 +204,13 @@ fn least_first(bounds: &[f64], best: &mut Best, mut visit: impl FnMut(usize, &mu
 }
 
 impl<const D: usize> Aabb<D> {
+    /// The box that holds nothing.
+    const EMPTY: Self = Aabb {
+        lo: [f64::INFINITY; D],
+        hi: [f64::NEG_INFINITY; D],
+        changes: 0,
+    };
+
     /// Widens the box to hold `w` (a NaN coordinate is left out).
     #[inline(always)]
     fn widen(&mut self, w: &[f64; D]) {
@@ -215,11 +222,7 @@ impl<const D: usize> Aabb<D> {
 
     /// The box of boxes.
     fn union(boxes: &[Aabb<D>]) -> Self {
-        let mut u = Aabb {
-            lo: [f64::INFINITY; D],
-            hi: [f64::NEG_INFINITY; D],
-            changes: 0,
-        };
+        let mut u = Aabb::EMPTY;
         for bx in boxes {
             for k in 0..D {
                 u.lo[k] = lesser(bx.lo[k], u.lo[k]);
@@ -268,19 +271,24 @@ impl<const D: usize> WinnerIndex<D> {
     /// storage.
     pub fn refill(&mut self, weights: &[[f64; D]]) {
         let nb = weights.len().div_ceil(BLOCK);
-        // Padding lanes are NaN: their distance is NaN, never preferred, and no box includes them.
-        self.blocks.clear();
         self.blocks.resize(nb, [[f64::NAN; BLOCK]; D]);
         self.len = weights.len();
+        self.boxes.clear();
         for (block, ws) in self.blocks.iter_mut().zip(weights.chunks(BLOCK)) {
+            let mut bx = Aabb::EMPTY;
             for (j, w) in ws.iter().enumerate() {
                 for k in 0..D {
                     block[k][j] = w[k];
                 }
+                bx.widen(w);
             }
+            // Padding lanes (of the last block) are NaN: their distance is NaN, never preferred,
+            // and no box includes them.
+            for lanes in block.iter_mut() {
+                lanes[ws.len()..].fill(f64::NAN);
+            }
+            self.boxes.push(bx);
         }
-        self.boxes.clear();
-        self.boxes.extend(self.blocks.iter().map(Aabb::of));
         // Up to one chunk of blocks the search is faster without the first level.
         self.supers.clear();
         if nb > FLAT {

@@ -7,7 +7,9 @@
 //! ```
 //!
 //! `COUNT_CUTOFF=1e-3` runs the truncated neighbourhood mode instead of the exact one;
-//! `COUNT_SHAPE=28x48x16` another lattice (default the paper's 7x12x4).
+//! `COUNT_SHAPE=28x48x16` another lattice (default the paper's 7x12x4); `COUNT_RESTORE=64`
+//! restores the state after every 64 timed trials (untimed), as the criterion trial benchmarks
+//! do (the hash is then that of the last block's end).
 //!
 //! Its only output is one line: the mean wall time of a timed trial and a hash of the final state.
 #![allow(clippy::print_stdout)]
@@ -80,9 +82,23 @@ fn main() {
     let targets: Vec<_> = (0..env("COUNT_TRIALS", 1000))
         .map(|_| work_space.sample(&mut rng))
         .collect();
-    let start = Instant::now();
-    timed_trials(&mut net, &arm, &eyes, &targets, &mut rec);
-    let per = start.elapsed().as_secs_f64() / targets.len().max(1) as f64;
+    let restore = env("COUNT_RESTORE", 0) as usize;
+    let per = if restore == 0 {
+        let start = Instant::now();
+        timed_trials(&mut net, &arm, &eyes, &targets, &mut rec);
+        start.elapsed().as_secs_f64() / targets.len().max(1) as f64
+    } else {
+        // As the criterion trial benchmarks: the state restored (untimed) every `restore` trials.
+        let snapshot = net.clone();
+        let mut total = 0.0;
+        for block in targets.chunks(restore) {
+            net.clone_from(&snapshot);
+            let start = Instant::now();
+            timed_trials(&mut net, &arm, &eyes, block, &mut rec);
+            total += start.elapsed().as_secs_f64();
+        }
+        total / targets.len().max(1) as f64
+    };
     // A hash of every bit of the state: equal before and after an optimisation means bit-exact.
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
     let all = (0..net.node_count()).flat_map(|s| {

@@ -1,5 +1,5 @@
-//! Benchmarks of the learning trial (issue 5): one trial early and late in training, the winner
-//! search, the neighbourhood update, a whole 10 000-trial run, and scaling with the lattice and
+//! Benchmarks of the learning trial: one trial early and late in training, the winner
+//! search (plain, and the learner's index), the neighbourhood update, a whole 10 000-trial run, and scaling with the lattice and
 //! the joint count. `docs/performance.md` gives the figures and the commands.
 //!
 //! Learning mutates the map, so every per-trial benchmark restores a snapshot of the network
@@ -157,6 +157,21 @@ fn parts(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % us.len();
             som_lattice::winner(black_box(late.ws()), &us[k])
+        })
+    });
+    // The learner's search: the blocks of 8 nodes and their boxes (and, for comparison, every
+    // block without the boxes).
+    let index = som_lattice::WinnerIndex::new(late.ws());
+    g.bench_function("winner_index", |b| {
+        b.iter(|| {
+            k = (k + 1) % us.len();
+            black_box(&index).winner(&us[k])
+        })
+    });
+    g.bench_function("winner_blocks", |b| {
+        b.iter(|| {
+            k = (k + 1) % us.len();
+            black_box(&index).winner_scan(&us[k])
         })
     });
 
