@@ -311,7 +311,7 @@ impl Floor {
 }
 
 /// The per-trial state of the box pass that outlives a trial: the per-axis factor tables (per
-/// `sigma`), the floors, one row of `h`.
+/// `sigma`), the floors, the last axis's factors along the box.
 #[derive(Clone, Debug, Default)]
 pub(super) struct BoxScratch {
     pub(super) gauss_w: som_lattice::AxisGauss,
