@@ -354,9 +354,9 @@ impl<const D: usize> WinnerIndex<D> {
     /// The winner `s = argmin_r |u - w_r|^2`, exactly as [`winner`].
     ///
     /// First the super-blocks (if any), then in each the blocks, are visited least bound first,
-    /// then every one whose bound is not above the best distance found so far ([`Aabb::bound`]).
-    /// A skipped block has every distance above the best (or NaN), so it holds neither the winner
-    /// nor a tie.
+    /// then every one whose bound is not above the best distance found so far (a bound below every
+    /// distance the box can hold, as computed). A skipped block has every distance above the best
+    /// (or NaN), so it holds neither the winner nor a tie.
     ///
     /// # Panics
     /// If there are no nodes.

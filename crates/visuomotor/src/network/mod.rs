@@ -540,7 +540,7 @@ impl<T: Topology> Network<T> {
     /// trial is the paper's, to the bit.
     ///
     /// # Joint limits
-    /// When the arm has [`Arm::joint_limits`], no posture outside them is ever executed, by one
+    /// When the arm has [`Body::joint_limits`], no posture outside them is ever executed, by one
     /// rule (the paper's arm has none, and the paper says nothing of them):
     /// - every executed posture is clamped into the limits, angle by angle: the gross move
     ///   `clamp(theta_s)`, the fine move `clamp(theta_gross + dtheta)` (and a probe likewise);
