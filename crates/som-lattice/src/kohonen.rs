@@ -698,6 +698,10 @@ mod tests {
                 refilled.refill(&w);
                 let u = [0.5, 0.25, 0.5, 0.75];
                 assert_eq!(refilled.winner(&u), winner(&w, &u), "refilled: {len} nodes");
+                // And shrunk: the lanes past the new end are padding again.
+                let half = &w[..len.div_ceil(3)];
+                refilled.refill(half);
+                assert_eq!(refilled.winner(&u), winner(half, &u), "shrunk: {len} nodes");
             }
         }
     }
