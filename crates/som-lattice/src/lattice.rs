@@ -359,6 +359,7 @@ impl AxisGauss {
     ///
     /// # Panics
     /// If `sigma` is not `> 0` (NaN included).
+    #[inline]
     pub fn set_sigma(&mut self, sigma: f64) {
         assert!(sigma > 0.0, "neighbourhood sigma must be > 0, got {sigma}");
         if self.sigma != Some(sigma.to_bits()) {
@@ -393,16 +394,25 @@ impl AxisGauss {
     ///
     /// # Panics
     /// If no `sigma` was set, or `thr` is not in `(0, 1/2]`.
+    #[inline]
     pub fn reach(&mut self, thr: f64, max_d: usize) -> usize {
         assert!(
             thr > 0.0 && thr <= 0.5,
             "AxisGauss::reach: threshold {thr} outside (0, 1/2]"
         );
-        let mut d = 0;
-        while d < max_d && self.get(d + 1) >= thr {
-            d += 1;
+        assert!(self.sigma.is_some(), "AxisGauss: no sigma set");
+        // The cached values first, then one `exp` per further offset.
+        let cached = self.values.len().min(max_d.saturating_add(1));
+        match self.values[1..cached].iter().position(|&g| g < thr) {
+            Some(d) => d,
+            None => {
+                let mut d = cached - 1;
+                while d < max_d && self.get(d + 1) >= thr {
+                    d += 1;
+                }
+                d
+            }
         }
-        d
     }
 
     /// The cached values `g(0), g(1), ..` (at least `g(0..=d)` after [`AxisGauss::reach`]

@@ -266,6 +266,40 @@ fn same_to_the_bit(
     clamped
 }
 
+/// The same on lattices of one, two and four axes (the box pass's general path; the paper's
+/// three axes take a path of their own), with as many neurons as the paper's.
+#[test]
+fn fused_trial_on_other_lattices_is_the_reference_trial_to_the_bit() {
+    for (seed, shape) in (40..).zip([&[336][..], &[12, 28], &[4, 7, 3, 4]]) {
+        for neighbourhood in [
+            Neighbourhood::Exact,
+            Neighbourhood::Truncated { cutoff: 1e-3 },
+        ] {
+            let setup = PaperSetup {
+                lattice: som_lattice::Lattice::new(shape).unwrap(),
+                ..PaperSetup::new()
+            };
+            let params = LearningParams {
+                neighbourhood,
+                t_max: 1500.0,
+                ..LearningParams::paper_default()
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let net = setup.network(params, &mut rng).unwrap();
+            let case = format!("{shape:?} {neighbourhood:?}");
+            same_to_the_bit(
+                &setup.arm,
+                &setup.eyes,
+                &setup.work_space,
+                net,
+                rng,
+                2500,
+                &case,
+            );
+        }
+    }
+}
+
 /// A map saved mid-run with remedies on resumes with exactly the noise it would have drawn (the
 /// noise of trial `t` depends only on the remedies' seed and `t`); without remedies nothing new
 /// is written.
