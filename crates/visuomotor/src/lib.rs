@@ -62,12 +62,14 @@ mod network;
 mod paper;
 mod params;
 mod topology;
+mod whitening;
 
 pub use map_file::{FORMAT_VERSION, MapFile, Origin, Verdict};
 pub use network::{Corrections, Init, Network, Reaching, Skip, Stats, Stop, TrialRecord};
 pub use paper::PaperSetup;
 pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};
+pub use whitening::Whitening;
 
 /// What can go wrong building, configuring or loading a network.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

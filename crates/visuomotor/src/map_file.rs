@@ -7,6 +7,7 @@ use crate::VisuomotorError;
 use crate::network::{Network, Stats};
 use crate::params::LearningParams;
 use crate::topology::LatticeTopology;
+use crate::whitening::Whitening;
 
 /// The version of the map file format this crate writes and reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -31,6 +32,11 @@ pub struct MapFile {
     pub theta: Vec<Vec<f64>>,
     /// `A_s` per neuron, row-major `n x 4` (`4 n` numbers each).
     pub a: Vec<Vec<f64>>,
+    /// The transform the learner sees its images through, when it learns with whitening
+    /// (`learning.remedies.whiten`); `w` and `a` are in its coordinates. Absent: none (and not
+    /// written, so maps without it keep their bytes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub whitening: Option<Whitening>,
     /// Whether training converged, as its trainer judged it (absent: not judged). The network
     /// itself cannot know: the error is measured by whoever simulates the world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -97,6 +103,7 @@ impl Network<LatticeTopology> {
             w: self.w.clone(),
             theta: self.theta.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             a: self.a.chunks_exact(4 * n).map(<[f64]>::to_vec).collect(),
+            whitening: self.whitening.clone(),
             verdict: None,
             origin: None,
         }
@@ -169,13 +176,14 @@ impl Network<LatticeTopology> {
         }
         let theta = file.theta.concat();
         let a = file.a.concat();
-        let mut net = Network::from_parts(
+        let mut net = Network::assemble(
             LatticeTopology::new(lattice),
             n,
             file.w,
             theta,
             a,
             file.params,
+            file.whitening,
         )
         .map_err(|e| VisuomotorError::MapFormat(e.to_string()))?;
         net.stats = file.stats;

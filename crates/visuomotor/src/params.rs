@@ -141,6 +141,14 @@ pub struct Remedies {
     /// when longer (Jägersand-style), and eq. (3) is written for the executed move.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_fine_move: Option<f64>,
+    /// (f) Whitening of the retinal input: the learner sees `u' = T (u - m)` in place of every
+    /// image `u` (target, end effector, initial `w`), with `T` and `m` estimated from the images
+    /// of the map's initial `w` ([`crate::Whitening::estimate`]) and kept with the map, so that
+    /// the winner search and eq. (3) see a poorly observed direction (depth, for cameras close
+    /// together) at the scale of the others. Retina-unit values (`damping`, `dv_min`, a
+    /// correction's tolerance) and `a_init_scale` are then in whitened units, of the same size.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub whiten: bool,
 }
 
 /// Exploration noise on the fine move: `N(0, sigma(t)^2)` per joint for trials
@@ -265,6 +273,11 @@ impl Remedies {
 }
 
 impl LearningParams {
+    /// Whether the learner sees whitened images ([`Remedies::whiten`]).
+    pub fn whitens(&self) -> bool {
+        self.remedies.as_ref().is_some_and(|r| r.whiten)
+    }
+
     /// The defaults of the project (`configs/redundant-5dof.toml` restates and justifies them).
     pub fn paper_default() -> Self {
         let s = |i, f| Schedule::new(i, f).expect("constant schedule is valid");
@@ -360,6 +373,10 @@ impl LearningParams {
 
 fn is_zero(x: &u64) -> bool {
     *x == 0
+}
+
+fn is_false(x: &bool) -> bool {
+    !*x
 }
 
 pub(crate) fn positive(field: &str, x: f64) -> Result<(), VisuomotorError> {
@@ -463,6 +480,20 @@ mod tests {
             "{json}"
         );
         assert_eq!(serde_json::from_str::<LearningParams>(&json).unwrap(), with);
+        assert!(!json.contains("whiten"), "off is not written: {json}");
+        let white: Remedies = serde_json::from_str(r#"{"whiten":true}"#).unwrap();
+        assert!(white.whiten && white.at(0).is_none(), "{white:?}");
+        assert!(
+            LearningParams {
+                remedies: Some(white.clone()),
+                ..LearningParams::paper_default()
+            }
+            .whitens()
+        );
+        assert_eq!(
+            serde_json::to_string(&white).unwrap(),
+            r#"{"seed":0,"whiten":true}"#
+        );
         let probe: Remedies = serde_json::from_str(r#"{"probe":{"sigma":0.03}}"#).unwrap();
         assert_eq!(probe.seed, 0);
         assert_eq!(probe.probe.unwrap().until, None);

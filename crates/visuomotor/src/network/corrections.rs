@@ -10,6 +10,7 @@ use super::{Network, Skip, clamp_into};
 use crate::equations::{self, sub4};
 use crate::params::Rule;
 use crate::topology::Topology;
+use crate::whitening::Whitened;
 
 /// How many corrections a reach makes after its gross move, and when it stops earlier.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,6 +181,7 @@ impl<T: Topology> Network<T> {
             n,
             "the arm's joint count differs from the network's"
         );
+        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
         out.start(target, n);
         out.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
         let s = self.winner(&out.u);

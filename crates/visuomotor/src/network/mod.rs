@@ -13,6 +13,7 @@ use crate::VisuomotorError;
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, LearningParams, Rule};
 use crate::topology::{LatticeTopology, Topology};
+use crate::whitening::{Whitened, Whitening};
 use world::{Body, Eyes, WorkSpace};
 
 /// Why a trial was skipped. A skipped trial leaves the network untouched (but for its counters).
@@ -159,6 +160,9 @@ pub struct Network<T: Topology = LatticeTopology> {
     pub(crate) a: Vec<f64>,
     pub(crate) params: LearningParams,
     pub(crate) stats: Stats,
+    /// The transform every image passes through before the learner sees it (the remedy
+    /// [`crate::Remedies::whiten`]); `w` and `A` are in its coordinates.
+    pub(crate) whitening: Option<Whitening>,
     scratch: Scratch,
 }
 
@@ -201,6 +205,9 @@ impl<T: Topology> Network<T> {
     /// A network from its parts; checks the lengths, that every number is finite, and the params.
     ///
     /// `theta` holds `n` angles per neuron and `a` holds `4 n` entries per neuron (row-major `n x 4`).
+    /// `w` and `A` are in retina coordinates: with whitening ([`crate::Remedies::whiten`]) the
+    /// transform is estimated from this `w` and the map re-expressed in its coordinates
+    /// ([`Network::rewhiten`]).
     pub fn from_parts(
         topology: T,
         joints: usize,
@@ -209,7 +216,42 @@ impl<T: Topology> Network<T> {
         a: Vec<f64>,
         params: LearningParams,
     ) -> Result<Self, VisuomotorError> {
+        let whiten = params.whitens();
+        let mut net = Self::assemble(topology, joints, w, theta, a, params, None)?;
+        if whiten {
+            let by = Whitening::estimate(&net.w)?;
+            net.re_express(Some(by));
+        }
+        Ok(net)
+    }
+
+    /// [`Network::from_parts`] with `w` and `A` already in the coordinates of `whitening`
+    /// (which the params must ask for exactly when it is given).
+    pub(crate) fn assemble(
+        topology: T,
+        joints: usize,
+        w: Vec<[f64; 4]>,
+        theta: Vec<f64>,
+        a: Vec<f64>,
+        params: LearningParams,
+        whitening: Option<Whitening>,
+    ) -> Result<Self, VisuomotorError> {
         params.validate()?;
+        if params.whitens() != whitening.is_some() {
+            return Err(VisuomotorError::Invalid {
+                field: "whitening".into(),
+                expected: format!(
+                    "a transform exactly when learning.remedies.whiten is on (it is {})",
+                    params.whitens()
+                ),
+                got: if whitening.is_some() {
+                    "a transform"
+                } else {
+                    "none"
+                }
+                .into(),
+            });
+        }
         let nodes = topology.node_count();
         if joints < 2 {
             return Err(VisuomotorError::Invalid {
@@ -253,12 +295,16 @@ impl<T: Topology> Network<T> {
             a,
             params,
             stats: Stats::default(),
+            whitening,
         })
     }
 
     /// The paper's initialisation (spec §2): `w_s` the images of targets drawn uniformly from the
     /// work space, `theta_s` random convex postures, `A_s` uniform in `[-a, a]` with
     /// `a = params.a_init_scale` (never zero: with `A = 0` nothing is ever learnt).
+    ///
+    /// With whitening ([`crate::Remedies::whiten`]) the transform is estimated from these `w`,
+    /// which are then whitened; `A_s` is drawn in whitened units.
     ///
     /// The draws come from `rng` in a fixed order (all `w`, then all `theta`, then all `A`).
     pub fn random<R: Rng + ?Sized>(
@@ -300,7 +346,16 @@ impl<T: Topology> Network<T> {
         let a = (0..nodes * joints * 4)
             .map(|_| rng.random_range(-s..=s))
             .collect();
-        Self::from_parts(topology, joints, w, theta, a, params)
+        let whitening = params
+            .whitens()
+            .then(|| Whitening::estimate(&w))
+            .transpose()?;
+        if let Some(by) = &whitening {
+            for u in &mut w {
+                *u = by.apply(u);
+            }
+        }
+        Self::assemble(topology, joints, w, theta, a, params, whitening)
     }
 
     /// The number of joints `n`.
@@ -320,10 +375,74 @@ impl<T: Topology> Network<T> {
         &self.params
     }
     /// Replaces the learning parameters (e.g. to switch the rule of a trained map).
+    ///
+    /// Switching whitening ([`crate::Remedies::whiten`]) on estimates the transform from the
+    /// map's `w` and re-expresses the map in its coordinates; switching it off re-expresses the
+    /// map in retina coordinates. Either way the map reaches the same postures but for the
+    /// winner search ([`Network::rewhiten`]).
     pub fn set_params(&mut self, params: LearningParams) -> Result<(), VisuomotorError> {
         params.validate()?;
+        match (params.whitens(), self.whitening.is_some()) {
+            (true, false) => {
+                let by = Whitening::estimate(&self.w)?;
+                self.re_express(Some(by));
+            }
+            (false, true) => self.re_express(None),
+            _ => {}
+        }
         self.params = params;
         Ok(())
+    }
+
+    /// The whitening the learner sees its images through (`None`: raw retina coordinates).
+    pub fn whitening(&self) -> Option<&Whitening> {
+        self.whitening.as_ref()
+    }
+
+    /// Replaces the whitening transform of a map that learns with whitening by `by` (estimated
+    /// from other images, say), re-expressing the map in its coordinates: `w' = T' (T^-1 w + m -
+    /// m')` and `A' = A T T'^-1`. Eqs. (1), (5), (6) and the Kohonen step are covariant, so the
+    /// map reaches the same postures but for the winner search, which is measured in the new
+    /// coordinates.
+    ///
+    /// # Errors
+    /// When the params do not ask for whitening ([`crate::Remedies::whiten`]).
+    pub fn rewhiten(&mut self, by: Whitening) -> Result<(), VisuomotorError> {
+        if !self.params.whitens() {
+            return Err(VisuomotorError::Invalid {
+                field: "learning.remedies.whiten".into(),
+                expected: "true for a map to be re-whitened".into(),
+                got: "false".into(),
+            });
+        }
+        self.re_express(Some(by));
+        Ok(())
+    }
+
+    /// Re-expresses `w` and `A` in the coordinates of `by` (`None`: the retina's).
+    fn re_express(&mut self, by: Option<Whitening>) {
+        let n = self.joints;
+        for u in &mut self.w {
+            let x = self.whitening.as_ref().map_or(*u, |t| t.to_retina(u));
+            *u = by.as_ref().map_or(x, |t| t.apply(&x));
+        }
+        // A difference e seen as T_old e_raw before is T_new e_raw now, so the same fine move
+        // dtheta = A_old T_old T_new^-1 (T_new e_raw): A_new = A_old M, M = T_old T_new^-1.
+        let id = crate::whitening::IDENTITY;
+        let t_old = self.whitening.as_ref().map_or(&id, Whitening::matrix);
+        let t_new_inv = by.as_ref().map_or(&id, Whitening::inverse);
+        let m: [[f64; 4]; 4] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..4).map(|k| t_old[i][k] * t_new_inv[k][j]).sum())
+        });
+        for row in self.a.chunks_exact_mut(4) {
+            let r = [row[0], row[1], row[2], row[3]];
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = (0..4).map(|k| r[k] * m[k][j]).sum();
+            }
+        }
+        self.whitening = by;
+        // The fused pass's bounds on the state no longer hold: start them afresh.
+        self.scratch = Scratch::new(&self.w, n);
     }
     /// The counters.
     pub fn stats(&self) -> &Stats {
@@ -405,6 +524,7 @@ impl<T: Topology> Network<T> {
             self.joints,
             "the arm's joint count differs from the network's"
         );
+        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
         rec.trial = self.stats.trials;
         rec.target = target;
         rec.a_update_skipped = false;
@@ -434,6 +554,7 @@ impl<T: Topology> Network<T> {
         eyes: &E,
         rec: &mut TrialRecord,
     ) -> Result<(), Skip> {
+        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
         let s = rec.winner;
         let from = match self.params.rule {
             Rule::New => rec.v_i,
@@ -461,6 +582,7 @@ impl<T: Topology> Network<T> {
         rec: &mut TrialRecord,
         act: &ActiveRemedies,
     ) -> Result<(), Skip> {
+        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
         let (s, n) = (rec.winner, self.joints);
         let from = match self.params.rule {
             Rule::New => rec.v_i,

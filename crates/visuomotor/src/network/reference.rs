@@ -9,6 +9,7 @@ use super::{Network, Skip, TrialRecord, add_normals, remedy_rng};
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, Rule};
 use crate::topology::Topology;
+use crate::whitening::Whitened;
 use world::{Body, Eyes};
 
 impl<T: Topology> Network<T> {
@@ -143,6 +144,7 @@ impl<T: Topology> Network<T> {
         dtheta_probe: &mut Vec<f64>,
     ) -> Result<(), Skip> {
         self.gross_move(arm, eyes, target, rec)?;
+        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
         let s = rec.winner;
         let a_s = self.a(s).to_vec();
         let from = if self.params.rule == Rule::New {

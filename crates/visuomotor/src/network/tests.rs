@@ -92,6 +92,19 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             step: Some(0.7),
             damping: Some(0.01),
             max_fine_move: Some(0.1),
+            whiten: true,
+        },
+        Remedies {
+            whiten: true,
+            ..Remedies::default()
+        },
+        Remedies {
+            seed: 12,
+            exploration: Some(exploration),
+            damping: Some(0.01),
+            max_fine_move: Some(0.3),
+            whiten: true,
+            ..Remedies::default()
         },
     ];
     for r in remedies {
@@ -255,4 +268,114 @@ fn remedies_off_are_the_paper_trial_to_the_bit() {
         assert_eq!(bits(&paper), bits(&other), "{remedies:?}");
         assert_eq!(paper.stats, other.stats);
     }
+}
+
+/// A map learning with whitening keeps its transform in the map file and resumes to the bit;
+/// a file whose transform and params disagree is refused, naming the field.
+#[test]
+fn a_whitened_map_saves_and_resumes_to_the_bit() {
+    let setup = PaperSetup::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let params = LearningParams {
+        remedies: Some(Remedies {
+            whiten: true,
+            ..Remedies::default()
+        }),
+        ..LearningParams::paper_default()
+    };
+    let mut net = setup.network(params, &mut rng).unwrap();
+    assert!(net.whitening().is_some());
+    let mut rec = TrialRecord::default();
+    for _ in 0..300 {
+        let x = setup.work_space.sample(&mut rng);
+        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+    }
+    let json = net.to_json();
+    assert!(json.contains(r#""whiten":true"#) && json.contains(r#""whitening":{"matrix":"#));
+    let mut back = super::Network::from_json(&json).unwrap();
+    assert_eq!(back.whitening(), net.whitening());
+    let mut rec_b = TrialRecord::default();
+    for _ in 0..200 {
+        let x = setup.work_space.sample(&mut rng);
+        let a = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let b = back.learn(&setup.arm, &setup.eyes, x, &mut rec_b);
+        assert_eq!((a, &rec), (b, &rec_b));
+    }
+    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(bits(&net), bits(&back));
+
+    let mut file = net.to_map_file();
+    file.whitening = None;
+    let e = super::Network::from_map_file(file).unwrap_err().to_string();
+    assert!(e.contains("whitening"), "{e}");
+    let mut file = net.to_map_file();
+    file.params.remedies = None;
+    let e = super::Network::from_map_file(file).unwrap_err().to_string();
+    assert!(e.contains("whitening"), "{e}");
+}
+
+/// Re-expressing a map in other coordinates (whitening switched on or off by `set_params`, a
+/// new transform by `rewhiten`) keeps every move it makes: the same winner gives the same
+/// gross and fine postures, up to rounding.
+#[test]
+fn re_expressing_a_map_keeps_its_moves() {
+    let setup = PaperSetup::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let raw = LearningParams::paper_default();
+    let mut net = setup.network(raw.clone(), &mut rng).unwrap();
+    let mut rec = TrialRecord::default();
+    for _ in 0..2000 {
+        let x = setup.work_space.sample(&mut rng);
+        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+    }
+    let white = LearningParams {
+        remedies: Some(Remedies {
+            whiten: true,
+            ..Remedies::default()
+        }),
+        ..raw.clone()
+    };
+    let mut whitened = net.clone();
+    whitened.set_params(white).unwrap();
+    let images: Vec<[f64; 4]> = (0..40)
+        .map(|k| {
+            let x = setup.work_space.sample(&mut rng);
+            let u = world::Eyes::see(&setup.eyes, x).unwrap();
+            [u[0], u[1] + 0.01 * f64::from(k % 3), u[2], u[3]]
+        })
+        .collect();
+    let mut rewhitened = whitened.clone();
+    rewhitened
+        .rewhiten(crate::Whitening::estimate(&images).unwrap())
+        .unwrap();
+    let mut back = whitened.clone();
+    back.set_params(raw).unwrap();
+    assert!(back.whitening().is_none());
+    assert!(
+        net.clone()
+            .rewhiten(crate::Whitening::estimate(&images).unwrap())
+            .is_err()
+    );
+    let (mut r0, mut r1) = (TrialRecord::default(), TrialRecord::default());
+    let mut same = 0;
+    for _ in 0..300 {
+        let x = setup.work_space.sample(&mut rng);
+        for other in [&whitened, &rewhitened, &back] {
+            let a = net.reach(&setup.arm, &setup.eyes, x, &mut r0);
+            let b = other.reach(&setup.arm, &setup.eyes, x, &mut r1);
+            if a.is_err() || b.is_err() || r0.winner != r1.winner {
+                continue;
+            }
+            same += 1;
+            for (p, q) in r0.theta_fine.iter().zip(&r1.theta_fine) {
+                assert!(
+                    (p - q).abs() < 1e-9,
+                    "{:?} vs {:?}",
+                    r0.theta_fine,
+                    r1.theta_fine
+                );
+            }
+        }
+    }
+    assert!(same > 300, "{same} reaches with the same winner");
 }
