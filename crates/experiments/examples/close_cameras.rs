@@ -19,12 +19,17 @@
 //! (replaces the recipe's exploration), `--from-targets N` (the transform from the images of N
 //! targets observed before training instead of the initial `w`), `--adapt EVERY:WINDOW`
 //! (re-estimate the transform every EVERY trials from the last WINDOW targets' images),
-//! `--seeds A..B` (inclusive), `--checkpoints T1,T2,..`, `--label NAME`, `--configs DIR`.
+//! `--seeds A..B` (inclusive), `--checkpoints T1,T2,..`, `--label NAME`, `--configs DIR`, and
+//! three variants of the whitening studied and not chosen: `--gain4-widest` (the fourth,
+//! off-manifold direction at the widest direction's gain instead of the third's), `--init-raw`
+//! (the initial `A` drawn in retina units and re-expressed, instead of drawn in whitened units)
+//! and `--a-init S` (another `learning.a_init_scale`).
 //!
 //! Columns: label, body, cameras, seed, trial, k, the median, 90th percentile and worst test
 //! error (% of D), the targets whose error after k corrections exceeds their gross move's and
-//! their error after one correction, and the targets above 1% of D (counts), the mean training error (% of D) over the 1000
-//! and the 10 000 trials before the checkpoint, and the number of test targets reached.
+//! their error after one correction, and the targets above 1% of D (counts), the mean training
+//! error (% of D) over the 1000 and the 10 000 trials before the checkpoint, and the number of
+//! test targets reached.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::path::{Path, PathBuf};
@@ -58,8 +63,7 @@ struct Args {
     checkpoints: Vec<u64>,
     label: String,
     configs: PathBuf,
-    scope: String,
-    gain4: String,
+    gain4_widest: bool,
     a_init: Option<f64>,
     init_raw: bool,
 }
@@ -77,8 +81,7 @@ fn parse_args() -> Args {
         checkpoints: vec![200, 500, 1000, 5000, 10_000],
         label: String::new(),
         configs: PathBuf::from("configs"),
-        scope: String::new(),
-        gain4: String::new(),
+        gain4_widest: false,
         a_init: None,
         init_raw: false,
     };
@@ -104,6 +107,9 @@ fn parse_args() -> Args {
             "--explore" => {
                 let v = value();
                 let p: Vec<f64> = v.split(':').map(num).collect();
+                if p.len() < 2 {
+                    fail(format!("--explore SIGMA:UNTIL[:FINAL], got {v}"));
+                }
                 a.explore = Some(Exploration {
                     sigma: p[0],
                     from: 0,
@@ -115,6 +121,9 @@ fn parse_args() -> Args {
             "--adapt" => {
                 let v = value();
                 let p: Vec<f64> = v.split(':').map(num).collect();
+                if p.len() != 2 {
+                    fail(format!("--adapt EVERY:WINDOW, got {v}"));
+                }
                 a.adapt = Some((p[0] as u64, p[1] as usize));
             }
             "--seeds" => {
@@ -127,8 +136,7 @@ fn parse_args() -> Args {
             "--checkpoints" => a.checkpoints = value().split(',').map(|s| num(s) as u64).collect(),
             "--label" => a.label = value(),
             "--configs" => a.configs = PathBuf::from(value()),
-            "--scope" => a.scope = value(),
-            "--gain4" => a.gain4 = value(),
+            "--gain4-widest" => a.gain4_widest = true,
             "--a-init" => a.a_init = Some(num(&value())),
             "--init-raw" => a.init_raw = true,
             other => fail(format!("unknown argument {other}")),
@@ -202,7 +210,7 @@ fn setup(a: &Args) -> Setup {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// RESEARCH: [`Whitening::estimate`] with the fourth gain that of the widest direction.
+/// [`Whitening::estimate`] with the fourth gain that of the widest direction.
 fn gain4_widest(images: &[[f64; 4]]) -> Whitening {
     let n = images.len() as f64;
     let m: [f64; 4] = std::array::from_fn(|k| images.iter().map(|u| u[k]).sum::<f64>() / n);
@@ -328,7 +336,7 @@ fn main() {
         let (mut init, mut stream) = run::rngs(seed);
         let params = run::seeded(setup.config.learning.clone(), seed);
         let mut net = if a.init_raw {
-            // RESEARCH: the raw map's initial A, re-expressed in whitened coordinates.
+            // The raw map's initial A, re-expressed in whitened coordinates.
             let mut raw = params.clone();
             raw.remedies.as_mut().expect("remedies").whiten = false;
             let mut net = run::initial_network(&setup, raw, &mut init).expect("a valid network");
@@ -343,23 +351,10 @@ fn main() {
             let by = Whitening::estimate(&images(&setup, &mut rng, count)).expect("whitening");
             net.rewhiten(by).expect("whitening on");
         }
-        if a.gain4 == "widest" {
-            // RESEARCH: the fourth direction at the widest's gain (not the third's).
+        if a.gain4_widest {
             let w = net.whitening().expect("--whiten");
             let raw: Vec<[f64; 4]> = net.ws().iter().map(|u| w.to_retina(u)).collect();
             net.rewhiten(gain4_widest(&raw)).expect("whitening on");
-        }
-        match a.scope.as_str() {
-            "" => {}
-            // The raw learner, its winner searched in whitened distances.
-            "winner" => {
-                net.winner_metric = Some(*Whitening::estimate(net.ws()).unwrap().matrix());
-            }
-            // The whitened learner, its winner searched in raw distances.
-            "jacobian" => {
-                net.winner_metric = Some(*net.whitening().expect("--whiten").inverse());
-            }
-            s => panic!("unknown scope {s}"),
         }
         let mut window: Vec<[f64; 4]> = Vec::new();
         let mut errors = Vec::with_capacity(last as usize);

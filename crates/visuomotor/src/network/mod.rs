@@ -163,9 +163,6 @@ pub struct Network<T: Topology = LatticeTopology> {
     /// The transform every image passes through before the learner sees it (the remedy
     /// [`crate::Remedies::whiten`]); `w` and `A` are in its coordinates.
     pub(crate) whitening: Option<Whitening>,
-    /// RESEARCH HOOK (temporary): the winner search by `|M (u - w_r)|`.
-    #[doc(hidden)]
-    pub winner_metric: Option<[[f64; 4]; 4]>,
     scratch: Scratch,
 }
 
@@ -299,7 +296,6 @@ impl<T: Topology> Network<T> {
             params,
             stats: Stats::default(),
             whitening,
-            winner_metric: None,
         })
     }
 
@@ -487,20 +483,6 @@ impl<T: Topology> Network<T> {
 
     /// The winner `s = argmin_r |u - w_r|`.
     pub fn winner(&self, u: &[f64; 4]) -> usize {
-        if let Some(m) = &self.winner_metric {
-            let d = |w: &[f64; 4]| {
-                let e = equations::sub4(u, w);
-                m.iter()
-                    .map(|row| {
-                        let x = row[0] * e[0] + row[1] * e[1] + row[2] * e[2] + row[3] * e[3];
-                        x * x
-                    })
-                    .sum::<f64>()
-            };
-            return (0..self.w.len())
-                .min_by(|&i, &j| d(&self.w[i]).total_cmp(&d(&self.w[j])).then(i.cmp(&j)))
-                .expect("neurons");
-        }
         let s = self.scratch.winners.winner(u);
         debug_assert_eq!(s, som_lattice::winner(&self.w, u));
         s
