@@ -64,6 +64,7 @@ struct Args {
     label: String,
     configs: PathBuf,
     gain4_widest: bool,
+    lattice_shaped: bool,
     a_init: Option<f64>,
     init_raw: bool,
 }
@@ -82,6 +83,7 @@ fn parse_args() -> Args {
         label: String::new(),
         configs: PathBuf::from("configs"),
         gain4_widest: false,
+        lattice_shaped: false,
         a_init: None,
         init_raw: false,
     };
@@ -137,6 +139,7 @@ fn parse_args() -> Args {
             "--label" => a.label = value(),
             "--configs" => a.configs = PathBuf::from(value()),
             "--gain4-widest" => a.gain4_widest = true,
+            "--lattice-shaped" => a.lattice_shaped = true,
             "--a-init" => a.a_init = Some(num(&value())),
             "--init-raw" => a.init_raw = true,
             other => fail(format!("unknown argument {other}")),
@@ -210,8 +213,10 @@ fn setup(a: &Args) -> Setup {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// [`Whitening::estimate`] with the fourth gain that of the widest direction.
-fn gain4_widest(images: &[[f64; 4]]) -> Whitening {
+/// [`Whitening::estimate`] with other gains: the three manifold directions' spreads in the
+/// ratios `spreads` (widest first; `[1, 1, 1]` is the estimate's), keeping their total variance,
+/// and the fourth direction at the widest's gain (`gain4_widest`) or the third's.
+fn whitening_with(images: &[[f64; 4]], spreads: [f64; 3], gain4_widest: bool) -> Whitening {
     let n = images.len() as f64;
     let m: [f64; 4] = std::array::from_fn(|k| images.iter().map(|u| u[k]).sum::<f64>() / n);
     let c = nalgebra::Matrix4::from_fn(|i, j| {
@@ -225,12 +230,15 @@ fn gain4_widest(images: &[[f64; 4]]) -> Whitening {
     let mut idx = [0, 1, 2, 3];
     idx.sort_by(|&i, &j| e.eigenvalues[j].total_cmp(&e.eigenvalues[i]));
     let l: Vec<f64> = idx.iter().map(|&i| e.eigenvalues[i]).collect();
-    let s = ((l[0] + l[1] + l[2]) / 3.0).sqrt();
+    let total: f64 = l[..3].iter().sum();
+    let norm: f64 = spreads.iter().map(|x| x * x).sum();
+    let g3: [f64; 3] =
+        std::array::from_fn(|i| (spreads[i] * spreads[i] * total / norm / l[i]).sqrt());
     let g = [
-        s / l[0].sqrt(),
-        s / l[1].sqrt(),
-        s / l[2].sqrt(),
-        s / l[0].sqrt(),
+        g3[0],
+        g3[1],
+        g3[2],
+        if gain4_widest { g3[0] } else { g3[2] },
     ];
     let t = std::array::from_fn(|i| {
         std::array::from_fn(|j| {
@@ -351,10 +359,20 @@ fn main() {
             let by = Whitening::estimate(&images(&setup, &mut rng, count)).expect("whitening");
             net.rewhiten(by).expect("whitening on");
         }
+        if a.lattice_shaped {
+            // The spreads in the lattice's proportions, longest side to the widest direction.
+            let mut sides: Vec<f64> = setup.lattice.shape().iter().map(|&x| x as f64).collect();
+            sides.sort_by(|x, y| y.total_cmp(x));
+            let w = net.whitening().expect("--whiten");
+            let raw: Vec<[f64; 4]> = net.ws().iter().map(|u| w.to_retina(u)).collect();
+            net.rewhiten(whitening_with(&raw, [sides[0], sides[1], sides[2]], false))
+                .expect("whitening on");
+        }
         if a.gain4_widest {
             let w = net.whitening().expect("--whiten");
             let raw: Vec<[f64; 4]> = net.ws().iter().map(|u| w.to_retina(u)).collect();
-            net.rewhiten(gain4_widest(&raw)).expect("whitening on");
+            net.rewhiten(whitening_with(&raw, [1.0; 3], true))
+                .expect("whitening on");
         }
         let mut window: Vec<[f64; 4]> = Vec::new();
         let mut errors = Vec::with_capacity(last as usize);
