@@ -20,8 +20,10 @@
 //! targets observed before training instead of the initial `w`), `--adapt EVERY:WINDOW`
 //! (re-estimate the transform every EVERY trials from the last WINDOW targets' images),
 //! `--seeds A..B` (inclusive), `--checkpoints T1,T2,..`, `--label NAME`, `--configs DIR`, and
-//! three variants of the whitening studied and not chosen: `--gain4-widest` (the fourth,
-//! off-manifold direction at the widest direction's gain instead of the third's), `--init-raw`
+//! variants of the whitening studied and not chosen: `--equal-spreads` (the three directions
+//! whitened to equal spreads instead of the lattice's proportions), `--gain4-widest` (the
+//! fourth, off-manifold direction at the widest direction's gain instead of the third's), both
+//! re-expressing the map drawn for the chosen transform before its first trial, `--init-raw`
 //! (the initial `A` drawn in retina units and re-expressed, instead of drawn in whitened units)
 //! and `--a-init S` (another `learning.a_init_scale`).
 //!
@@ -64,7 +66,7 @@ struct Args {
     label: String,
     configs: PathBuf,
     gain4_widest: bool,
-    lattice_shaped: bool,
+    equal_spreads: bool,
     a_init: Option<f64>,
     init_raw: bool,
 }
@@ -83,7 +85,7 @@ fn parse_args() -> Args {
         label: String::new(),
         configs: PathBuf::from("configs"),
         gain4_widest: false,
-        lattice_shaped: false,
+        equal_spreads: false,
         a_init: None,
         init_raw: false,
     };
@@ -139,7 +141,7 @@ fn parse_args() -> Args {
             "--label" => a.label = value(),
             "--configs" => a.configs = PathBuf::from(value()),
             "--gain4-widest" => a.gain4_widest = true,
-            "--lattice-shaped" => a.lattice_shaped = true,
+            "--equal-spreads" => a.equal_spreads = true,
             "--a-init" => a.a_init = Some(num(&value())),
             "--init-raw" => a.init_raw = true,
             other => fail(format!("unknown argument {other}")),
@@ -340,6 +342,7 @@ fn main() {
     println!(
         "label,body,cameras,seed,trial,k,median,p90,worst,worse_than_gross,worse_than_k1,over_1pct,train_1k,train_10k,reached"
     );
+    let spreads = Whitening::lattice_spreads(setup.lattice.shape());
     for seed in a.seeds.0..=a.seeds.1 {
         let (mut init, mut stream) = run::rngs(seed);
         let params = run::seeded(setup.config.learning.clone(), seed);
@@ -356,22 +359,15 @@ fn main() {
         if let Some(count) = a.from_targets {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(OBSERVED_STREAM);
-            let by = Whitening::estimate(&images(&setup, &mut rng, count)).expect("whitening");
+            let by =
+                Whitening::estimate(&images(&setup, &mut rng, count), spreads).expect("whitening");
             net.rewhiten(by).expect("whitening on");
         }
-        if a.lattice_shaped {
-            // The spreads in the lattice's proportions, longest side to the widest direction.
-            let mut sides: Vec<f64> = setup.lattice.shape().iter().map(|&x| x as f64).collect();
-            sides.sort_by(|x, y| y.total_cmp(x));
+        if a.equal_spreads || a.gain4_widest {
             let w = net.whitening().expect("--whiten");
             let raw: Vec<[f64; 4]> = net.ws().iter().map(|u| w.to_retina(u)).collect();
-            net.rewhiten(whitening_with(&raw, [sides[0], sides[1], sides[2]], false))
-                .expect("whitening on");
-        }
-        if a.gain4_widest {
-            let w = net.whitening().expect("--whiten");
-            let raw: Vec<[f64; 4]> = net.ws().iter().map(|u| w.to_retina(u)).collect();
-            net.rewhiten(whitening_with(&raw, [1.0; 3], true))
+            let spreads = if a.equal_spreads { [1.0; 3] } else { spreads };
+            net.rewhiten(whitening_with(&raw, spreads, a.gain4_widest))
                 .expect("whitening on");
         }
         let mut window: Vec<[f64; 4]> = Vec::new();
@@ -388,7 +384,7 @@ fn main() {
                     window.push(u);
                 }
                 if t > 0 && t % every == 0 && window.len() == size {
-                    let by = Whitening::estimate(&window).expect("whitening");
+                    let by = Whitening::estimate(&window, spreads).expect("whitening");
                     net.rewhiten(by).expect("whitening on");
                 }
             }

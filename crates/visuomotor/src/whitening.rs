@@ -21,14 +21,17 @@ type Mat4 = [[f64; 4]; 4];
 
 /// A whitening transform `u' = T (u - m)` of the retinal input, with its inverse.
 ///
-/// [`Whitening::estimate`] makes one from images: `T = V diag(g) V^T` from the eigenvectors `V`
-/// and eigenvalues `lambda_1 >= ... >= lambda_4` of their covariance, with gains
-/// `g_i = s / sqrt(max(lambda_i, lambda_3))` and `s^2 = (lambda_1 + lambda_2 + lambda_3) / 3`:
-/// the three directions of the image manifold get the same variance `s^2`, the mean of theirs
-/// (so that values in retina units, the damping of eq. (3) and the initial scale of `A`, keep
-/// their size), and the fourth, off the manifold (two images of one point obey the epipolar
-/// constraint), the third's gain rather than a blow-up of its curvature. `T` is symmetric: the
-/// whitened coordinates stay as close to the two cameras' as an equal spread allows.
+/// [`Whitening::estimate`] makes one from images and the spreads wanted for the three
+/// directions of the image manifold (a map gives the sorted sides of its lattice,
+/// [`Whitening::lattice_spreads`], so that its lattice fits the whitened images as a box fits
+/// its own proportions): `T = V diag(g) V^T` from the eigenvectors `V` and eigenvalues
+/// `lambda_1 >= ... >= lambda_4` of their covariance, with gains `g_i = c_i / sqrt(lambda_i)`
+/// for `i <= 3`, `c_i` proportional to the spreads and `c_1^2 + c_2^2 + c_3^2 = lambda_1 +
+/// lambda_2 + lambda_3` (the total variance is kept, so that values in retina units, the
+/// damping of eq. (3) and the initial scale of `A`, keep their size), and `g_4 = g_3`: the
+/// fourth direction, off the manifold (two images of one point obey the epipolar constraint),
+/// keeps its ratio to the third rather than a blow-up of its curvature. `T` is symmetric: the
+/// whitened coordinates stay as close to the two cameras' as the new spreads allow.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "WhiteningFile", into = "WhiteningFile")]
 pub struct Whitening {
@@ -89,18 +92,26 @@ impl Whitening {
         })
     }
 
-    /// The whitening of `images` (at least four, spanning three dimensions), as the type's
-    /// documentation says.
+    /// The whitening of `images` (at least four, spanning three dimensions) to the standard
+    /// deviations `spreads` (widest first, up to a common factor), as the type's documentation
+    /// says.
     ///
     /// # Errors
-    /// When there are fewer than four images, a number is not finite, or the images do not
-    /// span three dimensions (the third eigenvalue is not above `1e-12` of the first).
-    pub fn estimate(images: &[[f64; 4]]) -> Result<Self, VisuomotorError> {
+    /// When there are fewer than four images, a number is not finite, the images do not span
+    /// three dimensions (the third eigenvalue is not above `1e-12` of the first), or a spread
+    /// is not finite and positive.
+    pub fn estimate(images: &[[f64; 4]], spreads: [f64; 3]) -> Result<Self, VisuomotorError> {
         let invalid = |expected: &str, got: String| VisuomotorError::Invalid {
             field: "whitening".into(),
             expected: expected.into(),
             got,
         };
+        if !spreads.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(invalid(
+                "spreads that are finite and > 0",
+                format!("{spreads:?}"),
+            ));
+        }
         if images.len() < 4 {
             return Err(invalid(
                 "at least 4 images to estimate from",
@@ -137,12 +148,24 @@ impl Whitening {
                 format!("eigenvalues {lambda:?}"),
             ));
         }
-        let s = ((lambda[0] + lambda[1] + lambda[2]) / 3.0).sqrt();
-        let gain = lambda.map(|l| s / l.max(lambda[2]).sqrt());
+        let total = lambda[0] + lambda[1] + lambda[2];
+        let norm = spreads.iter().map(|x| x * x).sum::<f64>();
+        let g: [f64; 3] = std::array::from_fn(|i| spreads[i] * (total / norm / lambda[i]).sqrt());
+        let gain = [g[0], g[1], g[2], g[2]];
         let matrix = std::array::from_fn(|i| {
             std::array::from_fn(|j| (0..4).map(|k| v[i][k] * gain[k] * v[j][k]).sum())
         });
         Self::new(matrix, mean)
+    }
+
+    /// The spreads a lattice of side lengths `shape` asks of its images: its three longest
+    /// sides, longest first (a side of 1 for each missing axis of a lattice of fewer than
+    /// three). The project's 7 x 12 x 4 lattice asks for `[12, 7, 4]`, as its box's edges
+    /// (0.60, 0.35, 0.20 m) are.
+    pub fn lattice_spreads(shape: &[usize]) -> [f64; 3] {
+        let mut sides: Vec<f64> = shape.iter().map(|&x| x as f64).collect();
+        sides.sort_by(|a, b| b.total_cmp(a));
+        std::array::from_fn(|i| sides.get(i).copied().unwrap_or(1.0))
     }
 
     /// `T`, row-major.
@@ -396,7 +419,7 @@ mod tests {
             .collect();
         let c = covariance(&images);
         let (lambda, _) = symmetric_eigen(&c);
-        let w = Whitening::estimate(&images).unwrap();
+        let w = Whitening::estimate(&images, [1.0; 3]).unwrap();
         let white: Vec<[f64; 4]> = images.iter().map(|u| w.apply(u)).collect();
         let cw = covariance(&white);
         let (lw, vw) = symmetric_eigen(&cw);
@@ -427,6 +450,43 @@ mod tests {
         }
     }
 
+    /// Spreads in a lattice's proportions: the whitened variances are in the ratios of their
+    /// squares, widest to widest, and add up to the images' (the three manifold directions').
+    #[test]
+    fn whitens_to_the_lattice_s_proportions() {
+        let r = rotation();
+        let sd = [0.2, 0.1, 0.2 / 16.0, 1e-4];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let images: Vec<[f64; 4]> = (0..2000)
+            .map(|_| {
+                let z: [f64; 4] = std::array::from_fn(|k| sd[k] * (rng.random::<f64>() - 0.5));
+                std::array::from_fn(|i| (0..4).map(|k| r[i][k] * z[k]).sum::<f64>())
+            })
+            .collect();
+        let spreads = Whitening::lattice_spreads(&[7, 12, 4]);
+        assert_eq!(spreads, [12.0, 7.0, 4.0]);
+        let w = Whitening::estimate(&images, spreads).unwrap();
+        let (lambda, v) = symmetric_eigen(&covariance(&images));
+        let white: Vec<[f64; 4]> = images.iter().map(|u| w.apply(u)).collect();
+        let (lw, vw) = symmetric_eigen(&covariance(&white));
+        let total = lambda[0] + lambda[1] + lambda[2];
+        for k in 0..3 {
+            let want = total * spreads[k] * spreads[k] / (144.0 + 49.0 + 16.0);
+            assert!((lw[k] / want - 1.0).abs() < 1e-9, "{lw:?}");
+            // Each principal direction keeps its place (up to sign).
+            let along: f64 = (0..4).map(|i| vw[i][k] * v[i][k]).sum();
+            assert!((along.abs() - 1.0).abs() < 1e-6, "{k}: {along}");
+        }
+        assert!((lw[3] / lw[2] - lambda[3] / lambda[2]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn lattice_spreads_are_the_longest_sides() {
+        assert_eq!(Whitening::lattice_spreads(&[5, 5]), [5.0, 5.0, 1.0]);
+        assert_eq!(Whitening::lattice_spreads(&[3, 4, 5, 6]), [6.0, 5.0, 4.0]);
+        assert_eq!(Whitening::lattice_spreads(&[2, 2, 2]), [2.0, 2.0, 2.0]);
+    }
+
     #[test]
     fn isotropic_images_are_left_alone() {
         // Equal spreads along the axes: T is the identity (up to rounding), only m is taken off.
@@ -436,7 +496,7 @@ mod tests {
                 [2.0 + b(0), b(1), b(2), b(3)]
             })
             .collect();
-        let w = Whitening::estimate(&images).unwrap();
+        let w = Whitening::estimate(&images, [1.0; 3]).unwrap();
         for i in 0..4 {
             for j in 0..4 {
                 let want = if i == j { 1.0 } else { 0.0 };
@@ -453,8 +513,14 @@ mod tests {
             .map(|i| [f64::from(i), f64::from(i * i % 7), 0.0, 0.0])
             .collect();
         for images in [&line[..], &plane[..], &line[..3]] {
-            let e = Whitening::estimate(images).unwrap_err().to_string();
+            let e = Whitening::estimate(images, [1.0; 3])
+                .unwrap_err()
+                .to_string();
             assert!(e.starts_with("whitening: expected"), "{e}");
+        }
+        for spreads in [[1.0, 0.0, 1.0], [1.0, f64::NAN, 1.0], [-1.0, 1.0, 1.0]] {
+            let e = Whitening::estimate(&line, spreads).unwrap_err().to_string();
+            assert!(e.contains("spreads"), "{e}");
         }
         let e = Whitening::new([[0.0; 4]; 4], [0.0; 4])
             .unwrap_err()
@@ -483,7 +549,7 @@ mod tests {
                 ]
             })
             .collect();
-        let w = Whitening::estimate(&images).unwrap();
+        let w = Whitening::estimate(&images, [1.0; 3]).unwrap();
         let json = serde_json::to_string(&w).unwrap();
         assert!(
             json.starts_with(r#"{"matrix":[["#) && !json.contains("inverse"),

@@ -219,7 +219,7 @@ impl<T: Topology> Network<T> {
         let whiten = params.whitens();
         let mut net = Self::assemble(topology, joints, w, theta, a, params, None)?;
         if whiten {
-            let by = Whitening::estimate(&net.w)?;
+            let by = Whitening::estimate(&net.w, net.spreads())?;
             net.re_express(Some(by));
         }
         Ok(net)
@@ -346,9 +346,9 @@ impl<T: Topology> Network<T> {
         let a = (0..nodes * joints * 4)
             .map(|_| rng.random_range(-s..=s))
             .collect();
-        let whitening = params
-            .whitens()
-            .then(|| Whitening::estimate(&w))
+        let spreads = spreads_of(&topology);
+        let whitening = (params.whitens())
+            .then(|| Whitening::estimate(&w, spreads))
             .transpose()?;
         if let Some(by) = &whitening {
             for u in &mut w {
@@ -384,7 +384,7 @@ impl<T: Topology> Network<T> {
         params.validate()?;
         match (params.whitens(), self.whitening.is_some()) {
             (true, false) => {
-                let by = Whitening::estimate(&self.w)?;
+                let by = Whitening::estimate(&self.w, self.spreads())?;
                 self.re_express(Some(by));
             }
             (false, true) => self.re_express(None),
@@ -417,6 +417,11 @@ impl<T: Topology> Network<T> {
         }
         self.re_express(Some(by));
         Ok(())
+    }
+
+    /// The spreads this map whitens its images to ([`Whitening::lattice_spreads`]).
+    fn spreads(&self) -> [f64; 3] {
+        spreads_of(&self.topology)
     }
 
     /// Re-expresses `w` and `A` in the coordinates of `by` (`None`: the retina's).
@@ -821,6 +826,13 @@ impl<T: Topology> Network<T> {
         debug_assert!(self.is_finite(), "a non-finite number entered the network");
         Ok(())
     }
+}
+
+/// The spreads a map on `topology` whitens its images to: its lattice's sides, or equal ones.
+fn spreads_of<T: Topology>(topology: &T) -> [f64; 3] {
+    topology
+        .lattice()
+        .map_or([1.0; 3], |l| Whitening::lattice_spreads(l.shape()))
 }
 
 /// Clamps every angle of `theta` into its joint's `[lo, hi]` (no limits: untouched); whether

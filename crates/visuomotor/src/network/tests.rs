@@ -346,14 +346,14 @@ fn re_expressing_a_map_keeps_its_moves() {
         .collect();
     let mut rewhitened = whitened.clone();
     rewhitened
-        .rewhiten(crate::Whitening::estimate(&images).unwrap())
+        .rewhiten(crate::Whitening::estimate(&images, [12.0, 7.0, 4.0]).unwrap())
         .unwrap();
     let mut back = whitened.clone();
     back.set_params(raw).unwrap();
     assert!(back.whitening().is_none());
     assert!(
         net.clone()
-            .rewhiten(crate::Whitening::estimate(&images).unwrap())
+            .rewhiten(crate::Whitening::estimate(&images, [12.0, 7.0, 4.0]).unwrap())
             .is_err()
     );
     let (mut r0, mut r1) = (TrialRecord::default(), TrialRecord::default());
