@@ -25,6 +25,10 @@
 //! seeds the paper's rule leaves unconverged: exploration noise on the fine move, a
 //! learning-only probe move, a Widrow-Hoff step or a damping of eq. (3), a trust region on the
 //! fine move ([`Remedies`]); their noise comes from per-trial streams keyed by the table's seed.
+//! One more remedy, [`Remedies::whiten`], changes what the learner sees rather than how it
+//! learns: every image passes through a [`Whitening`] `u' = T (u - m)` estimated from the
+//! images of the initial `w`, so that cameras that see depth poorly (close together, or far
+//! away) learn as the default ones do.
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
 //! whose optimal-step descent eq. (3) is.
 //!

@@ -104,7 +104,7 @@ pub struct LearningParams {
 /// table absent) a trial is the paper's trial to the bit.
 ///
 /// In a config, `[learning.remedies]` with `seed` and any of `step`, `damping`, `max_fine_move`,
-/// `[learning.remedies.exploration]` and `[learning.remedies.probe]`.
+/// `whiten`, `[learning.remedies.exploration]` and `[learning.remedies.probe]`.
 ///
 /// **Randomness.** Exploration and probe noise of trial `t` come from ChaCha8 keyed by
 /// `seed` ([`rand::SeedableRng::seed_from_u64`]) on stream `2^63 + t` (so never the streams 0
@@ -143,10 +143,11 @@ pub struct Remedies {
     pub max_fine_move: Option<f64>,
     /// (f) Whitening of the retinal input: the learner sees `u' = T (u - m)` in place of every
     /// image `u` (target, end effector, initial `w`), with `T` and `m` estimated from the images
-    /// of the map's initial `w` ([`crate::Whitening::estimate`]) and kept with the map, so that
-    /// the winner search and eq. (3) see a poorly observed direction (depth, for cameras close
-    /// together) at the scale of the others. Retina-unit values (`damping`, `dv_min`, a
-    /// correction's tolerance) and `a_init_scale` are then in whitened units, of the same size.
+    /// of the map's initial `w` ([`crate::Whitening::estimate`], to the proportions of the
+    /// lattice: [`crate::Whitening::lattice_spreads`]) and kept with the map, so that the winner
+    /// search and eq. (3) see a poorly observed direction (depth, for cameras close together)
+    /// at the scale of the others. Retina-unit values (`damping`, `dv_min`, a correction's
+    /// tolerance) and `a_init_scale` are then in whitened units, of about the same size.
     #[serde(default, skip_serializing_if = "is_false")]
     pub whiten: bool,
 }

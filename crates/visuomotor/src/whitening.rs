@@ -1,15 +1,16 @@
 //! Whitening of the retinal input: the learner sees `u' = T (u - m)` in place of the eyes' `u`,
-//! with `T` and `m` estimated from images alone (no camera model), so that every direction of
-//! the 3-D image manifold has the same spread.
+//! with `T` and `m` estimated from images alone (no camera model), so that the three directions
+//! of the 3-D image manifold have the spreads of the lattice's proportions.
 //!
-//! Two cameras close together see depth as a thin direction of the 4-D input (16 times thinner
-//! than the widest with a 0.3 m baseline): the Euclidean winner search hardly tells depths apart,
-//! and eq. (3), which updates `A_s` along `dv` only, learns the depth column of `A_s` at a rate
-//! of the square of that ratio while its damping hides it. In whitened coordinates the winner
-//! search, the Kohonen step, eqs. (1), (3)-(6), the damping and the corrections' progress test
-//! see every direction at one scale. Eqs. (1), (5), (6) and the Kohonen step are covariant
-//! under the change of coordinates (a map re-expressed in them reaches the same postures); only
-//! the winner search and eq. (3)'s metric change, which is the point.
+//! Two cameras close together see depth as a thin direction of the 4-D input (18 times thinner
+//! than the widest with a 0.3 m baseline, 6 times with the default 0.9 m): the Euclidean winner
+//! search hardly tells depths apart, and eq. (3), which updates `A_s` along `dv` only, corrects
+//! the depth column of `A_s` at a rate of the square of that ratio while its damping hides it.
+//! In whitened coordinates the winner search, eq. (3), its damping and the corrections'
+//! progress test see depth at the scale of the other directions. Eqs. (1), (5), (6) and the
+//! Kohonen step are covariant under the change of coordinates (a map re-expressed in them
+//! reaches the same postures); only the winner search and eq. (3)'s metric change, which is the
+//! point.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
