@@ -346,7 +346,7 @@ impl<T: Topology> Network<T> {
         let a = (0..nodes * joints * 4)
             .map(|_| rng.random_range(-s..=s))
             .collect();
-        let spreads = spreads_of(&topology);
+        let spreads = whiten::spreads_of(&topology);
         let whitening = (params.whitens())
             .then(|| Whitening::estimate(&w, spreads))
             .transpose()?;
@@ -382,73 +382,11 @@ impl<T: Topology> Network<T> {
     /// winner search ([`Network::rewhiten`]).
     pub fn set_params(&mut self, params: LearningParams) -> Result<(), VisuomotorError> {
         params.validate()?;
-        match (params.whitens(), self.whitening.is_some()) {
-            (true, false) => {
-                let by = Whitening::estimate(&self.w, self.spreads())?;
-                self.re_express(Some(by));
-            }
-            (false, true) => self.re_express(None),
-            _ => {}
-        }
+        self.whiten_for(&params)?;
         self.params = params;
         Ok(())
     }
 
-    /// The whitening the learner sees its images through (`None`: raw retina coordinates).
-    pub fn whitening(&self) -> Option<&Whitening> {
-        self.whitening.as_ref()
-    }
-
-    /// Replaces the whitening transform of a map that learns with whitening by `by` (estimated
-    /// from other images, say), re-expressing the map in its coordinates: `w' = T' (T^-1 w + m -
-    /// m')` and `A' = A T T'^-1`. Eqs. (1), (5), (6) and the Kohonen step are covariant, so the
-    /// map reaches the same postures but for the winner search, which is measured in the new
-    /// coordinates.
-    ///
-    /// # Errors
-    /// When the params do not ask for whitening ([`crate::Remedies::whiten`]).
-    pub fn rewhiten(&mut self, by: Whitening) -> Result<(), VisuomotorError> {
-        if !self.params.whitens() {
-            return Err(VisuomotorError::Invalid {
-                field: "learning.remedies.whiten".into(),
-                expected: "true for a map to be re-whitened".into(),
-                got: "false".into(),
-            });
-        }
-        self.re_express(Some(by));
-        Ok(())
-    }
-
-    /// The spreads this map whitens its images to ([`Whitening::lattice_spreads`]).
-    fn spreads(&self) -> [f64; 3] {
-        spreads_of(&self.topology)
-    }
-
-    /// Re-expresses `w` and `A` in the coordinates of `by` (`None`: the retina's).
-    fn re_express(&mut self, by: Option<Whitening>) {
-        let n = self.joints;
-        for u in &mut self.w {
-            let x = self.whitening.as_ref().map_or(*u, |t| t.to_retina(u));
-            *u = by.as_ref().map_or(x, |t| t.apply(&x));
-        }
-        // A difference e seen as T_old e_raw before is T_new e_raw now, so the same fine move
-        // dtheta = A_old T_old T_new^-1 (T_new e_raw): A_new = A_old M, M = T_old T_new^-1.
-        let id = crate::whitening::IDENTITY;
-        let t_old = self.whitening.as_ref().map_or(&id, Whitening::matrix);
-        let t_new_inv = by.as_ref().map_or(&id, Whitening::inverse);
-        let m: [[f64; 4]; 4] = std::array::from_fn(|i| {
-            std::array::from_fn(|j| (0..4).map(|k| t_old[i][k] * t_new_inv[k][j]).sum())
-        });
-        for row in self.a.chunks_exact_mut(4) {
-            let r = [row[0], row[1], row[2], row[3]];
-            for (j, x) in row.iter_mut().enumerate() {
-                *x = (0..4).map(|k| r[k] * m[k][j]).sum();
-            }
-        }
-        self.whitening = by;
-        // The fused pass's bounds on the state no longer hold: start them afresh.
-        self.scratch = Scratch::new(&self.w, n);
-    }
     /// The counters.
     pub fn stats(&self) -> &Stats {
         &self.stats
@@ -828,13 +766,6 @@ impl<T: Topology> Network<T> {
     }
 }
 
-/// The spreads a map on `topology` whitens its images to: its lattice's sides, or equal ones.
-fn spreads_of<T: Topology>(topology: &T) -> [f64; 3] {
-    topology
-        .lattice()
-        .map_or([1.0; 3], |l| Whitening::lattice_spreads(l.shape()))
-}
-
 /// Clamps every angle of `theta` into its joint's `[lo, hi]` (no limits: untouched); whether
 /// any moved.
 fn clamp_into(theta: &mut [f64], limits: Option<&[[f64; 2]]>) -> bool {
@@ -869,6 +800,7 @@ pub struct Init<'a> {
 
 mod corrections;
 mod fused;
+mod whiten;
 
 pub use corrections::{Corrections, Reaching, Stop};
 #[cfg(test)]
