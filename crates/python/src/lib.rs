@@ -334,11 +334,12 @@ impl PyMap {
         self.map.network.stats().trials
     }
 
-    /// w_s, each neuron's position in the cameras' 4-D input space: a new (neurons, 4) float64
-    /// array (a copy), neurons in lattice order (row-major over `lattice_shape`).
+    /// w_s, each neuron's position in the cameras' 4-D input space (retina coordinates; a map
+    /// that whitens its input has its w mapped back): a new (neurons, 4) float64 array (a copy),
+    /// neurons in lattice order (row-major over `lattice_shape`).
     #[getter]
     fn w<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.per_neuron(py, |s| self.map.network.w(s).to_vec())
+        self.per_neuron(py, |s| self.map.network.w_in_retina(s).to_vec())
     }
 
     /// theta_s, each neuron's gross-move posture (radians): a new (neurons, joints) float64

@@ -95,11 +95,21 @@ pub fn diagnose(
     net: &Network,
     samples: &[[f64; 4]],
 ) -> (f64, Vec<[f64; 4]>) {
-    let order = som_lattice::order::topographic_error(lattice, net.ws(), samples);
+    // A whitening map sees `T (u - m)`: its order is measured, and its `A_s` multiplied, in
+    // those coordinates (`T J_v`: the mean drops out of a derivative).
+    let seen: Vec<[f64; 4]> = samples.iter().map(|u| net.as_seen(u)).collect();
+    let order = som_lattice::order::topographic_error(lattice, net.ws(), &seen);
+    let origin = net.as_seen(&[0.0; 4]);
+    let linear = |col: [f64; 4]| {
+        let x = net.as_seen(&col);
+        std::array::from_fn(|k| x[k] - origin[k])
+    };
     let sv = (0..net.node_count())
         .map(|s| {
-            visuomotor_jacobian(arm, eyes, net.theta(s))
-                .map_or([0.0; 4], |j| singular_values(&j, net.a(s)))
+            visuomotor_jacobian(arm, eyes, net.theta(s)).map_or([0.0; 4], |j| {
+                let j: Vec<[f64; 4]> = j.into_iter().map(linear).collect();
+                singular_values(&j, net.a(s))
+            })
         })
         .collect();
     (order, sv)

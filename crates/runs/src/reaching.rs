@@ -28,8 +28,9 @@ pub struct ReachOptions {
     /// At most this many corrections after the gross move (1: the paper's reach).
     pub corrections: usize,
     /// Stop correcting once the cameras see the end effector within the retinal distance that
-    /// this many metres at the target make in the cameras' least sensitive direction: to first
-    /// order, the end effector is then within it of the target.
+    /// this many metres at the target make in the cameras' least sensitive direction
+    /// ([`retinal_tolerance`]): to first order, the end effector is then within it of the
+    /// target.
     pub until_m: Option<f64>,
 }
 
@@ -155,14 +156,15 @@ pub fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
     w
 }
 
-/// The retinal distance that `m` metres at `x` make in the cameras' least sensitive direction:
-/// the smallest singular value of `du/dx` (central differences) times `m`. `None` when the
-/// cameras do not see around `x`.
-pub fn retinal_tolerance(eyes: &impl Eyes, x: DVec3, m: f64) -> Option<f64> {
+/// The distance, in the coordinates `map` sees images in (whitened if it whitens), that `m`
+/// metres at `x` make in the cameras' least sensitive direction: the smallest singular value of
+/// `du/dx` (central differences) times `m`. `None` when the cameras do not see around `x`.
+pub fn retinal_tolerance(map: &Map, x: DVec3, m: f64) -> Option<f64> {
     const STEP: f64 = 1e-6;
+    let see = |p: DVec3| map.setup.eyes.see(p).map(|u| map.network.as_seen(&u));
     let mut j = Matrix3x4::zeros();
     for (axis, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
-        let (p, q) = (eyes.see(x + STEP * e)?, eyes.see(x - STEP * e)?);
+        let (p, q) = (see(x + STEP * e)?, see(x - STEP * e)?);
         for k in 0..4 {
             j[(axis, k)] = (p[k] - q[k]) / (2.0 * STEP);
         }
@@ -189,9 +191,7 @@ pub fn reach(
     let mut warnings = map.warnings.clone();
     warnings.extend(target_warnings(map, x));
     let corrections = Corrections {
-        tolerance: options
-            .until_m
-            .and_then(|m| retinal_tolerance(&setup.eyes, x, m)),
+        tolerance: options.until_m.and_then(|m| retinal_tolerance(map, x, m)),
         ..Corrections::up_to(options.corrections)
     };
     let seen = map

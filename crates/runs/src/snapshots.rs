@@ -180,7 +180,7 @@ pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3]) -> Snap
         .collect();
     Snapshot {
         trial,
-        w: net.ws().to_vec(),
+        w: (0..net.node_count()).map(|s| net.w_in_retina(s)).collect(),
         gross_end: (0..net.node_count())
             .map(|s| arm.end_effector(net.theta(s)).to_array())
             .collect(),

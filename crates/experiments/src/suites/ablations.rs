@@ -187,6 +187,21 @@ pub fn edited(
     })
 }
 
+/// The shipped robots' variants, with the paper's rule: their configs' own
+/// `[learning.remedies]` (the robust recipe, the own-arm default) left out; the reproduction
+/// adds the robust recipe to them as to every variant.
+pub fn robot_variants(configs: &Path) -> Result<Vec<Variant>, Error> {
+    ROBOTS
+        .into_iter()
+        .map(|(id, file, what)| {
+            let mut robot =
+                Variant::with_rule(NAME, id, &load(configs, file)?, Rule::New).with_remedies(None);
+            robot.change = format!("`{file}`: {what}; the paper's rule (no remedies)");
+            Ok(robot)
+        })
+        .collect()
+}
+
 /// The other bodies' variants, from the 5-joint setup.
 pub fn body_variants(five: &Setup) -> Result<Vec<Variant>, Error> {
     BODIES
@@ -248,11 +263,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         }
     }
     v.extend(body_variants(&five)?);
-    for (id, file, what) in ROBOTS {
-        let mut robot = Variant::with_rule(NAME, id, &load(configs, file)?, Rule::New);
-        robot.change = format!("`{file}`: {what}");
-        v.push(robot);
-    }
+    v.extend(robot_variants(configs)?);
     for (id, file, frozen) in DRIFTS {
         let setup = load(configs, file)?;
         if setup.config.drift.is_none() {

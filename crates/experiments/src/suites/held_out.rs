@@ -87,9 +87,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
             v.push(mine(body, &BODY_AT));
         }
     }
-    for (id, file, what) in ablations::ROBOTS {
-        let mut robot = Variant::with_rule(NAME, id, &load(configs, file)?, Rule::New);
-        robot.change = format!("`{file}`: {what}");
+    for robot in ablations::robot_variants(configs)? {
         v.push(mine(robot, &BODY_AT));
     }
     let tool = load(configs, tool_pickup::CONFIG)?;

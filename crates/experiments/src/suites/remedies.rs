@@ -172,6 +172,15 @@ pub fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
                 max_fine_move: Some(0.3),
                 ..late(damped(explore(0.03, 5000, None), 0.01), 250)
             }),
+        ), // Added for cameras that see depth poorly (docs/close-cameras.md, chosen there on
+        // seeds 100..139): the last-but-five with the retinal input whitened.
+        (
+            "explore-0.03-off5000-damp-0.01-trust-0.3-whiten",
+            Some(Remedies {
+                max_fine_move: Some(0.3),
+                whiten: true,
+                ..damped(explore(0.03, 5000, None), 0.01)
+            }),
         ),
     ]
 }
