@@ -320,21 +320,33 @@ pub fn run_seed(
 }
 
 /// Runs every variant on its seeds of a run of `n` seeds, in parallel; results in the order
-/// given.
+/// given. The longest jobs start first (a long run last would leave a core idle at the end);
+/// the order they run in changes no result.
 pub fn run_all(
     variants: &[Variant],
     n: u64,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Results, Error> {
-    let jobs: Vec<(usize, u64)> = (0..variants.len())
+    let mut jobs: Vec<(usize, u64)> = (0..variants.len())
         .flat_map(|v| variants[v].seeds.seeds(n).into_iter().map(move |s| (v, s)))
         .collect();
-    let results: Vec<SeedResult> = jobs
+    let order: Vec<(usize, u64)> = jobs.clone();
+    jobs.sort_by_key(|&(v, _)| std::cmp::Reverse(variants[v].setup.config.trials));
+    let done: Vec<((usize, u64), SeedResult, f64)> = jobs
         .par_iter()
-        .map(|&(v, s)| run_seed(&variants[v], s, progress))
-        .collect::<Result<_, _>>()?;
-    // Jobs are variant-major, so each variant's seeds are one consecutive run of results.
-    let mut results = results.into_iter();
+        .with_max_len(1)
+        .map(|&(v, s)| {
+            let started = std::time::Instant::now();
+            let r = run_seed(&variants[v], s, progress)?;
+            Ok(((v, s), r, started.elapsed().as_secs_f64()))
+        })
+        .collect::<Result<_, Error>>()?;
+    log_cpu_seconds(variants, &done);
+    let mut by_job: std::collections::HashMap<(usize, u64), SeedResult> =
+        done.into_iter().map(|(job, r, _)| (job, r)).collect();
+    let mut results = order
+        .iter()
+        .map(|job| by_job.remove(job).expect("every job ran"));
     Ok(Results(
         variants
             .iter()
@@ -347,6 +359,32 @@ pub fn run_all(
             })
             .collect(),
     ))
+}
+
+/// The CPU seconds of the runs, by the suite each variant belongs to first (a variant two
+/// suites share is counted once, with its first): where a reproduction's time goes.
+fn log_cpu_seconds(variants: &[Variant], done: &[((usize, u64), SeedResult, f64)]) {
+    let mut by_suite: Vec<(&str, f64, u64)> = Vec::new();
+    for ((v, _), _, seconds) in done {
+        let variant = &variants[*v];
+        let suite = variant.suites.first().copied().unwrap_or("none");
+        match by_suite.iter_mut().find(|(s, _, _)| *s == suite) {
+            Some(entry) => {
+                entry.1 += seconds;
+                entry.2 += variant.setup.config.trials;
+            }
+            None => by_suite.push((suite, *seconds, variant.setup.config.trials)),
+        }
+    }
+    for (suite, seconds, trials) in by_suite {
+        tracing::info!(
+            suite,
+            cpu_seconds = format_args!("{seconds:.1}"),
+            trials,
+            us_per_trial = format_args!("{:.2}", 1e6 * seconds / trials as f64),
+            "SOM runs"
+        );
+    }
 }
 
 /// The total number of trials `run_all` will run for `n` seeds (for a progress bar).
