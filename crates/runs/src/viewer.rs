@@ -222,6 +222,17 @@ pub fn of_run_dir(dir: &Path) -> Result<String, Error> {
         path: dir.join(name),
         message,
     };
+    let path = dir.join(snapshots::FILE);
+    if !path.exists() && dir.join(crate::trainer::MAP).exists() {
+        return Err(problem(
+            snapshots::FILE,
+            format!(
+                "missing: this run kept no snapshots; train it again with `vmc train --view` (or \
+                 `--snapshots 0,200,1000,{}`) to make the viewer",
+                loaded.network.stats().trials
+            ),
+        ));
+    }
     let file: SnapshotFile = serde_json::from_str(&read(snapshots::FILE)?)
         .map_err(|e| problem(snapshots::FILE, e.to_string()))?;
     if file.version != snapshots::VERSION {

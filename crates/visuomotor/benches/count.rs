@@ -1,4 +1,4 @@
-//! A fixed workload for profilers and instruction counters (issue 5): the paper's setup,
+//! A fixed workload for profilers and instruction counters: the paper's setup,
 //! `COUNT_WARM` trials (default 9000) untimed, then `COUNT_TRIALS` (default 1000) timed trials
 //! in `timed_trials`. Under callgrind:
 //!

@@ -1,5 +1,5 @@
 //! Trains the paper's 5-joint arm and prints the 100-trial mean error at trials 200, 1000, 6000
-//! and 10 000 (spec §4: the mean over trials t-50 .. t+49, clipped to the run).
+//! and 10 000 (the windowed error of docs/method.md: the mean over trials t-50 .. t+49, clipped to the run).
 //!
 //! ```sh
 //! cargo run --release -p visuomotor --example train -- [--seed N] [--trials N] [--old]

@@ -1,8 +1,8 @@
-//! The truncated neighbourhood against the exact one (issue 5, `docs/performance.md`): trains
+//! The truncated neighbourhood against the exact one (`docs/performance.md`): trains
 //! the paper's 5-joint arm on seeds `0..SEEDS` in the exact mode and with the cutoffs 1e-3 and
 //! 1e-6 (fixed before any result was seen), and prints, per mode, the median and the mean over
 //! the seeds of the 100-trial mean error at trials 200, 1000, 6000 and 10 000 (as `train`
-//! computes it: spec §4, percent of the work space's linear dimension D), and the wall time of a
+//! computes it: docs/method.md, *Measures*; percent of the work space's linear dimension D), and the wall time of a
 //! run.
 //!
 //! ```sh

@@ -1,6 +1,6 @@
 //! The paper's equations as plain functions on slices, each named by its number.
 //!
-//! A trial calls them in this order (spec §1): [`fine_move`] (eq. 1), [`jacobian_residual`] and
+//! A trial calls them in this order (`docs/method.md`, *The trial*): [`fine_move`] (eq. 1), [`jacobian_residual`] and
 //! [`jacobian_update`] (eq. 3), [`step_toward`] (eq. 4 for the winner), [`posture_error`] and
 //! [`posture_target`] (eq. 5), then [`step_toward`] (eqs. 4 and 6) and [`kohonen_move`] (the
 //! Kohonen step) for every neuron. [`share_output`] is eqs. (4) and (6) over the whole lattice at
@@ -36,7 +36,7 @@ pub fn fine_move(a_s: &[f64], u: &[f64; 4], v_i: &[f64; 4], dtheta: &mut [f64]) 
 
 /// Eq. (3)'s residual `r`, the retinal error the executed fine move left, given `dv = v_f - v_i`:
 /// `u - v_f` for the new rule. The old rule moved by `dtheta = A_s (u - w_s)`, so
-/// `dtheta - A_s dv = A_s (u - w_s - dv)` (spec §2, the old rule).
+/// `dtheta - A_s dv = A_s (u - w_s - dv)` (the predecessors' rule, `docs/method.md`).
 #[inline]
 pub fn jacobian_residual(
     rule: Rule,
@@ -102,7 +102,7 @@ fn add_outer_row(row: &[f64], ar: f64, dv: &[f64; 4], out: &mut [f64]) -> bool {
 }
 
 /// Eq. (3) written for an executed move `dtheta` that need not be `A_s (u - v_i)` (remedies:
-/// exploration noise, a probe, a trust region; spec §2's form of the old rule), with a
+/// exploration noise, a probe, a trust region; the predecessors' rule as `docs/method.md` gives it), with a
 /// Widrow-Hoff `step` in `(0, 1]` and a `damping` `d >= 0` (retina units):
 /// `A* = A_s + step (dtheta - A_s dv) dv^T / (|dv|^2 + d^2)`, so that with `step = 1` and
 /// `d = 0`, `A* dv = dtheta`. The damping keeps a move the cameras barely see (a redundant arm's
@@ -172,7 +172,7 @@ pub fn share_output(outputs: &mut [f64], target: &[f64], eps: f64, h: &[f64]) {
     }
 }
 
-/// Eq. (5)'s retinal error `e`, so that `theta* = theta_s + A_s_new e` (spec §2; the paper's
+/// Eq. (5)'s retinal error `e`, so that `theta* = theta_s + A_s_new e` (`docs/method.md`, *The equations*; the paper's
 /// eq. (5) is misprinted). New rule, by [`Eq5Reading`]: `w_s - v_i` (derived, the default),
 /// `w_s - u` (as printed), `(u - v_i) + (w_s - v_f)` (full). Old rule: `u - v_f`.
 #[inline]
@@ -216,7 +216,7 @@ pub fn posture_target(
 }
 
 /// The Kohonen step for one neuron with factor `a = eps h_rs` (unnumbered in the paper, which
-/// takes it from \[9,10\]; spec §1): `w_r = (1 - a) w_r + a u`, the expression of
+/// takes it from \[9,10\]; `docs/method.md`, *The trial*): `w_r = (1 - a) w_r + a u`, the expression of
 /// [`som_lattice::kohonen_step`].
 #[inline]
 pub fn kohonen_move(w: &mut [f64; 4], u: &[f64; 4], a: f64) {

@@ -11,11 +11,11 @@ use crate::VisuomotorError;
 pub enum Rule {
     /// The paper's improved rule: fine move `A_s (u - v_i)` (eq. 1), eqs. (3)-(6).
     New,
-    /// The predecessors' rule (\[9,10,13\]; spec §2): fine move `A_s (u - w_s)`, blind to `v_i`.
+    /// The predecessors' rule (\[9,10,13\]; `docs/method.md`): fine move `A_s (u - w_s)`, blind to `v_i`.
     Old,
 }
 
-/// The three readings of eq. (5) (spec §2).
+/// The three readings of eq. (5) (`docs/method.md`, *The equations*).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Eq5Reading {
@@ -99,7 +99,7 @@ pub struct LearningParams {
     pub remedies: Option<Remedies>,
 }
 
-/// Remedies for the seeds the paper's rule leaves unconverged (issue "Every seed learns"): each
+/// Remedies for the seeds the paper's rule leaves unconverged: each
 /// a named switch, off when absent. None of them is the paper's; with all of them off (or the
 /// table absent) a trial is the paper's trial to the bit.
 ///

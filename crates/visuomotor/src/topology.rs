@@ -9,7 +9,7 @@ pub trait Topology {
     fn node_count(&self) -> usize;
     /// Writes `h_rs` for every neuron `r` into `out` (`out.len() == node_count()`), winner `s`.
     fn neighbourhood(&mut self, winner: usize, sigma: f64, out: &mut [f64]);
-    /// Every unordered pair of adjacent neurons, for the lattice-smoothness measure (spec §4).
+    /// Every unordered pair of adjacent neurons, for the lattice-smoothness measure (`docs/method.md`, *Measures*).
     fn adjacent_pairs(&self) -> Vec<(usize, usize)>;
     /// The lattice, if `neighbourhood` is [`Lattice::neighbourhood_into`] on it: then a trial
     /// computes `h` only in the box of neurons its update can change (`None`: every `h`).

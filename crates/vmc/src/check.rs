@@ -36,6 +36,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         setup.lattice.shape(),
         setup.config.trials
     );
+    if let kinematics::PostureSampler::Home(h) = &setup.postures {
+        let angles: Vec<String> = h.home.iter().map(|a| format!("{a:.4}")).collect();
+        let c = setup.config.work_space.centre();
+        println!(
+            "initial postures: within {} rad of home [{}] ({})",
+            h.spread,
+            angles.join(", "),
+            if setup.config.postures.home.is_some() {
+                "as given".to_owned()
+            } else {
+                format!(
+                    "computed: the tip at the work space's centre [{:.4}, {:.4}, {:.4}] m; put it \
+                     in [postures] home to keep it",
+                    c.x, c.y, c.z
+                )
+            }
+        );
+    }
     if let Some(dir) = plot {
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;

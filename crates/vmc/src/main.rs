@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 mod check;
 mod diagnose;
+mod fk;
 mod progress;
 mod reach;
 mod reproduce;
@@ -50,6 +51,9 @@ enum Command {
     Reach(reach::Args),
     /// Validate a config: exit 0, or print what is wrong and exit 1.
     Check(check::Args),
+    /// Where a posture puts the arm's tip, and whether each camera sees it (to choose a home
+    /// posture).
+    Fk(fk::Args),
     /// Run the reproduction suites and write CSVs, figures, summary.json and report.md.
     Reproduce(reproduce::Args),
     /// Diagnose many seeds of a setup: every 100 trials, the map's order and the singular values
@@ -77,6 +81,7 @@ fn main() -> ExitCode {
         Command::View(args) => view::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Check(args) => check::run(args),
+        Command::Fk(args) => fk::run(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Diagnose(args) => diagnose::run(args),
         Command::Soak(args) => soak::run(args),

@@ -68,3 +68,63 @@ fn vmc_check_reports_and_exits_1() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A URDF arm's home posture may be left out: `vmc check` computes and prints it, the config
+/// trains, and `vmc fk` says where a posture puts the tip and whether the cameras see it.
+#[test]
+fn a_chain_without_a_home_posture_checks_trains_and_has_a_tip() {
+    let dir = common::scratch("no-home");
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    std::fs::copy(
+        common::root().join("configs/robots/panda.urdf"),
+        dir.join("robots/panda.urdf"),
+    )
+    .unwrap();
+    let text: String = common::config_text("panda.toml")
+        .lines()
+        .filter(|l| !l.starts_with("home ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let config = dir.join("panda.toml");
+    std::fs::write(&config, text).unwrap();
+    let path = config.to_str().unwrap();
+    let o = common::vmc_ok_or_message(&["check", "--config", path]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("computed: the tip at the work space's centre"),
+        "{stdout}"
+    );
+    let out = dir.join("run");
+    let o = common::vmc_ok_or_message(&[
+        "train",
+        "--config",
+        path,
+        "--trials",
+        "200",
+        "--no-test",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("map.json").exists());
+    let o = common::vmc_ok_or_message(&["fk", "--config", path, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fk: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The computed home puts the tip at the box's centre, seen by both cameras.
+    let tip: Vec<f64> = fk["tip"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (got, want) in tip.iter().zip([0.475, 0.0, 0.2]) {
+        assert!((got - want).abs() < 1e-5, "{tip:?}");
+    }
+    assert_eq!(fk["cameras"][0]["sees"], true);
+    assert_eq!(fk["within_limits"], true);
+    let o = common::vmc_ok_or_message(&["fk", "--config", path, "--posture", "0,0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the arm has 7 joints, got 2 angles"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -106,7 +106,11 @@ fn snapshots_leave_the_learning_as_it_is_and_feed_the_figures_and_the_viewer() {
     // A run without snapshots has nothing to view.
     let o = common::vmc_ok_or_message(&["view", "--run", plain.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("snapshots.json"));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("snapshots.json") && stderr.contains("vmc train --view"),
+        "says how to make snapshots: {stderr}"
+    );
 }
 
 #[test]
