@@ -1,6 +1,7 @@
 //! Project automation: `cargo xtask --help` lists the tasks. xtask only orchestrates: the work
 //! itself is done by the `vmc` binary (crate `vmc`), built in release mode, to which
 //! each task forwards its arguments (`cargo xtask reproduce --help` is `vmc reproduce --help`).
+#![allow(clippy::print_stderr)]
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -47,6 +48,17 @@ fn workspace_root() -> PathBuf {
 /// first build takes minutes).
 fn vmc(args: &[String]) -> anyhow::Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let built = workspace_root().join("target/release/vmc").exists();
+    eprintln!(
+        "xtask: building `vmc` (crate crates/vmc) in release mode, then `vmc {}`{}",
+        args.join(" "),
+        if built {
+            ""
+        } else {
+            ": the first build compiles about 160 crates, a few minutes on 2 cores; later \
+             builds only what changed"
+        }
+    );
     let status = Command::new(cargo)
         .current_dir(workspace_root())
         .args(["run", "--release", "--package", "vmc", "--"])

@@ -74,6 +74,10 @@ pub struct Claim {
     /// The per-seed values, in seed order (in JSON an infinity is `"inf"`, NaN `null`).
     #[serde(serialize_with = "numbers_or_words")]
     pub per_seed: Vec<f64>,
+    /// What the measured value means in words where the number alone does not say it (a ratio
+    /// of 0 or infinity, a value that cannot be measured).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reading: Option<String>,
 }
 
 /// JSON has no infinities: a finite value is a number, an infinite one the string `"inf"` or
@@ -227,7 +231,25 @@ impl Claim {
             seeds_passing: None,
             pass: direction.passes(measured, threshold),
             per_seed: Vec::new(),
+            reading: None,
         }
+    }
+
+    /// The claim with its measured value read in words when it is 0 (`zero`), infinite
+    /// (`infinite`) or not a number (`nan`): a ratio of trial counts is 0 when only its
+    /// numerator reached the level and infinite when only its denominator did.
+    pub fn read_as(mut self, zero: &str, infinite: &str, nan: &str) -> Self {
+        let m = self.measured;
+        self.reading = if m == 0.0 {
+            Some(zero.into())
+        } else if m.is_infinite() {
+            Some(infinite.into())
+        } else if m.is_nan() {
+            Some(nan.into())
+        } else {
+            None
+        };
+        self
     }
 }
 

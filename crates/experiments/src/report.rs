@@ -79,11 +79,19 @@ pub const JUDGED_FROM: u64 = 10;
 /// A claim's numbers in the claims table: median, 10-90%, seeds passing, verdict (in a smoke
 /// run, the verdict the median would get, marked as not judged).
 fn claim_cells(c: &Claim, judged: bool) -> String {
+    let measured = match &c.reading {
+        Some(words) => format!("{} ({words})", num(c.measured)),
+        None => num(c.measured),
+    };
+    // A share of seeds, or a value over all seeds at once, has no band over seeds.
+    let values = c.per_seed.is_empty() || c.per_seed.iter().any(|x| !x.is_nan());
+    let band = if c.p10.is_nan() && c.p90.is_nan() && values {
+        "none: one value over the seeds".to_owned()
+    } else {
+        format!("{} .. {}", num(c.p10), num(c.p90))
+    };
     format!(
-        "{} | {} .. {} | {} | **{}**",
-        num(c.measured),
-        num(c.p10),
-        num(c.p90),
+        "{measured} | {band} | {} | **{}**",
         c.seeds_passing.map_or_else(
             || format!("one value over {}", c.seeds),
             |n| format!("{n}/{}", c.seeds)

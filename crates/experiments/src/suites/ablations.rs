@@ -355,6 +355,11 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             1.0,
             Direction::Below,
             paired_ratio(&new5, &old5),
+        )
+        .read_as(
+            "on the median seed the new rule reaches the level and the old never does",
+            "on the median seed the new rule never reaches the level and the old does",
+            "not measurable",
         ),
         Claim::new(
             "C8b",
@@ -365,6 +370,11 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             1.0,
             Direction::Below,
             paired_ratio(&new5, &old3),
+        )
+        .read_as(
+            "on the median seed the new rule with 5 joints reaches the level and the old with 3 never does",
+            "on the median seed the new rule with 5 joints never reaches the level and the old with 3 does",
+            "not measurable",
         ),
         Claim::new(
             "C9a",
@@ -375,6 +385,11 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             0.5,
             Direction::AtMost,
             paired_ratio(&new5, &winner_only),
+        )
+        .read_as(
+            "on the median seed the shared A reaches the level and the winner-alone variant never does",
+            "on the median seed the shared A never reaches the level and the winner-alone variant does",
+            "not measurable",
         ),
         Claim::across_seeds(
             "C9b",
@@ -384,6 +399,11 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             Direction::AtMost,
             spread_ratio(Spread::of(&new5).width(), Spread::of(&winner_only).width()),
             seeds,
+        )
+        .read_as(
+            "the shared A's seeds all reach the level within a finite spread, the winner-alone variant's 10-90% spread is infinite",
+            "the shared A's 10-90% spread is infinite (some seeds never reach the level), the winner-alone variant's is finite",
+            "not measurable: both 10-90% spreads are infinite (on both variants some seeds never reach the level)",
         ),
         Claim::new(
             "C10a",
