@@ -53,6 +53,15 @@ pub fn mm_and_d(m: f64, d: f64) -> String {
     format!("{} mm ({}% of D)", num(1000.0 * m), num(100.0 * m / d))
 }
 
+/// `k` corrections in words: `1 correction`, `3 corrections`.
+pub fn corrections(k: usize) -> String {
+    if k == 1 {
+        "1 correction".into()
+    } else {
+        format!("{k} corrections")
+    }
+}
+
 /// A length in metres to the tenth of a millimetre: `0.9010 m`.
 pub fn metres(m: f64) -> String {
     format!("{m:.4} m")

@@ -9,6 +9,7 @@ use crate::config::Setup;
 use crate::files::write_bytes;
 use crate::measure::PosturePath;
 use crate::snapshots::{self, SnapshotFile};
+use crate::test_protocol::{Checkpoint, TestCurve};
 use crate::training::Run;
 use crate::viewer::curve_points;
 use figures::PostureStage;
@@ -18,12 +19,19 @@ pub const CURVE: &str = "learning_curve.svg";
 /// The posture paths' file name.
 pub const POSTURES: &str = "postures.svg";
 
-/// The run's learning curve: the error after the fine and after the gross move (the spec's
-/// window mean every 50 trials, in % of D) against trial, logarithmic error axis.
+/// The run's learning curve: the training error after the fine and after the gross move (the
+/// windowed error every 50 trials, in % of D) and, when the run was tested, the median test
+/// error after one and after the most corrections at its checkpoints, against trial,
+/// logarithmic error axis.
 ///
 /// # Errors
 /// [`Error::Figure`] when it cannot be drawn (e.g. no trial had an error).
-pub fn learning_curve(run: &Run, title: &str) -> Result<String, Error> {
+pub fn learning_curve(
+    run: &Run,
+    test: Option<&TestCurve>,
+    d: f64,
+    title: &str,
+) -> Result<String, Error> {
     let line = |label: &str, errors: &[f64]| {
         let (ts, values) = curve_points(errors);
         figures::Line {
@@ -37,10 +45,13 @@ pub fn learning_curve(run: &Run, title: &str) -> Result<String, Error> {
         title: title.into(),
         y_desc: "error (% of work-space size)".into(),
         scale: figures::Scale::Log,
-        lines: vec![
-            line("after the fine move", &run.errors),
-            line("after the gross move", &run.errors_gross),
-        ],
+        lines: [
+            line("training, after the fine move", &run.errors),
+            line("training, after the gross move", &run.errors_gross),
+        ]
+        .into_iter()
+        .chain(test.into_iter().flat_map(|t| test_lines(t, d)))
+        .collect(),
         references: Vec::new(),
         kinds: None,
     }])
@@ -48,6 +59,22 @@ pub fn learning_curve(run: &Run, title: &str) -> Result<String, Error> {
         file: CURVE,
         source,
     })
+}
+
+/// A test curve's median error after one and after the most corrections, dashed, in % of `d`
+/// (the initial map's checkpoint left out: it is off a log axis's useful range).
+fn test_lines(t: &TestCurve, d: f64) -> Vec<figures::Line> {
+    let k_max = t.checkpoints.first().map_or(1, |c| c.by_k.len() - 1);
+    let at: Vec<&Checkpoint> = t.checkpoints.iter().filter(|c| c.trial > 0).collect();
+    [1, k_max]
+        .into_iter()
+        .map(|k| figures::Line {
+            label: format!("test, {}", crate::format::corrections(k)),
+            trials: at.iter().map(|c| c.trial as f64).collect(),
+            values: at.iter().map(|c| 100.0 * c.at(k).median_m / d).collect(),
+            dashed: true,
+        })
+        .collect()
 }
 
 /// The snapshots fig. 9 shows of a run: all of them when there are at most five, else those
@@ -74,6 +101,7 @@ pub fn write(
     dir: &Path,
     setup: &Setup,
     run: &Run,
+    test: Option<&TestCurve>,
     snapshots: Option<&SnapshotFile>,
 ) -> Result<Vec<PathBuf>, Error> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
@@ -88,7 +116,8 @@ pub fn write(
         run.seed,
         crate::format::thousands(trials)
     );
-    let mut files = vec![(CURVE, learning_curve(run, &title)?)];
+    let d = setup.config.work_space.linear_dimension();
+    let mut files = vec![(CURVE, learning_curve(run, test, d, &title)?)];
     let paths = crate::measure::paths_of(setup, run).map_err(|source| Error::Reference {
         context: format!("seed {}", run.seed),
         source,

@@ -152,7 +152,13 @@ pub fn write(
         streamed(snapshots::FILE, &|w| w.write_all(json.as_bytes()))?;
     }
     if let Some(plot) = &extras.plot {
-        written.extend(plots::write(plot, setup, run, trained.snapshots.as_ref())?);
+        written.extend(plots::write(
+            plot,
+            setup,
+            run,
+            trained.test.as_ref(),
+            trained.snapshots.as_ref(),
+        )?);
     }
     if extras.view {
         let file = trained.snapshots.as_ref().ok_or_else(|| {

@@ -165,9 +165,9 @@ fn print_reach(r: &reaching::Reach, d: f64) {
     println!("posture (rad): [{}]", angles.join(", "));
     println!("end effector: [{x:.4}, {y:.4}, {z:.4}] m");
     println!(
-        "error: {} after {} correction(s) ({}); after the gross move {} mm",
+        "error: {} after {} ({}); after the gross move {} mm",
         format::mm_and_d(error, d),
-        r.corrections,
+        format::corrections(r.corrections),
         r.stop.unwrap_or("no correction").replace('_', " "),
         format::num(1000.0 * gross)
     );

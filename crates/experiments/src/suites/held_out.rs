@@ -20,7 +20,7 @@ use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
-use runs::format::{num, pct, thousands, trials};
+use runs::format::{corrections, num, pct, thousands, trials};
 use runs::stats::{Spread, median};
 use runs::test_protocol::{CORRECTIONS, TARGETS};
 
@@ -175,10 +175,10 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let k3 = CORRECTIONS;
     let mut c = Vec::new();
     for k in [1, k3] {
+        let ks = corrections(k);
         let how = |t: u64| {
             format!(
-                "median test error on {TARGETS} held-out targets after {k} correction(s), learning \
-                 off, at t={t} (fraction of D)"
+                "median test error on {TARGETS} held-out targets after {ks}, learning off, at t={t} (fraction of D)"
             )
         };
         c.push(Claim::new(
@@ -200,7 +200,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
         c.push(Claim::new(
             &format!("T3k{k}"),
             "C3 on the test protocol: the error falls below 1% of its initial value",
-            &format!("test error after {k} correction(s) at t=6000 / at t=50"),
+            &format!("test error after {ks} at t=6000 / at t=50"),
             0.01,
             Direction::AtMost,
             ratio(new5.test_errors_at(6000, k), new5.test_errors_at(50, k)),
@@ -211,7 +211,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             &format!("T4k{k}"),
             "C4 on the test protocol: picking up a tool raises the error only a little",
             &format!(
-                "test error after {k} correction(s) one trial after the pickup (t={after}, the \
+                "test error after {ks} one trial after the pickup (t={after}, the \
                  tool in place) / just before it (t={before})"
             ),
             if k == 1 { 3.0 } else { 2.0 },
@@ -227,7 +227,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             &format!("T10k{k}"),
             "C10a on the test protocol: a slowly panning camera is followed",
             &format!(
-                "test error after {k} correction(s) at the pan's end (t={to}) / at its start \
+                "test error after {ks} at the pan's end (t={to}) / at its start \
                  (t={from}), learning on"
             ),
             2.0,

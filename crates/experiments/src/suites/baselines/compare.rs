@@ -6,7 +6,7 @@ use std::path::Path;
 
 use figures::{Band, CurvePanel};
 use runs::files::write_atomic;
-use runs::format::{band_of, num, pct, trials as count};
+use runs::format::{band_of, corrections, num, pct, trials as count};
 use runs::stats::Spread;
 use runs::test_protocol::{CORRECTIONS, TARGETS, TestCurve};
 
@@ -212,7 +212,7 @@ pub fn figure(gb: &GbSetup, rows: &[Row]) -> Result<Figure, Error> {
     for (id, _) in &gb.bodies {
         for k in [1, CORRECTIONS] {
             panels.push(CurvePanel {
-                title: format!("{id}, {k} correction(s)"),
+                title: format!("{id}, {}", corrections(k)),
                 bands: rows
                     .iter()
                     .filter(|r| r.body == *id)
