@@ -168,7 +168,13 @@ pub fn reproduce(
     let (mut claims, mut claims_robust) = (Vec::new(), Vec::new());
     let (mut figures, mut sections, mut fig2) = (Vec::<Figure>::new(), Vec::new(), Vec::new());
     for suite in &opts.suites {
+        let started = std::time::Instant::now();
         let parts: Parts = suite.parts(&ctx)?;
+        tracing::info!(
+            suite = suite.cli_name(),
+            seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
+            "measured: claims, figures, report section and files"
+        );
         claims.extend(parts.claims);
         if suite.judged_twice() {
             claims_robust.extend(parts.claims_robust);
@@ -188,9 +194,15 @@ pub fn reproduce(
     }
     // Figures are numbered in the order the report shows them.
     figures.sort_by_key(|f| f.file);
+    let drawn = std::time::Instant::now();
     for f in &figures {
         write_bytes(&opts.out.join(f.file), f.svg.as_bytes())?;
     }
+    tracing::info!(
+        figures = figures.len(),
+        seconds = format_args!("{:.2}", drawn.elapsed().as_secs_f64()),
+        "wrote the figures"
+    );
     claims.sort_by_key(|c| claim_order(&c.id));
     claims_robust.sort_by_key(|c| claim_order(&c.id));
     let mut curve_files = Vec::new();
@@ -201,7 +213,14 @@ pub fn reproduce(
                 continue;
             }
             let file = format.file_name(robust_file);
+            let started = std::time::Instant::now();
+            tracing::info!(file, "writing the learning curves");
             write_learning_curves(&opts.out.join(file), r, format)?;
+            tracing::info!(
+                file,
+                seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
+                "wrote the learning curves"
+            );
             curve_files.push(file);
         }
     }

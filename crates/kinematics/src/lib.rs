@@ -108,7 +108,9 @@ mod error;
 mod posture;
 mod reach;
 pub mod reference;
+mod starts;
 pub mod urdf;
+mod yaw_pitch;
 
 pub use arm::{Arm, ArmDescription, YawPitchDescription, is_convex};
 pub use chain::{ChainDescription, Frame, JointDescription};
