@@ -8,7 +8,9 @@ use crate::render;
 use crate::style::{
     BOX_COLOUR, CAMERA_COLOUR, FONT, POSTURE_FIRST, POSTURE_LAST, TITLE_SIZE, TRAIL_COLOUR,
 };
-use crate::views::{Bounds, draw_box, draw_postures, draw_setup_view, equal_aspect, geo_chart};
+use crate::views::{
+    Bounds, SetupDrawing, draw_box, draw_postures, draw_setup_view, equal_aspect, geo_chart,
+};
 
 /// One stage of a stroboscopic posture path.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,17 +20,6 @@ pub struct PostureStage {
     /// For each target along the path, the arm's points `[base, shoulder, joints..., end effector]`
     /// in metres.
     pub postures: Vec<Vec<DVec3>>,
-}
-
-/// What Fig. 1 shows.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Setup {
-    /// One posture's points `[base, shoulder, joints..., end effector]` in metres.
-    pub arm: Vec<DVec3>,
-    /// Cameras: name, position and the point the optical axis goes through (metres).
-    pub cameras: Vec<(String, DVec3, DVec3)>,
-    /// The work-space box as (min corner, max corner), metres.
-    pub work_space: (DVec3, DVec3),
 }
 
 /// Fig. 3: stroboscopic postures along a work-space diagonal, a column per stage (e.g. initial,
@@ -98,7 +89,7 @@ pub fn posture_paths(
 /// [`FigureError::Empty`] for an arm without points or no cameras; [`FigureError::NonFinite`]
 /// for a NaN or infinite coordinate; [`FigureError::InvertedBox`] when `work_space` is not
 /// (min, max); [`FigureError::Draw`] when plotters fails.
-pub fn setup(setup: &Setup) -> Result<String, FigureError> {
+pub fn setup(setup: &SetupDrawing) -> Result<String, FigureError> {
     let mut bounds = check_points("setup.arm", &setup.arm)?;
     if setup.cameras.is_empty() {
         return Err(empty("setup.cameras"));
@@ -250,7 +241,7 @@ mod tests {
 
     #[test]
     fn setup_rejects_bad_input() {
-        let with = |edit: &dyn Fn(&mut Setup)| {
+        let with = |edit: &dyn Fn(&mut SetupDrawing)| {
             let mut s = the_setup();
             edit(&mut s);
             setup(&s).unwrap_err()

@@ -3,7 +3,7 @@
 use glam::DVec3;
 use plotters::style::RGBColor;
 
-use crate::{Band, CurvePanel, PostureStage, Setup};
+use crate::{Band, CurvePanel, PostureStage, SetupDrawing};
 
 /// A whole SVG document.
 pub(crate) fn check_svg(svg: &str) {
@@ -77,8 +77,8 @@ pub(crate) fn stages() -> Vec<PostureStage> {
     ]
 }
 
-pub(crate) fn the_setup() -> Setup {
-    Setup {
+pub(crate) fn the_setup() -> SetupDrawing {
+    SetupDrawing {
         arm: posture(0.5),
         cameras: vec![
             (

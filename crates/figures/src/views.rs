@@ -9,12 +9,22 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axes::fmt_metres;
-use crate::geometry::Setup;
 use crate::style::{
     ARM_COLOUR, BOX_COLOUR, CAMERA_COLOUR, DESC_SIZE, FONT, GRID_LIGHT, LEGEND_SIZE, POSTURE_FIRST,
     POSTURE_LAST, TICK_SIZE, TRAIL_COLOUR, mix,
 };
 use crate::{Area, DrawError};
+
+/// What Fig. 1 shows: a setup as drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetupDrawing {
+    /// One posture's points `[base, shoulder, joints..., end effector]` in metres.
+    pub arm: Vec<DVec3>,
+    /// Cameras: name, position and the point the optical axis goes through (metres).
+    pub cameras: Vec<(String, DVec3, DVec3)>,
+    /// The work-space box as (min corner, max corner), metres.
+    pub work_space: (DVec3, DVec3),
+}
 
 pub(crate) type GeoChart<'a, 'b> =
     ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -161,7 +171,7 @@ fn base_square() -> Rectangle<(i32, i32)> {
 
 pub(crate) fn draw_setup_view(
     chart: &mut GeoChart<'_, '_>,
-    setup: &Setup,
+    setup: &SetupDrawing,
     project: impl Fn(DVec3) -> (f64, f64),
 ) -> Result<(), DrawError> {
     draw_box(chart, setup.work_space, &project)?;

@@ -11,6 +11,9 @@ use crate::config::{Config, Setup};
 use crate::test_protocol::TestCurve;
 use crate::training::Run;
 
+/// A map's file name in a run directory.
+pub const FILE: &str = "map.json";
+
 /// A map and the world it reaches in.
 pub struct Map {
     /// The trained network.
@@ -54,7 +57,7 @@ impl Map {
 pub fn origin(setup: &Setup, seed: u64, trials: u64, trainer: &str) -> Result<Origin, Error> {
     Ok(Origin {
         setup: toml::to_string(&setup.config).map_err(|e| Error::Map {
-            path: PathBuf::from("map.json"),
+            path: PathBuf::from(FILE),
             message: format!("cannot write the setup as TOML: {e}"),
         })?,
         seed,

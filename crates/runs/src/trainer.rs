@@ -137,7 +137,7 @@ pub fn write(
         crate::files::write_learning_curve(w, &run.errors, &run.errors_gross)
     })?;
     let map = trained.map.to_json();
-    streamed(MAP, &|w| w.write_all(map.as_bytes()))?;
+    streamed(maps::FILE, &|w| w.write_all(map.as_bytes()))?;
     if let Some(trace) = &trained.diagnostics {
         streamed(DIAGNOSTICS, &|w| {
             diagnose::write_csv(w, trace.iter().map(|d| (run.seed, d)))
@@ -174,8 +174,6 @@ pub fn write(
 
 /// The per-trial learning curve's file name.
 pub const CURVE: &str = "learning_curve.csv";
-/// The map's file name.
-pub const MAP: &str = "map.json";
 /// The diagnostics' file name.
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The test curve's file name.

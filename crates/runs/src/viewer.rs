@@ -209,7 +209,7 @@ pub fn html(
 /// [`Error::Io`] or [`Error::Map`] when a file is missing or unreadable (a run trained without
 /// `--snapshots` or `--view` has no `snapshots.json`), and as [`html`].
 pub fn of_run_dir(dir: &Path) -> Result<String, Error> {
-    let loaded = crate::maps::load(&dir.join("map.json"), None)?;
+    let loaded = crate::maps::load(&dir.join(crate::maps::FILE), None)?;
     let read = |name: &str| {
         let path = dir.join(name);
         std::fs::read_to_string(&path).map_err(|source| Error::Io {
@@ -223,7 +223,7 @@ pub fn of_run_dir(dir: &Path) -> Result<String, Error> {
         message,
     };
     let path = dir.join(snapshots::FILE);
-    if !path.exists() && dir.join(crate::trainer::MAP).exists() {
+    if !path.exists() && dir.join(crate::maps::FILE).exists() {
         return Err(problem(
             snapshots::FILE,
             format!(
