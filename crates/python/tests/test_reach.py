@@ -83,7 +83,6 @@ def test_array_likes_are_converted(short_map):
     for given in (
         [[0.5, 0.1, 0.1], [0.4, -0.2, 0.15]],
         ((0.5, 0.1, 0.1), (0.4, -0.2, 0.15)),
-        np.array([[0.5, 0.1, 0.1], [0.4, -0.2, 0.15]], dtype=np.float32).astype(np.float64),
     ):
         np.testing.assert_array_equal(short_map.reach(given).final, want.final)
     # float32 and int arrays are converted as np.asarray(t, dtype=np.float64) converts them.
