@@ -13,6 +13,17 @@ pub fn pct(x: f64) -> String {
     }
 }
 
+/// A fraction in percent to three significant digits (`0.000831%`, `4.36%`), `n/a` if not
+/// finite: for errors that span several decades, where [`pct`]'s three decimals would round
+/// the smallest to `0.001%`.
+pub fn pct_sig(x: f64) -> String {
+    if x.is_finite() {
+        format!("{}%", num(100.0 * x))
+    } else {
+        "n/a".into()
+    }
+}
+
 /// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
 pub fn trials(x: f64) -> String {
     if x.is_finite() {

@@ -20,7 +20,7 @@ use crate::Error;
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
-use runs::format::{corrections, num, pct, thousands, trials};
+use runs::format::{corrections, pct_sig as pct, thousands, trials};
 use runs::stats::{Spread, median};
 use runs::test_protocol::{CORRECTIONS, TARGETS};
 
@@ -452,20 +452,21 @@ pub fn report(paper: &Results, robust: &Results) -> Result<String, Error> {
                 .iter()
                 .filter(|&&w| w >= 0.99)
                 .count();
-            let sum = |f: fn(&runs::test_protocol::Errors) -> usize| -> f64 {
-                r.at_checkpoint(END, |c| f(c.at(CORRECTIONS)) as f64)
+            let sum = |f: fn(&runs::test_protocol::Errors) -> usize| -> usize {
+                r.seeds
                     .iter()
+                    .filter_map(|s| s.test.as_ref()?.at(END))
+                    .map(|c| f(c.at(CORRECTIONS)))
                     .sum()
             };
-            let targets = (TARGETS * r.seeds.len()) as f64;
+            let targets = TARGETS * r.seeds.len();
             let _ = writeln!(
                 row,
-                " {} | {near}/{} | {} | {} of {} |",
+                " {} | {near}/{} | {} | {} of {targets} |",
                 pct(worst_p90),
                 r.seeds.len(),
-                num(sum(|e| e.worse_than_gross)),
-                num(sum(|e| e.worse_than_one)),
-                num(targets),
+                sum(|e| e.worse_than_gross),
+                sum(|e| e.worse_than_one),
             );
             s.push_str(&row);
         }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use figures::{Band, CurvePanel};
 use runs::files::write_atomic;
-use runs::format::{band_of, corrections, num, pct, trials as count};
+use runs::format::{band_of, corrections, num, pct_sig as pct, trials as count};
 use runs::stats::Spread;
 use runs::test_protocol::{CORRECTIONS, TARGETS, TestCurve};
 
@@ -339,14 +339,23 @@ fn lowest(rows: &[&Row], f: &dyn Fn(&Row) -> Option<Vec<f64>>, show: fn(f64) -> 
         .collect();
     let best = medians
         .iter()
-        .filter(|(_, m)| !m.is_nan())
-        .min_by(|a, b| a.1.total_cmp(&b.1));
+        .map(|(_, m)| *m)
+        .filter(|m| !m.is_nan())
+        .min_by(f64::total_cmp);
     let all: Vec<String> = medians
         .iter()
         .map(|(l, m)| format!("{l} {}", show(*m)))
         .collect();
     match best {
-        Some((l, _)) => format!("**{l}** ({})", all.join(", ")),
+        Some(b) => {
+            let tied: Vec<&str> = (medians.iter())
+                .filter(|(_, m)| *m == b)
+                .map(|(l, _)| *l)
+                .collect();
+            let who = tied.join("** and **");
+            let tie = if tied.len() > 1 { ", tied" } else { "" };
+            format!("**{who}**{tie} ({})", all.join(", "))
+        }
         None => format!("none measurable ({})", all.join(", ")),
     }
 }
