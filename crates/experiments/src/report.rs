@@ -230,7 +230,7 @@ pub fn render(
         let m = median(&r.errors_at(LATE));
         let _ = writeln!(
             s,
-            "- {}: D = {d} m, L = {l} m; median error at {LATE} = {:.2} mm = {} of L",
+            "- {}: D = {d:.4} m, L = {l:.4} m; median error at {LATE} = {:.2} mm = {} of L",
             r.variant.id,
             1000.0 * d * m,
             pct(m * d / l)
