@@ -108,7 +108,9 @@ class Reaches:
         """(N,) bool: whether the target has warnings."""
     @property
     def status(self) -> list[str]:
-        """Per target: "reached", "target_unseen" (the arm did not move) or "lost"."""
+        """Per target: "reached", "target_unseen" (the arm did not move), "lost"
+        (the cameras lost the end effector) or "out_of_reach" (no posture within the joint
+        limits gets there; the error says how near the arm came)."""
     @property
     def corrections(self) -> npt.NDArray[np.int64]:
         """(N,) int64: the corrections each final posture holds."""

@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use runs::config::{Config, ConfigError, MAX_TRIALS};
 use runs::maps as reach;
-use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions, Status};
+use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions};
 use runs::test_protocol::Plan;
 use runs::trainer::{self, Keep};
 
@@ -600,11 +600,7 @@ impl PyReaches {
                     *cell = if j <= r.corrections { r.errors_m[j] } else { e };
                 }
             }
-            status.push(match r.status {
-                Status::Reached => "reached",
-                Status::TargetUnseen => "target_unseen",
-                Status::Lost => "lost",
-            });
+            status.push(r.status.word());
             warnings.push(r.warnings);
         }
         let flagged: Array1<bool> = warnings.iter().map(|w| !w.is_empty()).collect();

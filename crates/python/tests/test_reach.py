@@ -68,6 +68,10 @@ def test_warnings_outside_the_work_space(short_map):
     assert any("below the table" in w for w in r.warnings[1])
     assert any("outside the work space" in w for w in r.warnings[2])
     assert any("out of the arm's reach" in w for w in r.warnings[2])
+    # The cameras do not see 3 m out; 1.2 m out they see, but the arm cannot get there.
+    assert list(r.status) == ["reached", "reached", "target_unseen"]
+    far = short_map.reach(np.array([1.2, 0.0, 0.3]))
+    assert list(far.status) == ["out_of_reach"] and far.error_m[0] > 0.1
 
 
 def test_an_unconverged_map_warns_on_every_reach(paper):

@@ -75,12 +75,26 @@ pub enum Status {
     TargetUnseen,
     /// The cameras lost the end effector after the gross move: no correction could be made.
     Lost,
+    /// The arm reached for it as its map says, but no posture within the joint limits gets
+    /// there ([`kinematics::Arm::certainly_out_of_reach`]): the error says how near it came.
+    OutOfReach,
 }
 
 impl Status {
-    /// Whether the arm reached for the target.
+    /// Whether the arm reached the target as well as its map can: neither unseen, lost nor out
+    /// of reach.
     pub fn reached(self) -> bool {
         self == Status::Reached
+    }
+
+    /// The status as `vmc reach` and Python write it.
+    pub fn word(self) -> &'static str {
+        match self {
+            Status::Reached => "reached",
+            Status::TargetUnseen => "target_unseen",
+            Status::Lost => "lost",
+            Status::OutOfReach => "out_of_reach",
+        }
     }
 }
 
@@ -228,7 +242,13 @@ pub fn reach(
     let error = errors_m[out.kept()];
     Ok(Reach {
         target,
-        status: if lost { Status::Lost } else { Status::Reached },
+        status: if lost {
+            Status::Lost
+        } else if setup.arm.certainly_out_of_reach(x) {
+            Status::OutOfReach
+        } else {
+            Status::Reached
+        },
         winner: Some(out.winner),
         gross_posture: out.posture(0).to_vec(),
         final_posture: out.final_posture().to_vec(),

@@ -111,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } else if let Some(w) = &mut csv {
             let cell = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
             let mut row: Vec<String> = r.target.iter().map(f64::to_string).collect();
-            row.push(status_word(r.status).into());
+            row.push(r.status.word().into());
             row.push(r.winner.map_or_else(String::new, |s| s.to_string()));
             row.extend([r.error_m, r.error_fraction_of_d, r.gross_error_m].map(cell));
             row.push(r.corrections.to_string());
@@ -144,22 +144,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
 }
 
-fn status_word(s: Status) -> &'static str {
-    match s {
-        Status::Reached => "reached",
-        Status::TargetUnseen => "target_unseen",
-        Status::Lost => "lost",
-    }
-}
-
 /// One reach for a person.
 fn print_reach(r: &reaching::Reach, d: f64) {
     let (Some(winner), Some([x, y, z]), Some(error), Some(gross)) =
         (r.winner, r.final_position, r.error_m, r.gross_error_m)
     else {
-        println!("not reached: {}", status_word(r.status).replace('_', " "));
+        println!("not reached: {}", r.status.word().replace('_', " "));
         return;
     };
+    if r.status == Status::OutOfReach {
+        println!("not reached: out of the arm's reach (the error says how near the arm came)");
+    }
     let angles: Vec<String> = r.final_posture.iter().map(|a| format!("{a:.4}")).collect();
     println!("winner: neuron {winner}");
     println!("posture (rad): [{}]", angles.join(", "));

@@ -224,12 +224,13 @@ fn a_batch_with_an_unseen_target_gives_every_row() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// More corrections help a map, and a target beyond the arm's proven reach is flagged.
+/// More corrections help a map, and a target beyond the arm's proven reach is flagged and not
+/// counted as reached.
 #[test]
 fn corrections_and_the_reach_warning() {
     let dir = common::scratch("reach-corrections");
     let five = train(&dir, "redundant-5dof.toml");
-    let reach = |target: &str, k: &str| {
+    let reach_exiting = |target: &str, k: &str, code: i32| {
         let o = common::vmc_ok_or_message(&[
             "reach",
             "--map",
@@ -240,16 +241,24 @@ fn corrections_and_the_reach_warning() {
             k,
             "--json",
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
+    let reach = |target: &str, k: &str| reach_exiting(target, k, 0);
     let none = reach("0.5,0.1,0.1", "0");
     assert_eq!(none["corrections"], 0);
     assert_eq!(none["final_posture"], none["gross_posture"]);
     let three = reach("0.5,0.1,0.1", "3");
     assert!(three["error_m"].as_f64() <= none["error_m"].as_f64());
     // The paper's arm reaches 0.9 m from its shoulder at (0, 0, 0.3): 1.2 m away is beyond.
-    let far = reach("1.2,0.0,0.3", "1");
+    let far = reach_exiting("1.2,0.0,0.3", "1", 3);
+    assert_eq!(far["status"], "out_of_reach", "{far}");
+    assert!(far["error_m"].as_f64().unwrap() > 0.1, "{far}");
     assert!(
         far["warnings"]
             .to_string()
@@ -257,6 +266,7 @@ fn corrections_and_the_reach_warning() {
         "{far}"
     );
     let near = reach("0.6,0.0,0.1", "1");
+    assert_eq!(near["status"], "reached");
     assert!(
         !near["warnings"]
             .to_string()
