@@ -1,9 +1,9 @@
 //! A model-based reference that knows the arm's kinematics: damped-least-squares inverse
 //! kinematics and resolved-rate path tracking.
 //!
-//! It exists to compare the learner against (the pseudo-inverse row of SPEC §4's posture path)
-//! and to build test fixtures. **The learner never uses it**: the paper's network learns without
-//! any model of the arm.
+//! It exists to compare the learner against (the pseudo-inverse row of the posture-path
+//! measure, `docs/method.md`) and to build test fixtures. **The learner never uses it**: the
+//! paper's network learns without any model of the arm.
 
 use glam::{DMat3, DVec3};
 

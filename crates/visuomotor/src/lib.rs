@@ -2,7 +2,7 @@
 //!
 //! A Kohonen map of neurons `s` (the paper's 7 x 12 x 4 lattice) each holding a point `w_s` of
 //! the 4-D retinal input space, a posture `theta_s` and a Jacobian estimate `A_s` (n x 4). A
-//! trial (the paper, section 2; the spec, §1):
+//! trial (the paper, section 2; `docs/method.md`, "The trial"):
 //!
 //! 1. the cameras see the target at `u`; the winner is `s = argmin_r |u - w_r|`;
 //! 2. **gross move** to `theta_s`, seen at `v_i`;
@@ -11,7 +11,7 @@
 //!    [`equations::jacobian_update`]);
 //! 5. **eq. (4)** `A_r += eps' h'_rs (A* - A_r)` ([`equations::step_toward`]), first for the
 //!    winner, whose new `A_s` **eq. (5)** needs: `theta* = theta_s + A_s_new (w_s - v_i)`
-//!    ([`equations::posture_error`], [`equations::posture_target`]; [`Eq5Reading`]: the spec's
+//!    ([`equations::posture_error`], [`equations::posture_target`]; [`Eq5Reading`]: our
 //!    reading of the misprinted equation, the printed one, and a third);
 //! 6. **eq. (4)** for every neuron (with [`LearningParams::share_a`]; else only the winner's
 //!    step above), **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`

@@ -299,7 +299,7 @@ impl<T: Topology> Network<T> {
         })
     }
 
-    /// The paper's initialisation (spec §2): `w_s` the images of targets drawn uniformly from the
+    /// The paper's initialisation (`docs/method.md`): `w_s` the images of targets drawn uniformly from the
     /// work space, `theta_s` random convex postures, `A_s` uniform in `[-a, a]` with
     /// `a = params.a_init_scale` (never zero: with `A = 0` nothing is ever learnt).
     ///
@@ -431,7 +431,7 @@ impl<T: Topology> Network<T> {
         s
     }
 
-    /// Lattice smoothness (spec §4): the mean `|theta_r - theta_r'|` over adjacent neurons.
+    /// Lattice smoothness (`docs/method.md`, "Measures"): the mean `|theta_r - theta_r'|` over adjacent neurons.
     pub fn lattice_smoothness(&self) -> f64 {
         let pairs = self.topology.adjacent_pairs();
         if pairs.is_empty() {
@@ -593,7 +593,7 @@ impl<T: Topology> Network<T> {
         self.fine_move(arm, eyes, rec)
     }
 
-    /// One learning trial (spec §1): see the target, gross and fine move (eq. 1), then eq. (3),
+    /// One learning trial (`docs/method.md`, "The trial"): see the target, gross and fine move (eq. 1), then eq. (3),
     /// eq. (4), eq. (5), eq. (6) and the Kohonen step `w_r += eps h_rs (u - w_r)`.
     ///
     /// `rec` is filled as far as the trial got (its buffers are reused: no allocation once warm).
