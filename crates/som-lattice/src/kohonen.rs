@@ -259,6 +259,44 @@ impl<const D: usize> Aabb<D> {
     }
 }
 
+/// Writes the weights `ws` (at most [`BLOCK`]) into `block` and returns their box. Padding lanes
+/// (of the last block) are NaN: their distance is NaN, never preferred, and no box includes them.
+#[inline]
+fn fill_block<const D: usize>(block: &mut [[f64; BLOCK]; D], ws: &[[f64; D]]) -> Aabb<D> {
+    if let Ok(ws) = <&[[f64; D]; BLOCK]>::try_from(ws) {
+        // A whole block: two nodes at a time, each coordinate's pair of lanes written and
+        // folded into two running lanes of the box (so that it all stays in vector registers).
+        let mut lo = [[f64::INFINITY; 2]; D];
+        let mut hi = [[f64::NEG_INFINITY; 2]; D];
+        for (j, pair) in ws.chunks_exact(2).enumerate() {
+            for k in 0..D {
+                for i in 0..2 {
+                    let x = pair[i][k];
+                    block[k][2 * j + i] = x;
+                    lo[k][i] = lesser(x, lo[k][i]);
+                    hi[k][i] = greater(x, hi[k][i]);
+                }
+            }
+        }
+        return Aabb {
+            lo: std::array::from_fn(|k| lesser(lo[k][0], lo[k][1])),
+            hi: std::array::from_fn(|k| greater(hi[k][0], hi[k][1])),
+            changes: 0,
+        };
+    }
+    let mut bx = Aabb::EMPTY;
+    for (j, w) in ws.iter().enumerate() {
+        for k in 0..D {
+            block[k][j] = w[k];
+        }
+        bx.widen(w);
+    }
+    for lanes in block.iter_mut() {
+        lanes[ws.len()..].fill(f64::NAN);
+    }
+    bx
+}
+
 impl<const D: usize> WinnerIndex<D> {
     /// The index of `weights`.
     pub fn new(weights: &[[f64; D]]) -> Self {
@@ -275,25 +313,45 @@ impl<const D: usize> WinnerIndex<D> {
         self.len = weights.len();
         self.boxes.clear();
         for (block, ws) in self.blocks.iter_mut().zip(weights.chunks(BLOCK)) {
-            let mut bx = Aabb::EMPTY;
-            for (j, w) in ws.iter().enumerate() {
-                for k in 0..D {
-                    block[k][j] = w[k];
-                }
-                bx.widen(w);
-            }
-            // Padding lanes (of the last block) are NaN: their distance is NaN, never preferred,
-            // and no box includes them.
-            for lanes in block.iter_mut() {
-                lanes[ws.len()..].fill(f64::NAN);
-            }
-            self.boxes.push(bx);
+            self.boxes.push(fill_block(block, ws));
         }
         // Up to one chunk of blocks the search is faster without the first level.
         self.supers.clear();
         if nb > FLAT {
             self.supers
                 .extend(self.boxes.chunks(SUPER).map(Aabb::union));
+        }
+    }
+
+    /// Nodes per block: node `r` is in block `r / BLOCK` ([`WinnerIndex::refill_blocks`]).
+    pub const BLOCK: usize = BLOCK;
+
+    /// Sets the weights of the nodes of blocks `blocks` (nodes `BLOCK * blocks.start ..`, up to
+    /// `weights.len()`) from `weights`, the same weights as [`WinnerIndex::refill`] was given but
+    /// for those nodes; their boxes are made tight again. After many changes to a block this is
+    /// cheaper than [`WinnerIndex::set`] node by node.
+    ///
+    /// # Panics
+    /// If `weights.len() != self.len()` or a block is out of range.
+    pub fn refill_blocks(&mut self, weights: &[[f64; D]], blocks: std::ops::Range<usize>) {
+        assert_eq!(
+            weights.len(),
+            self.len,
+            "WinnerIndex::refill_blocks: weights"
+        );
+        let ws = weights.chunks(BLOCK).skip(blocks.start);
+        for ((block, bx), ws) in self.blocks[blocks.clone()]
+            .iter_mut()
+            .zip(&mut self.boxes[blocks.clone()])
+            .zip(ws)
+        {
+            *bx = fill_block(block, ws);
+        }
+        if !self.supers.is_empty() {
+            for b in blocks {
+                let sup = &mut self.supers[b / SUPER];
+                *sup = Aabb::union(&[*sup, self.boxes[b]]);
+            }
         }
     }
 
@@ -314,6 +372,8 @@ impl<const D: usize> WinnerIndex<D> {
     #[inline(always)]
     pub fn set(&mut self, r: usize, w: &[f64; D]) {
         assert!(r < self.len, "WinnerIndex::set: node {r} of {}", self.len);
+        // Local copies: known apart from the stores, so the box is widened in vectors.
+        let w = *w;
         let (b, j) = (r / BLOCK, r % BLOCK);
         let block = &mut self.blocks[b];
         for k in 0..D {
@@ -322,9 +382,11 @@ impl<const D: usize> WinnerIndex<D> {
         let bx = &mut self.boxes[b];
         bx.changes += 1;
         if bx.changes < REBOX {
-            bx.widen(w);
+            let mut wider = *bx;
+            wider.widen(&w);
+            *bx = wider;
             if let Some(sup) = self.supers.get_mut(b / SUPER) {
-                sup.widen(w);
+                sup.widen(&w);
             }
         } else {
             // Tight again: a weight that moved away from a face no longer holds it out.
@@ -639,14 +701,22 @@ mod tests {
                     assert_eq!(index.winner(&u), winner(&w, &u), "tie, round {round}");
                     assert_eq!(index.winner(&u), s.min(r), "tie, round {round}");
                 }
-                // The Kohonen step on a run of nodes around the winner.
+                // The Kohonen step on a run of nodes around the winner, the index kept in step
+                // node by node or (every other round) by refilling the blocks that hold them.
                 let eps = rng.random_range(0.0..0.5);
                 let first = s.saturating_sub(6);
+                let by_blocks = round % 2 == 1;
                 for (r, wr) in w.iter_mut().enumerate().take(s + 6).skip(first) {
                     for (x, &uk) in wr.iter_mut().zip(&u) {
                         *x += eps * (uk - *x);
                     }
-                    index.set(r, wr);
+                    if !by_blocks {
+                        index.set(r, wr);
+                    }
+                }
+                if by_blocks {
+                    let b = WinnerIndex::<4>::BLOCK;
+                    index.refill_blocks(&w, first / b..(s + 6).min(n).div_ceil(b));
                 }
             }
         }

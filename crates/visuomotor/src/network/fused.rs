@@ -67,6 +67,28 @@ fn min_abs(ys: &[f64]) -> f64 {
     if m[0] < m[1] { m[0] } else { m[1] }
 }
 
+/// Lowers `lanes[k]` to `|y|` for every `y` of `ys` at `k` modulo 4: element by element, the form
+/// of `minpd` on two pairs of lanes, so that a run of neurons folds into four running minima
+/// without a reduction per neuron ([`least_lane`] at the end).
+#[inline(always)]
+fn fold_abs(lanes: &mut [f64; 4], ys: &[f64]) {
+    let (quads, rest) = ys.as_chunks::<4>();
+    for q in quads {
+        for k in 0..4 {
+            lanes[k] = lesser(q[k].abs(), lanes[k]);
+        }
+    }
+    for (lane, y) in lanes.iter_mut().zip(rest) {
+        *lane = lesser(y.abs(), *lane);
+    }
+}
+
+/// The least of four lanes ([`fold_abs`]).
+#[inline(always)]
+fn least_lane(lanes: &[f64; 4]) -> f64 {
+    lesser(lesser(lanes[0], lanes[2]), lesser(lanes[1], lanes[3]))
+}
+
 /// `a < b ? a : b` (the form of `minsd`).
 #[inline(always)]
 fn lesser(a: f64, b: f64) -> f64 {
@@ -311,14 +333,25 @@ impl Floor {
 }
 
 /// The per-trial state of the box pass that outlives a trial: the per-axis factor tables (per
-/// `sigma`), the floors, the last axis's factors along the box.
+/// `sigma`), the floors, and the buffers of [`LatticeBox::runs`].
 #[derive(Clone, Debug, Default)]
 pub(super) struct BoxScratch {
     pub(super) gauss_w: som_lattice::AxisGauss,
     pub(super) gauss_out: som_lattice::AxisGauss,
     pub(super) floor_w: Floor,
     pub(super) floor_out: Floor,
-    row: Vec<f64>,
+    inner: Vec<f64>,
+    runs: Vec<Run>,
+}
+
+/// Neurons `r .. r + len` of the lattice, neuron `r + i` with `h_rs = inner[at + i] * outer`
+/// ([`LatticeBox::runs`]).
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    r: usize,
+    at: usize,
+    len: usize,
+    outer: f64,
 }
 
 /// A box of the lattice around the winner, `lo[a] ..= hi[a]` on every axis `a`.
@@ -328,6 +361,7 @@ struct LatticeBox {
     s: [usize; MAX_DIMS],
     lo: [usize; MAX_DIMS],
     hi: [usize; MAX_DIMS],
+    shape: [usize; MAX_DIMS],
     strides: [usize; MAX_DIMS],
 }
 
@@ -340,6 +374,7 @@ impl LatticeBox {
             s: *s,
             lo: [0; MAX_DIMS],
             hi: [0; MAX_DIMS],
+            shape: [1; MAX_DIMS],
             strides: [0; MAX_DIMS],
         };
         let axes = s
@@ -350,6 +385,7 @@ impl LatticeBox {
         for (a, ((&sa, &side), &stride)) in axes {
             b.lo[a] = sa.saturating_sub(reach);
             b.hi[a] = (sa + reach).min(side - 1);
+            b.shape[a] = side;
             b.strides[a] = stride;
         }
         b
@@ -360,82 +396,285 @@ impl LatticeBox {
         self.lo[..self.dims] == self.hi[..self.dims]
     }
 
-    /// Calls `f(r, g_last, outer)` for every run of the box along the last axis: `r` its first
-    /// neuron, `g_last` the last axis's factors along the run (the same in every run, kept in
-    /// `row`), `outer` the other axes' factors, last but one first, then 1s (`L >= dims - 1`);
-    /// neuron `r + i` has [`h_of`]`(g_last[i], outer)`.
-    #[inline(always)]
-    fn runs<const L: usize>(
-        &self,
-        g: &[f64],
-        row: &mut Vec<f64>,
-        mut f: impl FnMut(usize, &[f64], &[f64; L]),
-    ) {
-        let last = self.dims - 1;
-        assert!(last <= L, "{L} factors for {} axes", self.dims);
-        let (lo_l, hi_l) = (self.lo[last], self.hi[last]);
-        row.clear();
-        for c in lo_l..hi_l + 1 {
-            row.push(g[c.abs_diff(self.s[last])]);
+    /// The box's side along axis `a`.
+    fn side(&self, a: usize) -> usize {
+        self.hi[a] + 1 - self.lo[a]
+    }
+
+    /// The number of neurons in the box.
+    fn volume(&self) -> usize {
+        (0..self.dims).map(|a| self.side(a)).product()
+    }
+
+    /// The box as runs of neurons in increasing order (into `runs`, with their factors in
+    /// `inner`): neuron `r + i` of a run has `h_rs = inner[at + i] * outer`, the product of
+    /// [`som_lattice::Lattice::neighbourhood_into`] in its order, `g(d_0) * (g(d_1) * (.. *
+    /// g(d_last)))`, so the same bits: `inner` holds the products over axes `1..` of the box,
+    /// built from the last axis backwards as there, and `outer = g(d_0)`; on a lattice of one
+    /// axis `inner` holds its factors and `outer = 1` (an exact product).
+    ///
+    /// A run is a row of the box along the last axis; with `merge`, where the rows of one `c_0`
+    /// lie next to each other (every axis after the second whole), one run per `c_0`. Rows whose
+    /// every `h` is below `skip` are left out (the greatest is where `c_last = s_last`: the
+    /// product is monotone in each factor, and `g(0) = 1`).
+    fn runs(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64, merge: bool) {
+        if self.dims == 3 {
+            self.runs3(g, inner, runs, skip, merge);
+        } else {
+            self.runs_any(g, inner, runs, skip, merge);
         }
-        if L == 2 && self.dims == 3 {
-            // The paper's lattice: two plain loops.
-            let mut outer = [1.0; L];
-            for c0 in self.lo[0]..=self.hi[0] {
-                outer[1] = g[c0.abs_diff(self.s[0])];
-                for c1 in self.lo[1]..=self.hi[1] {
-                    outer[0] = g[c1.abs_diff(self.s[1])];
-                    f(
-                        c0 * self.strides[0] + c1 * self.strides[1] + lo_l,
-                        row,
-                        &outer,
-                    );
+    }
+
+    /// [`LatticeBox::runs`] on the paper's three axes, in plain loops.
+    fn runs3(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64, merge: bool) {
+        let factor = |a: usize, c: usize| g[c.abs_diff(self.s[a])];
+        let (lo, hi) = (&self.lo, &self.hi);
+        let len = self.side(2);
+        inner.resize(self.side(1) * len, 0.0);
+        let (first, rest) = inner.split_at_mut(len);
+        // The last axis's factors along the box, `g(s - lo) .. g(1)` then `g(0) .. g(hi - s)`.
+        let below = self.s[2] - lo[2];
+        for (x, &gd) in first[..below].iter_mut().rev().zip(&g[1..=below]) {
+            *x = gd;
+        }
+        first[below..].copy_from_slice(&g[..len - below]);
+        for (row, c1) in rest.chunks_exact_mut(len).zip(lo[1] + 1..) {
+            let g1 = factor(1, c1);
+            for (x, &g2) in row.iter_mut().zip(first.iter()) {
+                *x = g1 * g2;
+            }
+        }
+        let g1 = factor(1, lo[1]);
+        for x in first {
+            *x *= g1;
+        }
+        runs.clear();
+        let peak = self.s[2] - lo[2];
+        let whole = lo[2] == 0 && hi[2] + 1 == self.shape[2];
+        for c0 in lo[0]..=hi[0] {
+            let outer = factor(0, c0);
+            let base = c0 * self.strides[0] + lo[2];
+            if merge && whole {
+                runs.push(Run {
+                    r: base + lo[1] * self.strides[1],
+                    at: 0,
+                    len: inner.len(),
+                    outer,
+                });
+                continue;
+            }
+            for (k, c1) in (lo[1]..=hi[1]).enumerate() {
+                let at = k * len;
+                if inner[at + peak] * outer >= skip {
+                    let r = base + c1 * self.strides[1];
+                    runs.push(Run { r, at, len, outer });
                 }
             }
+        }
+    }
+
+    /// [`LatticeBox::runs`] on any number of axes.
+    fn runs_any(
+        &self,
+        g: &[f64],
+        inner: &mut Vec<f64>,
+        runs: &mut Vec<Run>,
+        skip: f64,
+        merge: bool,
+    ) {
+        let (dims, last) = (self.dims, self.dims - 1);
+        let factor = |a: usize, c: usize| g[c.abs_diff(self.s[a])];
+        let len = self.side(last);
+        let count: usize = (1.min(last)..dims).map(|a| self.side(a)).product();
+        inner.resize(count, 0.0);
+        for (x, c) in inner[..len].iter_mut().zip(self.lo[last]..) {
+            *x = factor(last, c);
+        }
+        // Each axis before the last scales copies of the block of the axes after it, the copy
+        // for its lowest coordinate in place (`g_a * p`: the same bits as `p * g_a`).
+        let mut block = len;
+        for a in (1..last).rev() {
+            let (head, tail) = inner.split_at_mut(block);
+            for (k, dst) in tail[..block * (self.side(a) - 1)]
+                .chunks_exact_mut(block)
+                .enumerate()
+            {
+                let ga = factor(a, self.lo[a] + k + 1);
+                for (d, &p) in dst.iter_mut().zip(head.iter()) {
+                    *d = ga * p;
+                }
+            }
+            let ga = factor(a, self.lo[a]);
+            for p in head.iter_mut() {
+                *p *= ga;
+            }
+            block *= self.side(a);
+        }
+        runs.clear();
+        if dims == 1 {
+            runs.push(Run {
+                r: self.lo[0],
+                at: 0,
+                len,
+                outer: 1.0,
+            });
             return;
         }
-        let mut c = self.lo;
-        let mut base: usize = (0..self.dims).map(|a| c[a] * self.strides[a]).sum();
-        // outer[last - 1 - a] = g(|c_a - s_a|), in the order the factors multiply.
-        let mut outer = [1.0; L];
-        for a in 0..last {
-            outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
-        }
-        loop {
-            f(base, row, &outer);
-            // The next run: the odometer over the axes before the last.
-            let mut a = last;
-            loop {
-                if a == 0 {
-                    return;
+        let peak = self.s[last] - self.lo[last];
+        let whole = (2..dims).all(|a| self.lo[a] == 0 && self.hi[a] + 1 == self.shape[a]);
+        for c0 in self.lo[0]..=self.hi[0] {
+            let outer = factor(0, c0);
+            let base = c0 * self.strides[0];
+            if merge && whole {
+                let r = base + self.lo[1] * self.strides[1];
+                runs.push(Run {
+                    r,
+                    at: 0,
+                    len: count,
+                    outer,
+                });
+                continue;
+            }
+            // The rows of the inner box: an odometer over axes 1 .. last - 1.
+            let mut c = self.lo;
+            let mut r = base + (1..dims).map(|a| c[a] * self.strides[a]).sum::<usize>();
+            for at in (0..count).step_by(len) {
+                if inner[at + peak] * outer >= skip {
+                    runs.push(Run { r, at, len, outer });
                 }
-                a -= 1;
-                if c[a] < self.hi[a] {
-                    c[a] += 1;
-                    base += self.strides[a];
-                    outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
-                    break;
+                let mut a = last;
+                while a > 1 {
+                    a -= 1;
+                    if c[a] < self.hi[a] {
+                        c[a] += 1;
+                        r += self.strides[a];
+                        break;
+                    }
+                    r -= (c[a] - self.lo[a]) * self.strides[a];
+                    c[a] = self.lo[a];
                 }
-                base -= (c[a] - self.lo[a]) * self.strides[a];
-                c[a] = self.lo[a];
-                outer[last - 1 - a] = g[c[a].abs_diff(self.s[a])];
             }
         }
     }
 }
 
-/// `h_rs = g(d_0) * (g(d_1) * (.. * g(d_last)))`, the product of
-/// [`som_lattice::Lattice::neighbourhood_into`] in its order (so the same bits), from the last
-/// axis's factor and the others', last but one first ([`LatticeBox::runs`]; a padding 1 changes
-/// no bit).
+/// Eqs. (4) and (6) on the neurons of `runs` (factors in `inner`); the least `|y|` they leave
+/// when `FLOOR` (else `+inf`).
 #[inline(always)]
-fn h_of<const L: usize>(g_last: f64, outer: &[f64; L]) -> f64 {
-    // g_a * h: the same bits as h * g_a (commutative).
-    outer.iter().fold(g_last, |h, &ga| h * ga)
+fn outputs_runs<const N: usize, const M: usize, const TRUNC: bool, const FLOOR: bool>(
+    (a, theta): (&mut [[f64; M]], &mut [[f64; N]]),
+    (runs, inner): (&[Run], &[f64]),
+    stars: (Option<&[f64; M]>, Option<&[f64; N]>),
+    rates: (f64, f64),
+) -> f64 {
+    let zero_a = [0.0; M];
+    let zero_t = [0.0; N];
+    let ab = (a, theta);
+    match stars {
+        (Some(sa), Some(st)) => {
+            outputs_rows::<N, M, TRUNC, FLOOR, true, true>(ab, (runs, inner), (sa, st), rates)
+        }
+        (Some(sa), None) => {
+            outputs_rows::<N, M, TRUNC, FLOOR, true, false>(ab, (runs, inner), (sa, &zero_t), rates)
+        }
+        (None, Some(st)) => {
+            outputs_rows::<N, M, TRUNC, FLOOR, false, true>(ab, (runs, inner), (&zero_a, st), rates)
+        }
+        (None, None) => f64::INFINITY,
+    }
 }
 
-/// Factors per neuron of a lattice of any axis count up to [`MAX_DIMS`].
-const ANY: usize = MAX_DIMS - 1;
+/// [`outputs_runs`] with `A*` (if `HA`) and `theta*` (if `HT`). Not inlined: as a function of
+/// its own the rows and the targets are known apart, so each neuron's rows vectorise.
+#[inline(never)]
+fn outputs_rows<
+    const N: usize,
+    const M: usize,
+    const TRUNC: bool,
+    const FLOOR: bool,
+    const HA: bool,
+    const HT: bool,
+>(
+    (a, theta): (&mut [[f64; M]], &mut [[f64; N]]),
+    (runs, inner): (&[Run], &[f64]),
+    (a_star, t_star): (&[f64; M], &[f64; N]),
+    (eps_out, cut): (f64, f64),
+) -> f64 {
+    let mut lanes = [f64::INFINITY; 4];
+    for run in runs {
+        let rows = a[run.r..run.r + run.len]
+            .iter_mut()
+            .zip(&mut theta[run.r..run.r + run.len])
+            .zip(&inner[run.at..run.at + run.len]);
+        for ((ar, tr), &p) in rows {
+            let h = p * run.outer;
+            if TRUNC && h < cut {
+                continue;
+            }
+            if h.is_nan() {
+                // Never (the factors are finite), but a loop with this exit is one the loop
+                // vectoriser leaves alone: across neurons it would gather and scatter, where
+                // each neuron's rows vectorise on their own (6 instructions a pair of numbers).
+                break;
+            }
+            let g = eps_out * h;
+            if HA {
+                equations::step_toward(ar, a_star, g);
+            }
+            if HT {
+                equations::step_toward(tr, t_star, g);
+            }
+            if FLOOR && HA {
+                fold_abs(&mut lanes, ar);
+            }
+            if FLOOR && HT {
+                fold_abs(&mut lanes, tr);
+            }
+        }
+    }
+    least_lane(&lanes)
+}
+
+/// The Kohonen step on the neurons of `run` (factors in `inner`); the least `|w|` they leave
+/// when `FLOOR` (else `+inf`). With `winners`, each neuron updated is set there.
+#[inline(always)]
+fn kohonen_rows<const TRUNC: bool, const FLOOR: bool>(
+    w: &mut [[f64; 4]],
+    (run, inner): (&Run, &[f64]),
+    (u, eps, cut): (&[f64; 4], f64, f64),
+    mut winners: Option<&mut som_lattice::WinnerIndex<4>>,
+) -> f64 {
+    let mut w_min = f64::INFINITY;
+    let rows = w[run.r..run.r + run.len]
+        .iter_mut()
+        .zip(&inner[run.at..run.at + run.len]);
+    for (i, (wr, &p)) in rows.enumerate() {
+        let h = p * run.outer;
+        if TRUNC && h < cut {
+            continue;
+        }
+        equations::kohonen_move(wr, u, eps * h);
+        if FLOOR {
+            w_min = lesser(min_abs4(wr), w_min);
+        }
+        if let Some(winners) = &mut winners {
+            winners.set(run.r + i, wr);
+        }
+    }
+    w_min
+}
+
+/// What the pass does to one quantity (`w`, or `A` and `theta`) beyond the winner's box.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    /// The threshold that bounds the box: outside it every `h` is below this.
+    thr: f64,
+    /// Neurons with `h` below this are skipped: their update provably changes no bit, or the
+    /// cutoff drops it (0: none, in a wide neighbourhood).
+    skip: f64,
+    /// Whether the floor is kept: then every neuron updated lowers it.
+    floor: bool,
+}
 
 /// What the box pass needs of a trial: [`Pass`]'s operands, without `h` (the pass computes it in
 /// the box), and the lattice and winner.
@@ -448,34 +687,58 @@ pub(super) struct BoxPass<'a> {
     pub(super) trial: u64,
 }
 
+/// Boxes of at most this many neurons keep the winner index in step neuron by neuron
+/// ([`som_lattice::WinnerIndex::set`]); larger ones refill its blocks.
+const SET_MAX: usize = 32;
+
 impl BoxPass<'_> {
-    /// The threshold of one quantity's box: outside the box every `h < thr`, and then every
-    /// update there provably changes no bit ([`Pass::still`] with the floor, which bounds every
-    /// neuron's `min |y|`) or is skipped by the cutoff `cut`. `None`: no box proof (the floor is
-    /// below `Y_MIN`); then [`Pass`] decides neuron by neuron.
+    /// The bound of one quantity's box: outside the box every `h < thr`, and then every update
+    /// there provably changes no bit ([`Pass::still`] with the floor, which bounds every neuron's
+    /// `min |y|`) or is skipped by the cutoff `cut`; or the neighbourhood is wide, every factor
+    /// at least [`TINY`], and the box is the lattice. `None`: no box proof (the floor is below
+    /// `Y_MIN`); then [`Pass`] decides neuron by neuron.
     fn threshold(
         gauss: &mut som_lattice::AxisGauss,
         floor: &mut Floor,
         max_d: usize,
         (cut, scale, t): (f64, f64, u64),
         all: &[&[f64]],
-    ) -> Option<f64> {
+    ) -> Option<Bound> {
         if cut >= TINY {
             // Every still-provable h is below the cutoff anyway.
             floor.forget();
-            return Some(cut.min(0.5));
+            let thr = cut.min(0.5);
+            return Some(Bound {
+                thr,
+                skip: cut,
+                floor: false,
+            });
         }
         if gauss.reach(TINY, max_d) == max_d {
-            // A wide neighbourhood: the box is the whole lattice whatever the floor.
+            // A wide neighbourhood: the box is the whole lattice whatever the floor, and every
+            // neuron but those below the cutoff is updated.
             floor.forget();
-            return Some(TINY);
+            return Some(Bound {
+                thr: TINY,
+                skip: cut,
+                floor: false,
+            });
         }
         let y_min = floor.get(t, all);
         if y_min < Y_MIN {
             // No proof that far-tail updates are still: only the cutoff (if any) bounds the box.
-            return (cut > 0.0).then_some(cut);
+            return (cut > 0.0).then_some(Bound {
+                thr: cut,
+                skip: cut,
+                floor: true,
+            });
         }
-        Some(TINY.min(y_min * scale).max(cut))
+        let thr = TINY.min(y_min * scale).max(cut);
+        Some(Bound {
+            thr,
+            skip: thr,
+            floor: true,
+        })
     }
 
     /// Runs the pass; `false` if it did not (no box proof, or products that could leave the
@@ -504,7 +767,7 @@ impl BoxPass<'_> {
         let outputs = p.a_star.is_some() || p.theta_star.is_some();
         bs.gauss_w.set_sigma(self.sigma);
         bs.gauss_out.set_sigma(self.sigma_out);
-        let thr_out = if outputs {
+        let bound_out = if outputs {
             let all: [&[f64]; 2] = [a, theta];
             Self::threshold(
                 &mut bs.gauss_out,
@@ -514,101 +777,96 @@ impl BoxPass<'_> {
                 &all,
             )
         } else {
-            Some(0.5)
+            Some(Bound {
+                thr: 0.5,
+                skip: 0.5,
+                floor: true,
+            })
         };
-        let thr_w = Self::threshold(
+        let bound_w = Self::threshold(
             &mut bs.gauss_w,
             &mut bs.floor_w,
             max_d,
             (p.cut, w_scale, self.trial),
             &[w.as_flattened()],
         );
-        let (Some(thr_out), Some(thr_w)) = (thr_out, thr_w) else {
+        let (Some(bound_out), Some(bound_w)) = (bound_out, bound_w) else {
             bs.floor_w.forget();
             bs.floor_out.forget();
             return false;
         };
-        if !(normal_products(thr_out, dims) && normal_products(thr_w, dims)) {
+        if !(normal_products(bound_out.thr, dims) && normal_products(bound_w.thr, dims)) {
             bs.floor_w.forget();
             bs.floor_out.forget();
             return false;
         }
         let trunc = p.cut > 0.0 || p.cut_out > 0.0;
-        let (reach_out, reach_w) = (
-            bs.gauss_out.reach(thr_out, max_d),
-            bs.gauss_w.reach(thr_w, max_d),
-        );
-        if (reach_out == max_d || !outputs) && reach_w == max_d {
-            // Both boxes are the whole lattice (a wide neighbourhood, early in training): the
-            // pass over every neuron, one neuron's three updates at a time, does the same with
-            // less overhead per neuron than the runs of the box (the last axis is short).
-            bs.floor_w.forget();
-            bs.floor_out.forget();
-            return false;
-        }
         if outputs {
-            let reach = reach_out;
+            let reach = bs.gauss_out.reach(bound_out.thr, max_d);
             let bx = LatticeBox::new(self.lattice, &s, reach);
             match (n, trunc) {
-                (3, false) => self.outputs::<3, 12, false>(bs, &bx, a, theta),
-                (5, false) => self.outputs::<5, 20, false>(bs, &bx, a, theta),
-                (7, false) => self.outputs::<7, 28, false>(bs, &bx, a, theta),
-                (3, true) => self.outputs::<3, 12, true>(bs, &bx, a, theta),
-                (5, true) => self.outputs::<5, 20, true>(bs, &bx, a, theta),
-                (7, true) => self.outputs::<7, 28, true>(bs, &bx, a, theta),
-                (_, false) => self.outputs_dyn::<false>(bs, &bx, n, a, theta),
-                (_, true) => self.outputs_dyn::<true>(bs, &bx, n, a, theta),
+                (3, false) => self.outputs::<3, 12, false>(bs, &bx, bound_out, a, theta),
+                (5, false) => self.outputs::<5, 20, false>(bs, &bx, bound_out, a, theta),
+                (7, false) => self.outputs::<7, 28, false>(bs, &bx, bound_out, a, theta),
+                (3, true) => self.outputs::<3, 12, true>(bs, &bx, bound_out, a, theta),
+                (5, true) => self.outputs::<5, 20, true>(bs, &bx, bound_out, a, theta),
+                (7, true) => self.outputs::<7, 28, true>(bs, &bx, bound_out, a, theta),
+                (_, false) => self.outputs_dyn::<false>(bs, &bx, bound_out, n, a, theta),
+                (_, true) => self.outputs_dyn::<true>(bs, &bx, bound_out, n, a, theta),
             }
         }
-        let bx = LatticeBox::new(self.lattice, &s, reach_w);
-        if trunc {
-            self.kohonen::<true>(bs, &bx, w, winners);
-        } else {
-            self.kohonen::<false>(bs, &bx, w, winners);
+        let bx = LatticeBox::new(self.lattice, &s, bs.gauss_w.reach(bound_w.thr, max_d));
+        match (trunc, bound_w.floor) {
+            (false, false) => self.kohonen::<false, false>(bs, &bx, bound_w, w, winners),
+            (false, true) => self.kohonen::<false, true>(bs, &bx, bound_w, w, winners),
+            (true, false) => self.kohonen::<true, false>(bs, &bx, bound_w, w, winners),
+            (true, true) => self.kohonen::<true, true>(bs, &bx, bound_w, w, winners),
         }
         true
     }
 
-    /// The Kohonen step on the box.
-    fn kohonen<const TRUNC: bool>(
+    /// The Kohonen step on the box; `FLOOR`: lowering the floor by every neuron updated.
+    fn kohonen<const TRUNC: bool, const FLOOR: bool>(
         &self,
         bs: &mut BoxScratch,
         bx: &LatticeBox,
-        w: &mut [[f64; 4]],
-        winners: &mut som_lattice::WinnerIndex<4>,
-    ) {
-        // The paper's three axes unrolled; any other count with padding factors.
-        if bx.dims == 3 {
-            self.kohonen_l::<TRUNC, 2>(bs, bx, w, winners);
-        } else {
-            self.kohonen_l::<TRUNC, ANY>(bs, bx, w, winners);
-        }
-    }
-
-    /// [`BoxPass::kohonen`] with `L` factors per neuron.
-    fn kohonen_l<const TRUNC: bool, const L: usize>(
-        &self,
-        bs: &mut BoxScratch,
-        bx: &LatticeBox,
+        bound: Bound,
         w: &mut [[f64; 4]],
         winners: &mut som_lattice::WinnerIndex<4>,
     ) {
         let p = &self.pass;
-        let (u, eps, cut) = (*p.u, p.eps, p.cut);
+        let u = *p.u;
+        let step = (&u, p.eps, p.cut);
+        let g = bs.gauss_w.values();
+        let set = bx.volume() <= SET_MAX;
+        bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip, !FLOOR && !set);
         let mut w_min = f64::INFINITY;
-        bx.runs::<L>(bs.gauss_w.values(), &mut bs.row, |r, g_last, outer| {
-            let run = &mut w[r..r + g_last.len()];
-            for (i, (wr, &gl)) in run.iter_mut().zip(g_last).enumerate() {
-                let h = h_of(gl, outer);
-                if TRUNC && h < cut {
-                    continue;
-                }
-                equations::kohonen_move(wr, &u, eps * h);
-                w_min = lesser(min_abs4(wr), w_min);
-                winners.set(r + i, wr);
+        // Otherwise the index's blocks are refilled once each, in order, after the last run
+        // that touches them (`pending`: blocks touched and not yet refilled).
+        const B: usize = som_lattice::WinnerIndex::<4>::BLOCK;
+        let mut pending = 0..0;
+        for run in &bs.runs {
+            if set {
+                let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, Some(winners));
+                w_min = lesser(y, w_min);
+                continue;
             }
-        });
-        bs.floor_w.lower_to(w_min);
+            let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, None);
+            w_min = lesser(y, w_min);
+            let first = run.r / B;
+            if first >= pending.end {
+                winners.refill_blocks(w, pending.clone());
+                pending.start = first;
+            } else if first > pending.start {
+                winners.refill_blocks(w, pending.start..first);
+                pending.start = first;
+            }
+            pending.end = (run.r + run.len).div_ceil(B);
+        }
+        winners.refill_blocks(w, pending);
+        if FLOOR {
+            bs.floor_w.lower_to(w_min);
+        }
     }
 
     /// Eqs. (4) and (6) on the box, `N` joints (`M = 4 N`).
@@ -616,66 +874,39 @@ impl BoxPass<'_> {
         &self,
         bs: &mut BoxScratch,
         bx: &LatticeBox,
-        a: &mut [f64],
-        theta: &mut [f64],
-    ) {
-        if bx.dims == 3 {
-            self.outputs_l::<N, M, TRUNC, 2>(bs, bx, a, theta);
-        } else {
-            self.outputs_l::<N, M, TRUNC, ANY>(bs, bx, a, theta);
-        }
-    }
-
-    /// [`BoxPass::outputs`] with `L` factors per neuron.
-    fn outputs_l<const N: usize, const M: usize, const TRUNC: bool, const L: usize>(
-        &self,
-        bs: &mut BoxScratch,
-        bx: &LatticeBox,
+        bound: Bound,
         a: &mut [f64],
         theta: &mut [f64],
     ) {
         let p = &self.pass;
         let a_star: Option<[f64; M]> = p.a_star.map(|x| x.try_into().expect("4 n entries"));
         let t_star: Option<[f64; N]> = p.theta_star.map(|x| x.try_into().expect("n entries"));
-        let (eps_out, cut) = (p.eps_out, p.cut_out);
-        // One neuron's update; the least |y| it leaves.
-        let update = |ar: &mut [f64], tr: &mut [f64], h: f64| {
-            if TRUNC && h < cut {
-                return f64::INFINITY;
-            }
-            let ar: &mut [f64; M] = ar.try_into().expect("rows of M");
-            let tr: &mut [f64; N] = tr.try_into().expect("rows of N");
-            let g = eps_out * h;
-            if let Some(t) = &a_star {
-                equations::step_toward(ar, t, g);
-            }
-            if let Some(t) = &t_star {
-                equations::step_toward(tr, t, g);
-            }
-            lesser(min_abs(ar), min_abs(tr))
-        };
+        let stars = (a_star.as_ref(), t_star.as_ref());
+        let rates = (p.eps_out, p.cut_out);
+        let (a, theta) = (a.as_chunks_mut::<M>().0, theta.as_chunks_mut::<N>().0);
         let y_min = if bx.is_winner_only() {
             // The winner alone (a narrow `h'`, late in training): `h_ss = 1` exactly.
-            let s = self.winner;
-            update(
-                &mut a[s * M..(s + 1) * M],
-                &mut theta[s * N..(s + 1) * N],
-                1.0,
-            )
+            let run = [Run {
+                r: self.winner,
+                at: 0,
+                len: 1,
+                outer: 1.0,
+            }];
+            outputs_runs::<N, M, TRUNC, true>((a, theta), (&run, &[1.0]), stars, rates)
         } else {
-            let mut y_min = f64::INFINITY;
-            bx.runs::<L>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
-                let len = g_last.len();
-                let rows = a[r * M..(r + len) * M]
-                    .chunks_exact_mut(M)
-                    .zip(theta[r * N..(r + len) * N].chunks_exact_mut(N));
-                for ((ar, tr), &gl) in rows.zip(g_last) {
-                    y_min = lesser(update(ar, tr, h_of(gl, outer)), y_min);
-                }
-            });
-            y_min
+            let g = bs.gauss_out.values();
+            let floor = bound.floor;
+            bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip, !floor);
+            let runs = (&bs.runs[..], &bs.inner[..]);
+            if floor {
+                outputs_runs::<N, M, TRUNC, true>((a, theta), runs, stars, rates)
+            } else {
+                outputs_runs::<N, M, TRUNC, false>((a, theta), runs, stars, rates)
+            }
         };
-        bs.floor_out.lower_to(y_min);
+        if bound.floor {
+            bs.floor_out.lower_to(y_min);
+        }
     }
 
     /// Eqs. (4) and (6) on the box, any joint count.
@@ -683,6 +914,7 @@ impl BoxPass<'_> {
         &self,
         bs: &mut BoxScratch,
         bx: &LatticeBox,
+        bound: Bound,
         n: usize,
         a: &mut [f64],
         theta: &mut [f64],
@@ -690,13 +922,20 @@ impl BoxPass<'_> {
         let p = &self.pass;
         let (eps_out, cut, m) = (p.eps_out, p.cut_out, 4 * n);
         let mut y_min = f64::INFINITY;
-        bx.runs::<ANY>(bs.gauss_out.values(), &mut bs.row, |r, g_last, outer| {
-            let len = g_last.len();
-            let rows = a[r * m..(r + len) * m]
+        bx.runs(
+            bs.gauss_out.values(),
+            &mut bs.inner,
+            &mut bs.runs,
+            bound.skip,
+            false,
+        );
+        for run in &bs.runs {
+            let rows = a[run.r * m..(run.r + run.len) * m]
                 .chunks_exact_mut(m)
-                .zip(theta[r * n..(r + len) * n].chunks_exact_mut(n));
-            for ((ar, tr), &gl) in rows.zip(g_last) {
-                let h = h_of(gl, outer);
+                .zip(theta[run.r * n..(run.r + run.len) * n].chunks_exact_mut(n))
+                .zip(&bs.inner[run.at..run.at + run.len]);
+            for ((ar, tr), &pi) in rows {
+                let h = pi * run.outer;
                 if TRUNC && h < cut {
                     continue;
                 }
@@ -709,8 +948,10 @@ impl BoxPass<'_> {
                 }
                 y_min = lesser(lesser(min_abs(ar), min_abs(tr)), y_min);
             }
-        });
-        bs.floor_out.lower_to(y_min);
+        }
+        if bound.floor {
+            bs.floor_out.lower_to(y_min);
+        }
     }
 }
 
