@@ -413,20 +413,30 @@ impl LatticeBox {
     /// built from the last axis backwards as there, and `outer = g(d_0)`; on a lattice of one
     /// axis `inner` holds its factors and `outer = 1` (an exact product).
     ///
-    /// A run is a row of the box along the last axis; with `merge`, where the rows of one `c_0`
-    /// lie next to each other (every axis after the second whole), one run per `c_0`. Rows whose
-    /// every `h` is below `skip` are left out (the greatest is where `c_last = s_last`: the
-    /// product is monotone in each factor, and `g(0) = 1`).
-    fn runs(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64, merge: bool) {
+    /// A run is a row of the box along the last axis, or rows of one `c_0` that follow each other
+    /// in the lattice (every axis after the second whole). Rows whose every `h` is below `skip`
+    /// are left out (the greatest is where `c_last = s_last`: the product is monotone in each
+    /// factor, and `g(0) = 1`).
+    fn runs(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64) {
         if self.dims == 3 {
-            self.runs3(g, inner, runs, skip, merge);
+            self.runs3(g, inner, runs, skip);
         } else {
-            self.runs_any(g, inner, runs, skip, merge);
+            self.runs_any(g, inner, runs, skip);
+        }
+    }
+
+    /// Adds a kept row to `runs`: to the last run if `joins` (the row before it, of the same
+    /// `c_0`, was kept and the rows lie next to each other in the lattice and in `inner`).
+    #[inline(always)]
+    fn add_row(runs: &mut Vec<Run>, joins: bool, row: Run) {
+        match runs.last_mut() {
+            Some(last) if joins => last.len += row.len,
+            _ => runs.push(row),
         }
     }
 
     /// [`LatticeBox::runs`] on the paper's three axes, in plain loops.
-    fn runs3(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64, merge: bool) {
+    fn runs3(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64) {
         let factor = |a: usize, c: usize| g[c.abs_diff(self.s[a])];
         let (lo, hi) = (&self.lo, &self.hi);
         let len = self.side(2);
@@ -451,37 +461,41 @@ impl LatticeBox {
         runs.clear();
         let peak = self.s[2] - lo[2];
         let whole = lo[2] == 0 && hi[2] + 1 == self.shape[2];
+        // The least of the rows' greatest factors: where it keeps a row, every row is kept.
+        let low = inner[peak..]
+            .iter()
+            .step_by(len)
+            .fold(1.0, |m, &p| lesser(p, m));
         for c0 in lo[0]..=hi[0] {
             let outer = factor(0, c0);
             let base = c0 * self.strides[0] + lo[2];
-            if merge && whole {
+            if whole && low * outer >= skip {
+                // Every row, one after the other in the lattice: one run.
+                let r = base + lo[1] * self.strides[1];
+                let len = inner.len();
                 runs.push(Run {
-                    r: base + lo[1] * self.strides[1],
+                    r,
                     at: 0,
-                    len: inner.len(),
+                    len,
                     outer,
                 });
                 continue;
             }
+            let mut joins = false;
             for (k, c1) in (lo[1]..=hi[1]).enumerate() {
                 let at = k * len;
-                if inner[at + peak] * outer >= skip {
+                let keep = inner[at + peak] * outer >= skip;
+                if keep {
                     let r = base + c1 * self.strides[1];
-                    runs.push(Run { r, at, len, outer });
+                    Self::add_row(runs, joins, Run { r, at, len, outer });
                 }
+                joins = keep && whole;
             }
         }
     }
 
     /// [`LatticeBox::runs`] on any number of axes.
-    fn runs_any(
-        &self,
-        g: &[f64],
-        inner: &mut Vec<f64>,
-        runs: &mut Vec<Run>,
-        skip: f64,
-        merge: bool,
-    ) {
+    fn runs_any(&self, g: &[f64], inner: &mut Vec<f64>, runs: &mut Vec<Run>, skip: f64) {
         let (dims, last) = (self.dims, self.dims - 1);
         let factor = |a: usize, c: usize| g[c.abs_diff(self.s[a])];
         let len = self.side(last);
@@ -522,10 +536,14 @@ impl LatticeBox {
         }
         let peak = self.s[last] - self.lo[last];
         let whole = (2..dims).all(|a| self.lo[a] == 0 && self.hi[a] + 1 == self.shape[a]);
+        let low = inner[peak..]
+            .iter()
+            .step_by(len)
+            .fold(1.0, |m, &p| lesser(p, m));
         for c0 in self.lo[0]..=self.hi[0] {
             let outer = factor(0, c0);
             let base = c0 * self.strides[0];
-            if merge && whole {
+            if whole && low * outer >= skip {
                 let r = base + self.lo[1] * self.strides[1];
                 runs.push(Run {
                     r,
@@ -538,10 +556,13 @@ impl LatticeBox {
             // The rows of the inner box: an odometer over axes 1 .. last - 1.
             let mut c = self.lo;
             let mut r = base + (1..dims).map(|a| c[a] * self.strides[a]).sum::<usize>();
+            let mut joins = false;
             for at in (0..count).step_by(len) {
-                if inner[at + peak] * outer >= skip {
-                    runs.push(Run { r, at, len, outer });
+                let keep = inner[at + peak] * outer >= skip;
+                if keep {
+                    Self::add_row(runs, joins, Run { r, at, len, outer });
                 }
+                joins = keep && whole;
                 let mut a = last;
                 while a > 1 {
                     a -= 1;
@@ -839,10 +860,10 @@ impl BoxPass<'_> {
         let step = (&u, p.eps, p.cut);
         let g = bs.gauss_w.values();
         let set = bx.volume() <= SET_MAX;
-        bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip, !FLOOR && !set);
+        bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip);
         let mut w_min = f64::INFINITY;
-        // Otherwise the index's blocks are refilled once each, in order, after the last run
-        // that touches them (`pending`: blocks touched and not yet refilled).
+        // Otherwise the index's blocks are refilled after the pass, each range of blocks the
+        // runs touch at once (`pending`: blocks touched and not yet refilled).
         const B: usize = som_lattice::WinnerIndex::<4>::BLOCK;
         let mut pending = 0..0;
         for run in &bs.runs {
@@ -854,11 +875,8 @@ impl BoxPass<'_> {
             let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, None);
             w_min = lesser(y, w_min);
             let first = run.r / B;
-            if first >= pending.end {
+            if first > pending.end {
                 winners.refill_blocks(w, pending.clone());
-                pending.start = first;
-            } else if first > pending.start {
-                winners.refill_blocks(w, pending.start..first);
                 pending.start = first;
             }
             pending.end = (run.r + run.len).div_ceil(B);
@@ -896,7 +914,7 @@ impl BoxPass<'_> {
         } else {
             let g = bs.gauss_out.values();
             let floor = bound.floor;
-            bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip, !floor);
+            bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip);
             let runs = (&bs.runs[..], &bs.inner[..]);
             if floor {
                 outputs_runs::<N, M, TRUNC, true>((a, theta), runs, stars, rates)
@@ -927,7 +945,6 @@ impl BoxPass<'_> {
             &mut bs.inner,
             &mut bs.runs,
             bound.skip,
-            false,
         );
         for run in &bs.runs {
             let rows = a[run.r * m..(run.r + run.len) * m]
