@@ -85,10 +85,13 @@ impl Errors {
             }
         };
         let within = errors.iter().filter(|&&e| e <= NEAR_M).count();
+        // Sorted once: each quantile then sorts a sorted copy, one pass over it.
+        let mut sorted = errors.to_vec();
+        sorted.sort_unstable_by(f64::total_cmp);
         Errors {
-            median_m: quantile(errors, 0.5),
-            p90_m: quantile(errors, 0.9),
-            worst_m: quantile(errors, 1.0),
+            median_m: quantile(&sorted, 0.5),
+            p90_m: quantile(&sorted, 0.9),
+            worst_m: quantile(&sorted, 1.0),
             within_1mm: within as f64 / errors.len().max(1) as f64,
             worse_than_gross: worse(gross, 1),
             worse_than_one: worse(one, 2),

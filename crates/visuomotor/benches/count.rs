@@ -11,7 +11,16 @@
 //! restores the state after every 64 timed trials (untimed), as the criterion trial benchmarks
 //! do (the hash is then that of the last block's end).
 //!
-//! Its only output is one line: the mean wall time of a timed trial and a hash of the final state.
+//! `COUNT_REACHES=500` instead times the test reach after the `COUNT_WARM` trials: that many
+//! held-out targets (a stream of their own) reached with up to 3 corrections
+//! (`Corrections::up_to(3)`, as the test protocol does) in `timed_reaches`:
+//!
+//! ```sh
+//! COUNT_REACHES=500 valgrind --tool=callgrind --toggle-collect='*timed_reaches*' target/release/deps/count-*
+//! ```
+//!
+//! Its only output is one line: the mean wall time of a timed trial (or reach) and a hash of the
+//! final state (or of every reach's steps).
 #![allow(clippy::print_stdout)]
 
 use std::hint::black_box;
@@ -19,7 +28,9 @@ use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use visuomotor::{
+    Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
+};
 use world::WorkSpace;
 
 fn env(name: &str, default: u64) -> u64 {
@@ -40,6 +51,32 @@ fn timed_trials(
     for &t in targets {
         let _ = black_box(net.learn(arm, eyes, t, rec));
     }
+}
+
+/// Every reach's steps, folded into a hash (so that none is optimised away, and a change to any
+/// reach shows).
+#[inline(never)]
+fn timed_reaches(
+    net: &Network,
+    arm: &kinematics::Arm,
+    eyes: &stereo_vision::StereoPair,
+    targets: &[glam::DVec3],
+    out: &mut Reaching,
+) -> u64 {
+    let policy = Corrections::up_to(3);
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for &t in targets {
+        if net.reach_corrected(arm, eyes, t, &policy, out).is_err() {
+            continue;
+        }
+        for k in 0..=3 {
+            let x = out.position(out.kept_within(k));
+            for c in [x.x, x.y, x.z] {
+                hash = (hash ^ c.to_bits()).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    hash
 }
 
 fn main() {
@@ -78,6 +115,23 @@ fn main() {
     let mut rec = TrialRecord::default();
     for _ in 0..env("COUNT_WARM", 9000) {
         let _ = net.learn(&arm, &eyes, work_space.sample(&mut rng), &mut rec);
+    }
+    let reaches = env("COUNT_REACHES", 0) as usize;
+    if reaches > 0 {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let targets: Vec<_> = (0..reaches).map(|_| work_space.sample(&mut rng)).collect();
+        let mut out = Reaching::default();
+        // Warm the buffers: the timed reaches allocate nothing.
+        let _ = timed_reaches(&net, &arm, &eyes, &targets[..1], &mut out);
+        let start = Instant::now();
+        let hash = timed_reaches(&net, &arm, &eyes, &targets, &mut out);
+        let per = start.elapsed().as_secs_f64() / reaches as f64;
+        println!(
+            "count: {:.3} us per reach with up to 3 corrections after {} trials (hash {hash:016x})",
+            per * 1e6,
+            net.stats().trials,
+        );
+        return;
     }
     let targets: Vec<_> = (0..env("COUNT_TRIALS", 1000))
         .map(|_| work_space.sample(&mut rng))

@@ -1,6 +1,6 @@
 //! Benchmarks of the learning trial: one trial early and late in training, the winner
 //! search (plain, and the learner's index), the neighbourhood update, a whole 10 000-trial run, and scaling with the lattice and
-//! the joint count. `docs/performance.md` gives the figures and the commands.
+//! the joint count; and the test reach with up to 3 corrections. `docs/performance.md` gives the figures and the commands.
 //!
 //! Learning mutates the map, so every per-trial benchmark restores a snapshot of the network
 //! (untimed) every `BLOCK` trials: the timed trials start from the state the benchmark names
@@ -13,7 +13,9 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::Neighbourhood;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
+use visuomotor::{
+    Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
+};
 use world::WorkSpace;
 
 /// Trials timed between two restores of the snapshot.
@@ -276,12 +278,32 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
+/// The test reach: 500 held-out targets on a map trained 10 000 trials, each reached with up to
+/// 3 corrections (`Corrections::up_to(3)`, as the test protocol does); throughput in targets.
+fn reach(c: &mut Criterion) {
+    let (w, _, trained, _) = paper_snapshots(10_000);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let targets: Vec<_> = (0..500).map(|_| w.work_space.sample(&mut rng)).collect();
+    let policy = Corrections::up_to(3);
+    let mut out = Reaching::default();
+    let mut g = c.benchmark_group("reach");
+    g.throughput(Throughput::Elements(targets.len() as u64));
+    g.bench_function("corrected_3", |b| {
+        b.iter(|| {
+            for &x in &targets {
+                let _ = black_box(trained.reach_corrected(&w.arm, &w.eyes, x, &policy, &mut out));
+            }
+        })
+    });
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(30)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = trial, parts, run, scaling
+    targets = trial, parts, run, scaling, reach
 }
 criterion_main!(benches);

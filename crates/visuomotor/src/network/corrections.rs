@@ -150,6 +150,7 @@ impl Reaching {
 }
 
 /// `|x - y|` in the retina.
+#[inline]
 fn distance(x: &[f64; 4], y: &[f64; 4]) -> f64 {
     sub4(x, y).iter().map(|d| d * d).sum::<f64>().sqrt()
 }
@@ -191,12 +192,13 @@ impl<T: Topology> Network<T> {
         clamp_into(&mut out.postures[..n], limits);
         out.push(arm, eyes, 0);
         let a_s = self.a(s);
+        // The observed error after the last step kept (computed once per step).
+        let mut last_error = out.seen[0].map(|v| distance(&out.u, &v));
         for k in 1..=corrections.max {
-            let Some(v) = out.seen[k - 1] else {
+            let (Some(v), Some(error)) = (out.seen[k - 1], last_error) else {
                 out.stop_at(k - 1, k - 1, Stop::Unseen);
                 return Ok(());
             };
-            let error = distance(&out.u, &v);
             if corrections.tolerance.is_some_and(|tol| error <= tol) {
                 out.stop_at(k - 1, k - 1, Stop::Tolerance);
                 return Ok(());
@@ -214,9 +216,10 @@ impl<T: Topology> Network<T> {
             }
             clamp_into(theta, limits);
             out.push(arm, eyes, k);
-            let worse = match out.seen[k] {
+            let error_k = out.seen[k].map(|v_k| distance(&out.u, &v_k));
+            let worse = match error_k {
                 None => Some(Stop::Unseen),
-                Some(v_k) => (distance(&out.u, &v_k) >= error).then_some(Stop::NoProgress),
+                Some(e) => (e >= error).then_some(Stop::NoProgress),
             };
             match worse {
                 Some(stop) if corrections.undo_when_worse => {
@@ -225,6 +228,7 @@ impl<T: Topology> Network<T> {
                 }
                 _ => out.kept = k,
             }
+            last_error = error_k;
         }
         Ok(())
     }
