@@ -83,6 +83,20 @@ fn fold_abs(lanes: &mut [f64; 4], ys: &[f64]) {
     }
 }
 
+/// [`fold_abs`] on two lanes, a last odd `y` into `odd`.
+#[inline(always)]
+fn fold_abs2(lanes: &mut [f64; 2], odd: &mut f64, ys: &[f64]) {
+    let (pairs, rest) = ys.as_chunks::<2>();
+    for p in pairs {
+        for k in 0..2 {
+            lanes[k] = lesser(p[k].abs(), lanes[k]);
+        }
+    }
+    for y in rest {
+        *odd = lesser(y.abs(), *odd);
+    }
+}
+
 /// The least of four lanes ([`fold_abs`]).
 #[inline(always)]
 fn least_lane(lanes: &[f64; 4]) -> f64 {
@@ -621,7 +635,11 @@ fn outputs_rows<
     (a_star, t_star): (&[f64; M], &[f64; N]),
     (eps_out, cut): (f64, f64),
 ) -> f64 {
+    // `A`'s rows are whole quads; `theta`'s pairs and odd numbers in lanes of their own, so
+    // that every pair read back is one the update stored (a read across two stores would wait
+    // for both to retire instead of taking them from the store buffer).
     let mut lanes = [f64::INFINITY; 4];
+    let (mut lanes_t, mut odd) = ([f64::INFINITY; 2], f64::INFINITY);
     for run in runs {
         let rows = a[run.r..run.r + run.len]
             .iter_mut()
@@ -649,11 +667,14 @@ fn outputs_rows<
                 fold_abs(&mut lanes, ar);
             }
             if FLOOR && HT {
-                fold_abs(&mut lanes, tr);
+                fold_abs2(&mut lanes_t, &mut odd, tr);
             }
         }
     }
-    least_lane(&lanes)
+    lesser(
+        least_lane(&lanes),
+        lesser(lesser(lanes_t[0], lanes_t[1]), odd),
+    )
 }
 
 /// The Kohonen step on the neurons of `run` (factors in `inner`); the least `|w|` they leave
