@@ -881,6 +881,14 @@ impl BoxPass<'_> {
         let step = (&u, p.eps, p.cut);
         let g = bs.gauss_w.values();
         let set = bx.volume() <= SET_MAX;
+        if set && bx.dims == 3 {
+            let rows = (g, &mut bs.inner);
+            let w_min = self.kohonen_small3::<TRUNC, FLOOR>(bx, bound.skip, rows, w, winners);
+            if FLOOR {
+                bs.floor_w.lower_to(w_min);
+            }
+            return;
+        }
         bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip);
         let mut w_min = f64::INFINITY;
         // Otherwise the index's blocks are refilled after the pass, each range of blocks the
@@ -908,6 +916,50 @@ impl BoxPass<'_> {
         }
     }
 
+    /// [`BoxPass::kohonen`] on a small box of the paper's three axes (late in training): plain
+    /// loops, `h = (g(d_2) g(d_1)) g(d_0)` neuron by neuron (the product of
+    /// [`LatticeBox::runs`], the same bits), each neuron set in the winner index as it moves.
+    /// The least `|w|` left when `FLOOR`.
+    fn kohonen_small3<const TRUNC: bool, const FLOOR: bool>(
+        &self,
+        bx: &LatticeBox,
+        skip: f64,
+        (g, row): (&[f64], &mut Vec<f64>),
+        w: &mut [[f64; 4]],
+        winners: &mut som_lattice::WinnerIndex<4>,
+    ) -> f64 {
+        let p = &self.pass;
+        let (u, eps, cut) = (*p.u, p.eps, p.cut);
+        let (lo, hi, s) = (&bx.lo, &bx.hi, &bx.s);
+        // The last axis's factors along the box.
+        row.clear();
+        row.extend((lo[2]..=hi[2]).map(|c2| g[c2.abs_diff(s[2])]));
+        let mut w_min = f64::INFINITY;
+        for c0 in lo[0]..=hi[0] {
+            let g0 = g[c0.abs_diff(s[0])];
+            for c1 in lo[1]..=hi[1] {
+                let g1 = g[c1.abs_diff(s[1])];
+                // The row's greatest h, at c_2 = s_2: `(1 g_1) g_0`.
+                if g1 * g0 < skip {
+                    continue;
+                }
+                let r = c0 * bx.strides[0] + c1 * bx.strides[1] + lo[2];
+                for (i, (wr, &g2)) in w[r..r + row.len()].iter_mut().zip(&*row).enumerate() {
+                    let h = g2 * g1 * g0;
+                    if TRUNC && h < cut {
+                        continue;
+                    }
+                    equations::kohonen_move(wr, &u, eps * h);
+                    if FLOOR {
+                        w_min = lesser(min_abs4(wr), w_min);
+                    }
+                    winners.set(r + i, wr);
+                }
+            }
+        }
+        w_min
+    }
+
     /// Eqs. (4) and (6) on the box, `N` joints (`M = 4 N`).
     fn outputs<const N: usize, const M: usize, const TRUNC: bool>(
         &self,
@@ -924,14 +976,21 @@ impl BoxPass<'_> {
         let rates = (p.eps_out, p.cut_out);
         let (a, theta) = (a.as_chunks_mut::<M>().0, theta.as_chunks_mut::<N>().0);
         let y_min = if bx.is_winner_only() {
-            // The winner alone (a narrow `h'`, late in training): `h_ss = 1` exactly.
-            let run = [Run {
-                r: self.winner,
-                at: 0,
-                len: 1,
-                outer: 1.0,
-            }];
-            outputs_runs::<N, M, TRUNC, true>((a, theta), (&run, &[1.0]), stars, rates)
+            // The winner alone (a narrow `h'`, late in training): `h_ss = 1` exactly, which the
+            // cutoff (below 1) never drops.
+            let s = self.winner;
+            let (ar, tr) = (&mut a[s], &mut theta[s]);
+            let g = rates.0 * 1.0;
+            let mut y_min = f64::INFINITY;
+            if let Some(t) = stars.0 {
+                equations::step_toward(ar, t, g);
+                y_min = min_abs(ar);
+            }
+            if let Some(t) = stars.1 {
+                equations::step_toward(tr, t, g);
+                y_min = lesser(min_abs(tr), y_min);
+            }
+            y_min
         } else {
             let g = bs.gauss_out.values();
             let floor = bound.floor;
