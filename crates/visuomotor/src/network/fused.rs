@@ -280,6 +280,41 @@ impl Pass<'_> {
     }
 }
 
+/// The winner index of `w` ([`som_lattice::WinnerIndex`]), which may lag behind `w`.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Winners {
+    index: som_lattice::WinnerIndex<4>,
+    /// Whether `index` lags behind `w`: left so by a pass that moved most of the lattice (a wide
+    /// neighbourhood), after which scanning `w` once costs less than refilling every block.
+    stale: bool,
+}
+
+impl Winners {
+    /// The index of `w`.
+    pub(super) fn new(w: &[[f64; 4]]) -> Self {
+        Winners {
+            index: som_lattice::WinnerIndex::new(w),
+            stale: false,
+        }
+    }
+
+    /// Makes the index that of `w`.
+    pub(super) fn refill(&mut self, w: &[[f64; 4]]) {
+        self.index.refill(w);
+        self.stale = false;
+    }
+
+    /// The winner for `u` among `w` (the weights the index follows): [`som_lattice::winner`],
+    /// by the index unless it lags behind.
+    pub(super) fn winner(&self, w: &[[f64; 4]], u: &[f64; 4]) -> usize {
+        if self.stale {
+            som_lattice::winner(w, u)
+        } else {
+            self.index.winner(u)
+        }
+    }
+}
+
 /// The most lattice axes the box pass handles (a lattice with more takes [`Pass`]).
 pub(super) const MAX_DIMS: usize = 8;
 
@@ -788,7 +823,7 @@ impl BoxPass<'_> {
     pub(super) fn run(
         &self,
         bs: &mut BoxScratch,
-        winners: &mut som_lattice::WinnerIndex<4>,
+        winners: &mut Winners,
         n: usize,
         (a, theta, w): (&mut [f64], &mut [f64], &mut [[f64; 4]]),
     ) -> bool {
@@ -874,16 +909,23 @@ impl BoxPass<'_> {
         bx: &LatticeBox,
         bound: Bound,
         w: &mut [[f64; 4]],
-        winners: &mut som_lattice::WinnerIndex<4>,
+        winners: &mut Winners,
     ) {
         let p = &self.pass;
         let u = *p.u;
         let step = (&u, p.eps, p.cut);
         let g = bs.gauss_w.values();
-        let set = bx.volume() <= SET_MAX;
-        if set && bx.dims == 3 {
+        let volume = bx.volume();
+        // Most of the lattice moves: the next search scans `w` for less than refilling the
+        // index's blocks would cost, so the index is left behind.
+        let lazy = volume * 5 > w.len() * 3;
+        let was_stale = winners.stale;
+        winners.stale |= lazy;
+        let set = volume <= SET_MAX;
+        if !winners.stale && set && bx.dims == 3 {
             let rows = (g, &mut bs.inner);
-            let w_min = self.kohonen_small3::<TRUNC, FLOOR>(bx, bound.skip, rows, w, winners);
+            let index = &mut winners.index;
+            let w_min = self.kohonen_small3::<TRUNC, FLOOR>(bx, bound.skip, rows, w, index);
             if FLOOR {
                 bs.floor_w.lower_to(w_min);
             }
@@ -896,8 +938,14 @@ impl BoxPass<'_> {
         const B: usize = som_lattice::WinnerIndex::<4>::BLOCK;
         let mut pending = 0..0;
         for run in &bs.runs {
+            if winners.stale {
+                let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, None);
+                w_min = lesser(y, w_min);
+                continue;
+            }
             if set {
-                let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, Some(winners));
+                let index = Some(&mut winners.index);
+                let y = kohonen_rows::<TRUNC, FLOOR>(w, (run, &bs.inner), step, index);
                 w_min = lesser(y, w_min);
                 continue;
             }
@@ -905,12 +953,17 @@ impl BoxPass<'_> {
             w_min = lesser(y, w_min);
             let first = run.r / B;
             if first > pending.end {
-                winners.refill_blocks(w, pending.clone());
+                winners.index.refill_blocks(w, pending.clone());
                 pending.start = first;
             }
             pending.end = (run.r + run.len).div_ceil(B);
         }
-        winners.refill_blocks(w, pending);
+        if !winners.stale {
+            winners.index.refill_blocks(w, pending);
+        } else if was_stale && !lazy {
+            // Left behind by an earlier pass, and this one moved too little to leave it again.
+            winners.refill(w);
+        }
         if FLOOR {
             bs.floor_w.lower_to(w_min);
         }

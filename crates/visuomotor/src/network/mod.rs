@@ -180,8 +180,8 @@ struct Scratch {
     dtheta_probe: Vec<f64>,
     /// The box pass's tables and floors (lattice topologies).
     boxes: fused::BoxScratch,
-    /// `w` transposed for the winner search, kept in step with `w`.
-    winners: som_lattice::WinnerIndex<4>,
+    /// `w` transposed for the winner search, kept in step with `w` (or marked as lagging).
+    winners: fused::Winners,
 }
 
 impl Scratch {
@@ -196,7 +196,7 @@ impl Scratch {
             dtheta: vec![0.0; joints],
             dtheta_probe: vec![0.0; joints],
             boxes: fused::BoxScratch::default(),
-            winners: som_lattice::WinnerIndex::new(w),
+            winners: fused::Winners::new(w),
         }
     }
 }
@@ -426,7 +426,7 @@ impl<T: Topology> Network<T> {
 
     /// The winner `s = argmin_r |u - w_r|`.
     pub fn winner(&self, u: &[f64; 4]) -> usize {
-        let s = self.scratch.winners.winner(u);
+        let s = self.scratch.winners.winner(&self.w, u);
         debug_assert_eq!(s, som_lattice::winner(&self.w, u));
         s
     }

@@ -138,7 +138,7 @@ impl<T: Topology> Network<T> {
                 som_lattice::kohonen_step(w_r, &rec.u, eps, &[h[r]]);
             }
         }
-        self.scratch.winners = som_lattice::WinnerIndex::new(&self.w);
+        self.scratch.winners = super::fused::Winners::new(&self.w);
         Ok(())
     }
 }
