@@ -127,6 +127,17 @@ pub fn test<A: Body + ?Sized, E: Eyes + ?Sized>(
     corrections: usize,
     trial: u64,
 ) -> Checkpoint {
+    // A map fresh from a trial with a wide neighbourhood: its winner index brought up to date
+    // once, rather than every reach scanning `w`.
+    let synced;
+    let net = if net.winner_index_lags() {
+        let mut n = net.clone();
+        n.sync_winner_index();
+        synced = n;
+        &synced
+    } else {
+        net
+    };
     let policy = Corrections::up_to(corrections);
     let mut out = Reaching::default();
     // errors[k][i]: target i after k corrections.

@@ -219,9 +219,11 @@ impl Pass<'_> {
         match (n, self.cut > 0.0 || self.cut_out > 0.0) {
             (3, false) => self.run_fixed::<3, 12, false>(a, theta, w),
             (5, false) => self.run_fixed::<5, 20, false>(a, theta, w),
+            (6, false) => self.run_fixed::<6, 24, false>(a, theta, w),
             (7, false) => self.run_fixed::<7, 28, false>(a, theta, w),
             (3, true) => self.run_fixed::<3, 12, true>(a, theta, w),
             (5, true) => self.run_fixed::<5, 20, true>(a, theta, w),
+            (6, true) => self.run_fixed::<6, 24, true>(a, theta, w),
             (7, true) => self.run_fixed::<7, 28, true>(a, theta, w),
             (_, false) => self.run_dyn::<false>(n, a, theta, w),
             (_, true) => self.run_dyn::<true>(n, a, theta, w),
@@ -296,6 +298,11 @@ impl Winners {
             index: som_lattice::WinnerIndex::new(w),
             stale: false,
         }
+    }
+
+    /// Whether the index lags behind `w`.
+    pub(super) fn lags(&self) -> bool {
+        self.stale
     }
 
     /// Makes the index that of `w`.
@@ -884,9 +891,11 @@ impl BoxPass<'_> {
             match (n, trunc) {
                 (3, false) => self.outputs::<3, 12, false>(bs, &bx, bound_out, a, theta),
                 (5, false) => self.outputs::<5, 20, false>(bs, &bx, bound_out, a, theta),
+                (6, false) => self.outputs::<6, 24, false>(bs, &bx, bound_out, a, theta),
                 (7, false) => self.outputs::<7, 28, false>(bs, &bx, bound_out, a, theta),
                 (3, true) => self.outputs::<3, 12, true>(bs, &bx, bound_out, a, theta),
                 (5, true) => self.outputs::<5, 20, true>(bs, &bx, bound_out, a, theta),
+                (6, true) => self.outputs::<6, 24, true>(bs, &bx, bound_out, a, theta),
                 (7, true) => self.outputs::<7, 28, true>(bs, &bx, bound_out, a, theta),
                 (_, false) => self.outputs_dyn::<false>(bs, &bx, bound_out, n, a, theta),
                 (_, true) => self.outputs_dyn::<true>(bs, &bx, bound_out, n, a, theta),
@@ -1136,11 +1145,11 @@ mod tests {
 
     /// The exact pass against the plain update of every neuron (eqs. 4 and 6 by `share_output`,
     /// the Kohonen step by `kohonen_step`): the same bits, on hostile values and for every joint
-    /// count path (fixed 3, 5, 7 and the generic one).
+    /// count path (fixed 3, 5, 6, 7 and the generic one).
     #[test]
     fn exact_pass_is_the_plain_update_to_the_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for n in [2, 3, 5, 7] {
+        for n in [2, 3, 5, 6, 7] {
             for round in 0..60 {
                 let nodes = 40;
                 let values = |len: usize, rng: &mut ChaCha8Rng| -> Vec<f64> {

@@ -424,6 +424,21 @@ impl<T: Topology> Network<T> {
         self.numbers().all(f64::is_finite)
     }
 
+    /// Whether the winner search's index lags behind `w`: a trial whose neighbourhood moves most
+    /// of the lattice leaves it so, for the next trial's search to scan `w` (the same winner)
+    /// instead of the index being refilled.
+    pub fn winner_index_lags(&self) -> bool {
+        self.scratch.winners.lags()
+    }
+
+    /// Brings the winner search's index up to date with `w` ([`Network::winner_index_lags`]):
+    /// worth it before many reaches with learning off. Changes no result.
+    pub fn sync_winner_index(&mut self) {
+        if self.scratch.winners.lags() {
+            self.scratch.winners.refill(&self.w);
+        }
+    }
+
     /// The winner `s = argmin_r |u - w_r|`.
     pub fn winner(&self, u: &[f64; 4]) -> usize {
         let s = self.scratch.winners.winner(&self.w, u);

@@ -3,7 +3,7 @@ use rand_chacha::ChaCha8Rng;
 
 use kinematics::{HomePostures, PostureSampler};
 use stereo_vision::{CameraDescription, StereoDescription, StereoPair};
-use world::WorkSpace;
+use world::{Eyes, WorkSpace};
 
 use super::{Init, TrialRecord};
 use crate::{
@@ -313,6 +313,43 @@ fn fused_trial_on_other_lattices_is_the_reference_trial_to_the_bit() {
     }
 }
 
+/// The same with six joints (the UR5's count; a path of its own in the fused pass).
+#[test]
+fn fused_trial_with_six_joints_is_the_reference_trial_to_the_bit() {
+    let arm = kinematics::Arm::new(kinematics::YawPitchDescription {
+        base_height: 0.3,
+        link_lengths: vec![0.18; 5],
+        joint_limits: None,
+    })
+    .unwrap();
+    let setup = PaperSetup {
+        arm,
+        ..PaperSetup::new()
+    };
+    for (seed, neighbourhood) in [
+        (50, Neighbourhood::Exact),
+        (51, Neighbourhood::Truncated { cutoff: 1e-3 }),
+    ] {
+        let params = LearningParams {
+            neighbourhood,
+            t_max: 1500.0,
+            ..LearningParams::paper_default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let net = setup.network(params, &mut rng).unwrap();
+        let case = format!("6 joints {neighbourhood:?}");
+        same_to_the_bit(
+            &setup.arm,
+            &setup.eyes,
+            &setup.work_space,
+            net,
+            rng,
+            2500,
+            &case,
+        );
+    }
+}
+
 /// A map saved mid-run with remedies on resumes with exactly the noise it would have drawn (the
 /// noise of trial `t` depends only on the remedies' seed and `t`); without remedies nothing new
 /// is written.
@@ -525,4 +562,47 @@ fn re_expressing_a_map_keeps_its_moves() {
         }
     }
     assert!(same > 300, "{same} reaches with the same winner");
+}
+
+/// A trial with a wide neighbourhood leaves the winner index behind `w`; the searches then scan
+/// `w` and find the same winners, and bringing the index up to date changes no reach.
+#[test]
+fn a_lagging_winner_index_finds_the_same_winners() {
+    let setup = PaperSetup::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut net = setup
+        .network(LearningParams::paper_default(), &mut rng)
+        .unwrap();
+    assert!(!net.winner_index_lags());
+    let mut rec = TrialRecord::default();
+    while net
+        .learn(
+            &setup.arm,
+            &setup.eyes,
+            setup.work_space.sample(&mut rng),
+            &mut rec,
+        )
+        .is_err()
+    {}
+    assert!(
+        net.winner_index_lags(),
+        "the first trials move every neuron"
+    );
+    let mut synced = net.clone();
+    synced.sync_winner_index();
+    assert!(!synced.winner_index_lags());
+    let (mut a, mut b) = (TrialRecord::default(), TrialRecord::default());
+    for _ in 0..200 {
+        let x = setup.work_space.sample(&mut rng);
+        let u = setup.eyes.see(x);
+        if let Some(u) = u {
+            assert_eq!(net.winner(&u), som_lattice::winner(net.ws(), &u));
+            assert_eq!(synced.winner(&u), net.winner(&u));
+        }
+        assert_eq!(
+            net.reach(&setup.arm, &setup.eyes, x, &mut a),
+            synced.reach(&setup.arm, &setup.eyes, x, &mut b)
+        );
+        assert_eq!(a, b);
+    }
 }
