@@ -85,9 +85,11 @@ impl Errors {
             }
         };
         let within = errors.iter().filter(|&&e| e <= NEAR_M).count();
-        // Sorted once: each quantile then sorts a sorted copy, one pass over it.
+        // Sorted once, so that each quantile's own sort meets sorted numbers (one pass). Errors
+        // are never below 0, where the bits sort as the numbers do; the quantiles leave NaN out
+        // and sort again, so the order given them decides nothing.
         let mut sorted = errors.to_vec();
-        sorted.sort_unstable_by(f64::total_cmp);
+        sorted.sort_unstable_by_key(|e| e.to_bits());
         Errors {
             median_m: quantile(&sorted, 0.5),
             p90_m: quantile(&sorted, 0.9),

@@ -889,6 +889,7 @@ impl BoxPass<'_> {
             let reach = bs.gauss_out.reach(bound_out.thr, max_d);
             let bx = LatticeBox::new(self.lattice, &s, reach);
             match (n, trunc) {
+                _ if bx.is_winner_only() => self.outputs_winner(bs, n, a, theta),
                 (3, false) => self.outputs::<3, 12, false>(bs, &bx, bound_out, a, theta),
                 (5, false) => self.outputs::<5, 20, false>(bs, &bx, bound_out, a, theta),
                 (6, false) => self.outputs::<6, 24, false>(bs, &bx, bound_out, a, theta),
@@ -1037,36 +1038,36 @@ impl BoxPass<'_> {
         let stars = (a_star.as_ref(), t_star.as_ref());
         let rates = (p.eps_out, p.cut_out);
         let (a, theta) = (a.as_chunks_mut::<M>().0, theta.as_chunks_mut::<N>().0);
-        let y_min = if bx.is_winner_only() {
-            // The winner alone (a narrow `h'`, late in training): `h_ss = 1` exactly, which the
-            // cutoff (below 1) never drops.
-            let s = self.winner;
-            let (ar, tr) = (&mut a[s], &mut theta[s]);
-            let g = rates.0 * 1.0;
-            let mut y_min = f64::INFINITY;
-            if let Some(t) = stars.0 {
-                equations::step_toward(ar, t, g);
-                y_min = min_abs(ar);
-            }
-            if let Some(t) = stars.1 {
-                equations::step_toward(tr, t, g);
-                y_min = lesser(min_abs(tr), y_min);
-            }
-            y_min
+        let g = bs.gauss_out.values();
+        bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip);
+        let runs = (&bs.runs[..], &bs.inner[..]);
+        let y_min = if bound.floor {
+            outputs_runs::<N, M, TRUNC, true>((a, theta), runs, stars, rates)
         } else {
-            let g = bs.gauss_out.values();
-            let floor = bound.floor;
-            bx.runs(g, &mut bs.inner, &mut bs.runs, bound.skip);
-            let runs = (&bs.runs[..], &bs.inner[..]);
-            if floor {
-                outputs_runs::<N, M, TRUNC, true>((a, theta), runs, stars, rates)
-            } else {
-                outputs_runs::<N, M, TRUNC, false>((a, theta), runs, stars, rates)
-            }
+            outputs_runs::<N, M, TRUNC, false>((a, theta), runs, stars, rates)
         };
         if bound.floor {
             bs.floor_out.lower_to(y_min);
         }
+    }
+
+    /// Eqs. (4) and (6) on the winner alone (a narrow `h'`, late in training): `h_ss = 1`
+    /// exactly, which the cutoff (below 1) never drops.
+    fn outputs_winner(&self, bs: &mut BoxScratch, n: usize, a: &mut [f64], theta: &mut [f64]) {
+        let (p, s) = (&self.pass, self.winner);
+        let g = p.eps_out * 1.0;
+        let mut y_min = f64::INFINITY;
+        if let Some(t) = p.a_star {
+            let ar = &mut a[s * 4 * n..(s + 1) * 4 * n];
+            equations::step_toward(ar, t, g);
+            y_min = min_abs(ar);
+        }
+        if let Some(t) = p.theta_star {
+            let tr = &mut theta[s * n..(s + 1) * n];
+            equations::step_toward(tr, t, g);
+            y_min = lesser(min_abs(tr), y_min);
+        }
+        bs.floor_out.lower_to(y_min);
     }
 
     /// Eqs. (4) and (6) on the box, any joint count.
