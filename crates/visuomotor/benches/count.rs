@@ -121,6 +121,9 @@ fn main() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let targets: Vec<_> = (0..reaches).map(|_| work_space.sample(&mut rng)).collect();
         let mut out = Reaching::default();
+        // As the test protocol does: a map fresh from a wide-neighbourhood trial has its winner
+        // index brought up to date first.
+        net.sync_winner_index();
         // Warm the buffers: the timed reaches allocate nothing.
         let _ = timed_reaches(&net, &arm, &eyes, &targets[..1], &mut out);
         let start = Instant::now();

@@ -1,7 +1,11 @@
 //! The fused, bit-exact last step of a trial: eq. (4) (when shared), eq. (6) and the Kohonen step
-//! for every neuron in one pass over the neurons, each neuron by [`equations::step_toward`] and
-//! [`equations::kohonen_move`], skipping the neurons whose update provably changes no bit.
-//! `super::reference` is the same update without the skipping, and the tests hold the two equal.
+//! for every neuron, each neuron by [`equations::step_toward`] and [`equations::kohonen_move`],
+//! skipping the neurons whose update provably changes no bit. On a lattice [`BoxPass`] does it:
+//! the neurons of a box around the winner outside which no update changes a bit (the whole
+//! lattice while the neighbourhood is wide), in runs whose `h` are products of per-axis factors in
+//! the order of `som_lattice::Lattice::neighbourhood_into`; [`Pass`], neuron by neuron over
+//! given `h` and `h'`, is the pass of other topologies and the fallback without a box proof.
+//! `super::reference` is the same update without the skipping, and the tests hold them equal.
 
 use crate::equations;
 
@@ -773,7 +777,7 @@ pub(super) struct BoxPass<'a> {
 
 /// Boxes of at most this many neurons keep the winner index in step neuron by neuron
 /// ([`som_lattice::WinnerIndex::set`]); larger ones refill its blocks.
-const SET_MAX: usize = 32;
+const SET_MAX: usize = 64;
 
 impl BoxPass<'_> {
     /// The bound of one quantity's box: outside the box every `h < thr`, and then every update
