@@ -85,10 +85,15 @@ impl Errors {
             }
         };
         let within = errors.iter().filter(|&&e| e <= NEAR_M).count();
+        // Sorted once, so that each quantile's own sort meets sorted numbers (one pass). Errors
+        // are never below 0, where the bits sort as the numbers do; the quantiles leave NaN out
+        // and sort again, so the order given them decides nothing.
+        let mut sorted = errors.to_vec();
+        sorted.sort_unstable_by_key(|e| e.to_bits());
         Errors {
-            median_m: quantile(errors, 0.5),
-            p90_m: quantile(errors, 0.9),
-            worst_m: quantile(errors, 1.0),
+            median_m: quantile(&sorted, 0.5),
+            p90_m: quantile(&sorted, 0.9),
+            worst_m: quantile(&sorted, 1.0),
             within_1mm: within as f64 / errors.len().max(1) as f64,
             worse_than_gross: worse(gross, 1),
             worse_than_one: worse(one, 2),
@@ -124,6 +129,17 @@ pub fn test<A: Body + ?Sized, E: Eyes + ?Sized>(
     corrections: usize,
     trial: u64,
 ) -> Checkpoint {
+    // A map fresh from a trial with a wide neighbourhood: its winner index brought up to date
+    // once, rather than every reach scanning `w`.
+    let synced;
+    let net = if net.winner_index_lags() {
+        let mut n = net.clone();
+        n.sync_winner_index();
+        synced = n;
+        &synced
+    } else {
+        net
+    };
     let policy = Corrections::up_to(corrections);
     let mut out = Reaching::default();
     // errors[k][i]: target i after k corrections.
