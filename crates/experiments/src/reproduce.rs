@@ -165,65 +165,20 @@ pub fn reproduce(
         more_work,
         progress,
     };
-    let (mut claims, mut claims_robust) = (Vec::new(), Vec::new());
-    let (mut figures, mut sections, mut fig2) = (Vec::<Figure>::new(), Vec::new(), Vec::new());
-    for suite in &opts.suites {
-        let started = std::time::Instant::now();
-        let parts: Parts = suite.parts(&ctx)?;
-        tracing::info!(
-            suite = suite.cli_name(),
-            seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
-            "measured: claims, figures, report section and files"
-        );
-        claims.extend(parts.claims);
-        if suite.judged_twice() {
-            claims_robust.extend(parts.claims_robust);
-        }
-        figures.extend(parts.figures);
-        sections.extend(parts.section);
-        fig2.extend(parts.fig2_panel);
-    }
-    if !fig2.is_empty() {
-        const FILE: &str = "fig2_learning_curve.svg";
-        figures.push(Figure {
-            file: FILE,
-            caption: "Fig. 2: error vs trial, median and 10-90% band over seeds.".into(),
-            svg: figures::learning_curves(&fig2)
-                .map_err(|source| Error::Figure { file: FILE, source })?,
-        });
-    }
-    // Figures are numbered in the order the report shows them.
-    figures.sort_by_key(|f| f.file);
-    let drawn = std::time::Instant::now();
-    for f in &figures {
-        write_bytes(&opts.out.join(f.file), f.svg.as_bytes())?;
-    }
-    tracing::info!(
-        figures = figures.len(),
-        seconds = format_args!("{:.2}", drawn.elapsed().as_secs_f64()),
-        "wrote the figures"
+    // The curve files need only the runs: they are written while the suites measure (Goal
+    // Babbling trains there), so that neither waits for the other.
+    let robust_run = robust.is_some();
+    let (measured, curve_files) = rayon::join(
+        || measure_suites(&ctx, &opts.suites),
+        || write_curve_files(opts, &results, robust_run.then_some(&robust_results)),
     );
-    claims.sort_by_key(|c| claim_order(&c.id));
-    claims_robust.sort_by_key(|c| claim_order(&c.id));
-    let mut curve_files = Vec::new();
-    if let Some(format) = opts.curves {
-        let robust_run = robust.is_some();
-        for (robust_file, r) in [(false, &results), (true, &robust_results)] {
-            if robust_file && !robust_run {
-                continue;
-            }
-            let file = format.file_name(robust_file);
-            let started = std::time::Instant::now();
-            tracing::info!(file, "writing the learning curves");
-            write_learning_curves(&opts.out.join(file), r, format)?;
-            tracing::info!(
-                file,
-                seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
-                "wrote the learning curves"
-            );
-            curve_files.push(file);
-        }
-    }
+    let Measured {
+        claims,
+        claims_robust,
+        figures,
+        sections,
+    } = measured?;
+    let curve_files = curve_files?;
 
     let mut config = BTreeMap::new();
     for v in variants.iter().filter(|v| v.change.is_empty()) {
@@ -273,6 +228,96 @@ pub fn reproduce(
         "measured and wrote every file"
     );
     Ok(summary)
+}
+
+/// What the suites measured: the claims (sorted), the figures (written, in the report's order)
+/// and the report's sections.
+struct Measured {
+    claims: Vec<crate::claims::Claim>,
+    claims_robust: Vec<crate::claims::Claim>,
+    figures: Vec<Figure>,
+    sections: Vec<String>,
+}
+
+/// Each suite's claims, figures, report section and files; the figures written.
+fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Measured, Error> {
+    let (mut claims, mut claims_robust) = (Vec::new(), Vec::new());
+    let (mut figures, mut sections, mut fig2) = (Vec::<Figure>::new(), Vec::new(), Vec::new());
+    for suite in suites {
+        let started = std::time::Instant::now();
+        let parts: Parts = suite.parts(ctx)?;
+        tracing::info!(
+            suite = suite.cli_name(),
+            seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
+            "measured: claims, figures, report section and files"
+        );
+        claims.extend(parts.claims);
+        if suite.judged_twice() {
+            claims_robust.extend(parts.claims_robust);
+        }
+        figures.extend(parts.figures);
+        sections.extend(parts.section);
+        fig2.extend(parts.fig2_panel);
+    }
+    if !fig2.is_empty() {
+        const FILE: &str = "fig2_learning_curve.svg";
+        figures.push(Figure {
+            file: FILE,
+            caption: "Fig. 2: error vs trial, median and 10-90% band over seeds.".into(),
+            svg: figures::learning_curves(&fig2)
+                .map_err(|source| Error::Figure { file: FILE, source })?,
+        });
+    }
+    // Figures are numbered in the order the report shows them.
+    figures.sort_by_key(|f| f.file);
+    let drawn = std::time::Instant::now();
+    for f in &figures {
+        write_bytes(&ctx.out.join(f.file), f.svg.as_bytes())?;
+    }
+    tracing::info!(
+        figures = figures.len(),
+        seconds = format_args!("{:.2}", drawn.elapsed().as_secs_f64()),
+        "wrote the figures"
+    );
+    claims.sort_by_key(|c| claim_order(&c.id));
+    claims_robust.sort_by_key(|c| claim_order(&c.id));
+    Ok(Measured {
+        claims,
+        claims_robust,
+        figures,
+        sections,
+    })
+}
+
+/// The learning-curve files of the paper's runs and, if they ran, of the robust recipe's, written
+/// side by side; their names, in that order.
+fn write_curve_files(
+    opts: &Options,
+    results: &Results,
+    robust: Option<&Results>,
+) -> Result<Vec<&'static str>, Error> {
+    let Some(format) = opts.curves else {
+        return Ok(Vec::new());
+    };
+    let write = |(robust_file, r): (bool, &Results)| {
+        let file = format.file_name(robust_file);
+        let started = std::time::Instant::now();
+        tracing::info!(file, "writing the learning curves");
+        write_learning_curves(&opts.out.join(file), r, format)?;
+        tracing::info!(
+            file,
+            seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),
+            "wrote the learning curves"
+        );
+        Ok::<_, Error>(file)
+    };
+    match robust {
+        None => Ok(vec![write((false, results))?]),
+        Some(robust) => {
+            let (paper, robust) = rayon::join(|| write((false, results)), || write((true, robust)));
+            Ok(vec![paper?, robust?])
+        }
+    }
 }
 
 /// The config file a variant was loaded from.

@@ -57,8 +57,50 @@ pub fn window_words(t: usize) -> String {
 }
 
 /// The first trial `t` whose error (the windowed error of method.md) is at or below `level`, if any.
+///
+/// The answer is that of [`error_at`] trial by trial; a running sum of the window only screens
+/// out the trials whose mean is certainly above `level` (by far more than the running sum's
+/// rounding can account for), so that a run which never gets there costs one pass, not a window
+/// a trial.
 pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
-    (0..errors.len()).find(|&t| error_at(errors, t) <= level)
+    // The running sum is recomputed from scratch every `RESTART` trials; between restarts its
+    // rounding is below `2 RESTART eps` times the absolute sum of the values it has seen.
+    const RESTART: usize = 128;
+    let n = errors.len();
+    let window = |t: usize| (t.saturating_sub(HALF_WINDOW), (t + HALF_WINDOW).min(n));
+    let (mut sum, mut count, mut slack) = (0.0, 0usize, 0.0);
+    for t in 0..n {
+        let (lo, hi) = window(t);
+        if t % RESTART == 0 {
+            let values = errors[lo..hi].iter().filter(|x| x.is_finite());
+            (sum, count) = values.fold((0.0, 0), |(s, c), &x| (s + x, c + 1));
+            // Every value this stretch of running sums touches, to bound their rounding.
+            let (span_lo, span_hi) = (lo, window(t + RESTART - 1).1);
+            let touched: f64 = errors[span_lo..span_hi]
+                .iter()
+                .filter(|x| x.is_finite())
+                .map(|x| x.abs())
+                .sum();
+            slack = 1e-9 * (touched + level.abs() * (hi - lo) as f64);
+        } else {
+            // The window moved by one: its last trial came in (unless it was past the end),
+            // the one before its first left (once the window no longer starts at 0).
+            let (last_lo, last_hi) = window(t - 1);
+            if hi > last_hi && errors[hi - 1].is_finite() {
+                sum += errors[hi - 1];
+                count += 1;
+            }
+            if lo > last_lo && errors[lo - 1].is_finite() {
+                sum -= errors[lo - 1];
+                count -= 1;
+            }
+        }
+        let may_be_below = count > 0 && sum <= level * count as f64 + slack;
+        if may_be_below && error_at(errors, t) <= level {
+            return Some(t);
+        }
+    }
+    None
 }
 
 /// The final error of a seed: the mean over its last [`FINAL_WINDOW`] trials.
@@ -292,6 +334,51 @@ pub fn paths_of(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `trials_to` as defined: the first trial whose windowed error is at or below the level.
+    fn trials_to_by_definition(errors: &[f64], level: f64) -> Option<usize> {
+        (0..errors.len()).find(|&t| error_at(errors, t) <= level)
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_screened_search_is_the_definition(
+            errors in proptest::collection::vec(
+                proptest::prop_oneof![
+                    8 => 0.0..0.05f64,
+                    1 => 0.0..1e6f64,
+                    1 => proptest::strategy::Just(f64::NAN),
+                    1 => proptest::strategy::Just(f64::INFINITY),
+                ],
+                0..900,
+            ),
+            level in proptest::prop_oneof![0.0..0.03f64, proptest::strategy::Just(0.01)],
+        ) {
+            proptest::prop_assert_eq!(
+                trials_to(&errors, level),
+                trials_to_by_definition(&errors, level)
+            );
+        }
+    }
+
+    #[test]
+    fn the_screened_search_meets_the_level_exactly() {
+        // Every window from trial 350 on holds only the level (a sum without rounding): ties
+        // count as reached, however the running sum rounds.
+        let mut errors: Vec<f64> = (0..1000)
+            .map(|t| if t < 300 { 0.5 } else { 0.25 })
+            .collect();
+        assert_eq!(trials_to(&errors, 0.25), Some(350));
+        // One huge value long before leaves the answer alone.
+        errors[10] = 1e12;
+        assert_eq!(trials_to(&errors, 0.25), Some(350));
+        assert_eq!(
+            trials_to(&errors, 0.25),
+            trials_to_by_definition(&errors, 0.25)
+        );
+        assert_eq!(trials_to(&[], 0.01), None);
+        assert_eq!(trials_to(&[f64::NAN; 300], 0.01), None);
+    }
 
     #[test]
     fn windows_clip_and_skip_nan() {

@@ -453,7 +453,7 @@ impl LatticeBox {
 
     /// Whether the box is the winner alone.
     fn is_winner_only(&self) -> bool {
-        self.lo[..self.dims] == self.hi[..self.dims]
+        (0..self.dims).all(|a| self.lo[a] == self.hi[a])
     }
 
     /// The box's side along axis `a`.
