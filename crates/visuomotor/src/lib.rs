@@ -16,7 +16,7 @@
 //! 6. **eq. (4)** for every neuron (with [`LearningParams::share_a`]; else only the winner's
 //!    step above), **eq. (6)** `theta_r += eps' h'_rs (theta* - theta_r)`
 //!    ([`equations::step_toward`]) and the **Kohonen step** `w_r += eps h_rs (u - w_r)`
-//!    ([`equations::kohonen_move`]), in one fused pass over the neurons (`network/fused.rs`) that
+//!    ([`equations::kohonen_move`]), in one fused pass over the neurons (`network/fused/`) that
 //!    skips those whose update changes no bit. The tests hold it to the plain update,
 //!    [`equations::share_output`] and [`som_lattice::kohonen_step`] for every neuron, bit for bit.
 //!
