@@ -4,7 +4,7 @@
 use rand::{Rng, RngExt};
 use world::{Body, Eyes, WorkSpace};
 
-use crate::llm::{Distances, LocalLinearMap};
+use crate::llm::{LocalLinearMap, Scratch};
 use crate::noise::ExplorationNoise;
 use crate::weights::Weight;
 use crate::{GoalBabblingError, GoalBabblingParams, PrototypeSite};
@@ -154,6 +154,23 @@ pub struct Learner {
     /// Where the eyes last saw the end effector at `q^home`.
     home_seen: [f64; 4],
     stats: Stats,
+    buffers: Buffers,
+}
+
+/// The movement loop's reusable buffers: nothing of the learner's state (they are refilled
+/// before every use), so every two learners' buffers compare equal.
+#[derive(Clone, Debug, Default)]
+struct Buffers {
+    /// The map's buffers at the point being learned (or inserted at).
+    map: Scratch,
+    /// `q_t - q_{t-1}`.
+    joint_step: Vec<f64>,
+}
+
+impl PartialEq for Buffers {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 fn sub4(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
@@ -200,6 +217,7 @@ impl Learner {
             noise,
             params,
             stats: Stats::default(),
+            buffers: Buffers::default(),
         })
     }
 
@@ -378,7 +396,9 @@ impl Learner {
                 next: 1,
             };
         }
-        let record = match self.phase.clone() {
+        // Every arm below sets the next phase.
+        let phase = std::mem::replace(&mut self.phase, Phase::NewLine { start: [0.0; 4] });
+        let record = match phase {
             Phase::Line { from, to, next } => {
                 let record = self.goal_movement(arm, eyes, lerp4(&from, &to, self.line_t(next)));
                 self.phase = if next < self.params.steps_per_line {
@@ -448,9 +468,11 @@ impl Learner {
     }
 
     fn goal_movement<A: Body, E: Eyes>(&mut self, arm: &A, eyes: &E, goal: [f64; 4]) -> StepRecord {
-        let mut inserted = self.params.prototype_site == PrototypeSite::Goal
-            && self.insert(&mut self.map.distances(&goal));
-        let mut posture = self.map.output(&goal);
+        let mut inserted = self.params.prototype_site == PrototypeSite::Goal && {
+            self.map.distances_into(&goal, &mut self.buffers.map.d);
+            self.insert()
+        };
+        let mut posture = self.map.output_in(&goal, &mut self.buffers.map);
         self.noise.add_to(&goal, &mut posture);
         let seen = eyes.see(arm.end_effector(&posture));
         self.stats.movements += 1;
@@ -459,19 +481,20 @@ impl Learner {
             (Some(x), Some(x_prev)) => Some(Weight::goal_directed(
                 &sub4(&x, &x_prev),
                 &sub4(&goal, &self.previous.goal),
-                &joint_step(&posture, &self.previous.posture),
+                joint_step(
+                    &mut self.buffers.joint_step,
+                    &posture,
+                    &self.previous.posture,
+                ),
                 self.params.w_eff_max,
             )),
             _ => None,
         };
-        let mut distances = seen.map(|x| self.map.distances(&x));
-        inserted |= self.insert_at_outcome(distances.as_mut());
-        let (weight, error) = self.learn(distances.as_ref(), &posture, weight);
-        self.previous = Previous {
-            goal,
-            seen,
-            posture: posture.clone(),
-        };
+        inserted |= self.insert_at_outcome(seen);
+        let (weight, error) = self.learn(seen.is_some(), &posture, weight);
+        self.previous.goal = goal;
+        self.previous.seen = seen;
+        self.previous.posture.clone_from(&posture);
         StepRecord {
             kind: MoveKind::Goal,
             goal: Some(goal),
@@ -506,21 +529,22 @@ impl Learner {
         let weight = match (seen, self.previous.seen) {
             (Some(x), Some(x_prev)) => Some(Weight::homeward(
                 &sub4(&x, &x_prev),
-                &joint_step(&posture, &self.previous.posture),
+                joint_step(
+                    &mut self.buffers.joint_step,
+                    &posture,
+                    &self.previous.posture,
+                ),
                 self.params.w_eff_max,
             )),
             _ => None,
         };
-        let mut distances = seen.map(|x| self.map.distances(&x));
-        let inserted = self.insert_at_outcome(distances.as_mut());
-        let (weight, error) = self.learn(distances.as_ref(), &posture, weight);
+        let inserted = self.insert_at_outcome(seen);
+        let (weight, error) = self.learn(seen.is_some(), &posture, weight);
         // A return has no goal: the next line's first goal step is compared with where the arm
         // was seen (or, unseen, with the previous goal).
-        self.previous = Previous {
-            goal: seen.unwrap_or(self.previous.goal),
-            seen,
-            posture: posture.clone(),
-        };
+        self.previous.goal = seen.unwrap_or(self.previous.goal);
+        self.previous.seen = seen;
+        self.previous.posture.clone_from(&posture);
         StepRecord {
             kind: MoveKind::Home,
             goal: None,
@@ -532,45 +556,50 @@ impl Learner {
         }
     }
 
-    /// Inserts a prototype at the point of `d` if none lies within `d` and the map is not full.
-    fn insert(&mut self, d: &mut Distances) -> bool {
-        let insert =
-            self.map.len() < self.params.max_prototypes && d.nearest() > self.params.radius;
+    /// Inserts a prototype at the point of the buffered distances if none lies within `d` and
+    /// the map is not full.
+    fn insert(&mut self) -> bool {
+        let insert = self.map.len() < self.params.max_prototypes
+            && self.buffers.map.d.nearest() > self.params.radius;
         if insert {
-            self.map.insert_at(d);
+            self.map.insert_at(&mut self.buffers.map);
             self.stats.inserted += 1;
         }
         insert
     }
 
-    /// With [`PrototypeSite::Outcome`], inserts a prototype at the seen outcome if needed.
-    fn insert_at_outcome(&mut self, seen: Option<&mut Distances>) -> bool {
-        match seen {
-            Some(d) if self.params.prototype_site == PrototypeSite::Outcome => self.insert(d),
-            _ => false,
-        }
+    /// Buffers the distances from the outcome, if seen, and with [`PrototypeSite::Outcome`]
+    /// inserts a prototype there if needed.
+    fn insert_at_outcome(&mut self, seen: Option<[f64; 4]>) -> bool {
+        let Some(x) = seen else {
+            return false;
+        };
+        self.map.distances_into(&x, &mut self.buffers.map.d);
+        self.params.prototype_site == PrototypeSite::Outcome && self.insert()
     }
 
-    /// Learns `(seen, posture)` with rates `eta * w` and `eta_slope * w` (`seen` as the distances
-    /// from the seen outcome); counts what happened.
+    /// Learns `(seen, posture)` with rates `eta * w` and `eta_slope * w` (the seen outcome's
+    /// distances buffered by [`Learner::insert_at_outcome`]); counts what happened.
     fn learn(
         &mut self,
-        seen: Option<&Distances>,
+        seen: bool,
         posture: &[f64],
         weight: Option<Weight>,
     ) -> (Option<Weight>, Option<f64>) {
-        let Some(d) = seen else {
+        if !seen {
             self.stats.unseen += 1;
             return (None, None);
-        };
+        }
         let Some(weight) = weight else {
             return (None, None);
         };
         let (eta, eta_slope) = (self.params.eta, self.params.eta_slope);
-        match self
-            .map
-            .learn_at(d, posture, eta * weight.w, eta_slope * weight.w)
-        {
+        match self.map.learn_at(
+            &mut self.buffers.map,
+            posture,
+            eta * weight.w,
+            eta_slope * weight.w,
+        ) {
             Some(err) => {
                 self.stats.learned += 1;
                 (Some(weight), Some(err))
@@ -593,8 +622,11 @@ fn fine_with(j: &[f64], goal: [f64; 4], gross: &[f64], seen: [f64; 4]) -> Vec<f6
         .collect()
 }
 
-fn joint_step(q: &[f64], q_prev: &[f64]) -> Vec<f64> {
-    q.iter().zip(q_prev).map(|(a, b)| a - b).collect()
+/// `q - q_prev` into `out`.
+fn joint_step<'a>(out: &'a mut Vec<f64>, q: &[f64], q_prev: &[f64]) -> &'a [f64] {
+    out.clear();
+    out.extend(q.iter().zip(q_prev).map(|(a, b)| a - b));
+    out
 }
 
 fn check_joints<A: Body>(params: &GoalBabblingParams, arm: &A) -> Result<(), GoalBabblingError> {

@@ -19,6 +19,19 @@
 //! an exponential and a local model): with the few hundred prototypes the map grows, a spatial
 //! index over the centres would save little.
 
+use std::cell::RefCell;
+
+thread_local! {
+    /// The buffers of the map's public queries (a reach's output and slope, a single learning
+    /// step), one set a thread: refilled before every use, so they carry nothing from call to call.
+    static QUERY: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// `f` with this thread's query buffers.
+fn with_query<T>(f: impl FnOnce(&mut Scratch) -> T) -> T {
+    QUERY.with_borrow_mut(f)
+}
+
 /// A locally linear map `g: R^4 -> R^n` (see the module docs). Slopes are stored row-major,
 /// `n x 4` per prototype.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,24 +56,33 @@ fn sub4(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
 }
 
-/// The squared distances from one point `x` to every prototype, in prototype order: one pass
-/// shared by the nearest-prototype test, an insertion at `x` and a learning step at `x`.
+/// The squared distances from one point `x` to every prototype, in prototype order, and the
+/// smallest of them: one pass shared by the nearest-prototype test, an insertion at `x` and a
+/// learning step at `x`. Refilled in place ([`LocalLinearMap::distances_into`]), so that the
+/// movement loop reuses one buffer.
 #[derive(Clone, Debug)]
 pub(crate) struct Distances {
     x: [f64; 4],
     d2: Vec<f64>,
+    /// The smallest of `d2` (`inf` if empty), folded in prototype order with `f64::min`.
+    nearest2: f64,
+}
+
+impl Default for Distances {
+    fn default() -> Self {
+        Self {
+            x: [0.0; 4],
+            d2: Vec::new(),
+            nearest2: f64::INFINITY,
+        }
+    }
 }
 
 impl Distances {
     /// The distance from `x` to the nearest prototype.
     pub(crate) fn nearest(&self) -> f64 {
-        nearest(&self.d2).sqrt()
+        self.nearest2.sqrt()
     }
-}
-
-/// The smallest of `d2` (`inf` if empty).
-fn nearest(d2: &[f64]) -> f64 {
-    d2.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
 /// `$fixed::<n>(args)` for a joint count `n` of 1 to 8, `$general(n, args)` for any other.
@@ -81,11 +103,35 @@ macro_rules! by_joints {
 }
 
 /// The normalised weights `psi_k` at one point: of every prototype, in prototype order, or with
-/// a weight cutoff of the prototypes above it (`index`, in prototype order).
-#[derive(Clone, Debug)]
-struct Weights {
+/// a weight cutoff of the prototypes above it (`index`, in prototype order). The buffers only
+/// grow: the first `len` entries are this point's, so that refilling them allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Weights {
     psi: Vec<f64>,
-    index: Option<Vec<usize>>,
+    index: Vec<usize>,
+    len: usize,
+    cut: bool,
+}
+
+impl Weights {
+    fn psi(&self) -> &[f64] {
+        &self.psi[..self.len]
+    }
+
+    /// The prototypes weighed, when a cutoff left some out (`None`: every prototype).
+    fn kept(&self) -> Option<&[usize]> {
+        self.cut.then(|| &self.index[..self.len])
+    }
+}
+
+/// The buffers of one learning step at one point: its distances, its weights, the map's output
+/// there and the error. The learner keeps one, so that its movements allocate none of them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    pub(crate) d: Distances,
+    w: Weights,
+    g: Vec<f64>,
+    e: Vec<f64>,
 }
 
 impl LocalLinearMap {
@@ -164,74 +210,101 @@ impl LocalLinearMap {
         self.slopes[k * self.joints..(k + 1) * self.joints].as_flattened()
     }
 
-    /// The squared distances from `x` to every prototype.
-    pub(crate) fn distances(&self, x: &[f64; 4]) -> Distances {
-        Distances {
-            x: *x,
-            d2: self.centres.iter().map(|c| dist2(x, c)).collect(),
-        }
+    /// The squared distances from `x` to every prototype into `d`'s buffer.
+    pub(crate) fn distances_into(&self, x: &[f64; 4], d: &mut Distances) {
+        let mut nearest2 = f64::INFINITY;
+        d.x = *x;
+        d.d2.clear();
+        d.d2.extend(self.centres.iter().map(|c| {
+            let d2 = dist2(x, c);
+            nearest2 = nearest2.min(d2);
+            d2
+        }));
+        d.nearest2 = nearest2;
     }
 
     /// The distance from `x` to the nearest prototype.
     pub fn nearest_distance(&self, x: &[f64; 4]) -> f64 {
-        self.distances(x).nearest()
+        with_query(|s| {
+            self.distances_into(x, &mut s.d);
+            s.d.nearest()
+        })
     }
 
     /// The normalised weights `psi_k(x)` into `psi` (resized to `K`).
     pub fn normalised_weights(&self, x: &[f64; 4], psi: &mut Vec<f64>) {
-        let w = self.weights_at(&self.distances(x));
-        psi.clear();
-        match w.index {
-            None => psi.extend(w.psi),
-            Some(index) => {
-                psi.resize(self.len(), 0.0);
-                for (k, p) in index.into_iter().zip(w.psi) {
-                    psi[k] = p;
+        with_query(|s| {
+            self.point_weights(x, s);
+            psi.clear();
+            match s.w.kept() {
+                None => psi.extend_from_slice(s.w.psi()),
+                Some(index) => {
+                    psi.resize(self.len(), 0.0);
+                    for (&k, &p) in index.iter().zip(s.w.psi()) {
+                        psi[k] = p;
+                    }
                 }
             }
-        }
+        });
     }
 
-    /// The normalised weights at the point of `d`.
-    fn weights_at(&self, d: &Distances) -> Weights {
+    /// `x`'s distances and weights into `s`.
+    fn point_weights(&self, x: &[f64; 4], s: &mut Scratch) {
+        self.distances_into(x, &mut s.d);
+        self.weights_into(&s.d, &mut s.w);
+    }
+
+    /// The normalised weights at the point of `d` into `w`'s buffers.
+    fn weights_into(&self, d: &Distances, w: &mut Weights) {
         debug_assert_eq!(d.d2.len(), self.len(), "distances to another map");
-        let nearest = nearest(&d.d2);
+        let n = d.d2.len();
+        if w.psi.len() < n {
+            w.psi.resize(n, 0.0);
+            w.index.resize(n, 0);
+        }
+        let nearest = d.nearest2;
         let scale = 1.0 / (2.0 * self.radius * self.radius);
-        let (mut psi, index) = if self.has_cutoff() {
-            // The prototypes above the cutoff, gathered without a branch on each: which pass
-            // follows no pattern, and a mispredicted branch a prototype costs about what the
-            // cutoff saves.
-            let mut index = vec![0; d.d2.len()];
+        let mut sum = 0.0;
+        if self.has_cutoff() {
+            // The prototypes above the cutoff and their exponents, gathered without a branch on
+            // each: which pass follows no pattern, and a mispredicted branch a prototype costs
+            // about what the cutoff saves.
+            let (psi, index) = (&mut w.psi[..n], &mut w.index[..n]);
             let mut kept = 0;
             for (k, &d2) in d.d2.iter().enumerate() {
-                index[kept] = k;
-                // A NaN weighs (and spoils the sum), as without a cutoff.
                 let a = (d2 - nearest) * scale;
+                index[kept] = k;
+                psi[kept] = a;
+                // A NaN weighs (and spoils the sum), as without a cutoff.
                 kept += usize::from((a <= self.cutoff_exponent) | a.is_nan());
             }
-            index.truncate(kept);
-            let psi = index
-                .iter()
-                .map(|&k| (-((d.d2[k] - nearest) * scale)).exp())
-                .collect();
-            (psi, Some(index))
+            for p in &mut psi[..kept] {
+                *p = (-*p).exp();
+                sum += *p;
+            }
+            (w.len, w.cut) = (kept, true);
         } else {
-            let psi = d.d2.iter().map(|&d2| (-(d2 - nearest) * scale).exp());
-            (psi.collect::<Vec<f64>>(), None)
-        };
-        let mut sum = 0.0;
-        for p in &psi {
-            sum += p;
+            for (p, &d2) in w.psi.iter_mut().zip(&d.d2) {
+                *p = (-(d2 - nearest) * scale).exp();
+                sum += *p;
+            }
+            (w.len, w.cut) = (n, false);
         }
-        for p in &mut psi {
+        for p in &mut w.psi[..w.len] {
             *p /= sum;
         }
-        Weights { psi, index }
     }
 
     /// `g(x) = sum_k psi_k (o_k + M_k (x - c_k))` with the weights `w` of `x`.
     fn output_with(&self, x: &[f64; 4], w: &Weights) -> Vec<f64> {
         let mut out = vec![0.0; self.joints];
+        self.output_into(x, w, &mut out);
+        out
+    }
+
+    /// [`LocalLinearMap::output_with`] into `out` (`n` entries, overwritten).
+    fn output_into(&self, x: &[f64; 4], w: &Weights, out: &mut [f64]) {
+        out.fill(0.0);
         let (c, o, m) = (&self.centres[..], &self.offsets[..], &self.slopes[..]);
         by_joints!(
             self.joints,
@@ -242,9 +315,8 @@ impl LocalLinearMap {
             m,
             x,
             w,
-            &mut out
+            out
         );
-        out
     }
 
     /// `sum_k psi_k M_k` with the weights `w`, n x 4 row-major.
@@ -263,7 +335,13 @@ impl LocalLinearMap {
 
     /// `g(x)`, the estimate's posture for the goal `x`.
     pub fn output(&self, x: &[f64; 4]) -> Vec<f64> {
-        self.output_with(x, &self.weights_at(&self.distances(x)))
+        with_query(|s| self.output_in(x, s))
+    }
+
+    /// [`LocalLinearMap::output`] with `s`'s buffers (which it leaves holding `x`'s distances).
+    pub(crate) fn output_in(&self, x: &[f64; 4], s: &mut Scratch) -> Vec<f64> {
+        self.point_weights(x, s);
+        self.output_with(x, &s.w)
     }
 
     /// `sum_k psi_k(x) M_k`, the weighted slope at `x` (n x 4 row-major): the map's own estimate of
@@ -272,14 +350,19 @@ impl LocalLinearMap {
     /// It leaves out the terms of `dg/dx` that come from the weights' gradients
     /// (`sum_k (o_k + M_k (x - c_k)) d psi_k / dx`), which vanish where the local models agree.
     pub fn weighted_slope(&self, x: &[f64; 4]) -> Vec<f64> {
-        self.slope_with(&self.weights_at(&self.distances(x)))
+        with_query(|s| {
+            self.point_weights(x, s);
+            self.slope_with(&s.w)
+        })
     }
 
     /// [`LocalLinearMap::output`] and [`LocalLinearMap::weighted_slope`] at `x` (the same
     /// numbers), the weights computed once.
     pub fn output_and_slope(&self, x: &[f64; 4]) -> (Vec<f64>, Vec<f64>) {
-        let w = self.weights_at(&self.distances(x));
-        (self.output_with(x, &w), self.slope_with(&w))
+        with_query(|s| {
+            self.point_weights(x, s);
+            (self.output_with(x, &s.w), self.slope_with(&s.w))
+        })
     }
 
     /// Adds a prototype at `x`, initialised with `o = g(x)` and `M = sum_k psi_k(x) M_k` so that
@@ -288,15 +371,19 @@ impl LocalLinearMap {
     /// Why the output is unchanged: with `W = sum_k w_k(x)` and the new weight `w_new(x) = 1`
     /// (its centre is `x`), the new output is `(W g(x) + 1 * g(x)) / (W + 1) = g(x)`.
     pub fn insert(&mut self, x: [f64; 4]) -> usize {
-        self.insert_at(&mut self.distances(&x))
+        with_query(|s| {
+            self.distances_into(&x, &mut s.d);
+            self.insert_at(s)
+        })
     }
 
-    /// [`LocalLinearMap::insert`] at the point of `d`, which then holds the distance to the new
-    /// prototype too (zero).
-    pub(crate) fn insert_at(&mut self, d: &mut Distances) -> usize {
-        let w = self.weights_at(d);
-        let o = self.output_with(&d.x, &w);
-        let m = self.slope_with(&w);
+    /// [`LocalLinearMap::insert`] at the point of `s`'s distances, which then hold the distance
+    /// to the new prototype too (zero).
+    pub(crate) fn insert_at(&mut self, s: &mut Scratch) -> usize {
+        let d = &mut s.d;
+        self.weights_into(d, &mut s.w);
+        let o = self.output_with(&d.x, &s.w);
+        let m = self.slope_with(&s.w);
         self.centres.push(d.x);
         self.offsets.extend_from_slice(&o);
         self.slopes.extend(
@@ -304,6 +391,7 @@ impl LocalLinearMap {
                 .map(|row| [row[0], row[1], row[2], row[3]]),
         );
         d.d2.push(0.0);
+        d.nearest2 = d.nearest2.min(0.0);
         self.centres.len() - 1
     }
 
@@ -322,29 +410,37 @@ impl LocalLinearMap {
     /// Returns `|e|` before the step, or `None` (and changes nothing) when `q`, `rate`,
     /// `slope_rate` or the error are not finite.
     pub fn learn(&mut self, x: &[f64; 4], q: &[f64], rate: f64, slope_rate: f64) -> Option<f64> {
-        self.learn_at(&self.distances(x), q, rate, slope_rate)
+        with_query(|s| {
+            self.distances_into(x, &mut s.d);
+            self.learn_at(s, q, rate, slope_rate)
+        })
     }
 
-    /// [`LocalLinearMap::learn`] at the point of `d`.
+    /// [`LocalLinearMap::learn`] at the point of `s`'s distances.
     pub(crate) fn learn_at(
         &mut self,
-        d: &Distances,
+        s: &mut Scratch,
         q: &[f64],
         rate: f64,
         slope_rate: f64,
     ) -> Option<f64> {
         debug_assert_eq!(q.len(), self.joints);
-        let x = &d.x;
-        let w = self.weights_at(d);
-        let g = self.output_with(x, &w);
-        let e: Vec<f64> = q.iter().zip(&g).map(|(qi, gi)| qi - gi).collect();
+        let x = &s.d.x;
+        let w = &mut s.w;
+        self.weights_into(&s.d, w);
+        let g = &mut s.g;
+        g.resize(self.joints, 0.0);
+        self.output_into(x, w, g);
+        let e = &mut s.e;
+        e.clear();
+        e.extend(q.iter().zip(g.iter()).map(|(qi, gi)| qi - gi));
         let err = e.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(err.is_finite() && rate.is_finite() && slope_rate.is_finite()) {
             return None;
         }
         let step = Step {
             x: *x,
-            e: &e,
+            e,
             rate,
             slope_scale: slope_rate / (self.radius * self.radius),
         };
@@ -353,7 +449,7 @@ impl LocalLinearMap {
             &mut self.offsets[..],
             &mut self.slopes[..],
         );
-        by_joints!(self.joints, step_fixed, step_general, c, o, m, &w, &step);
+        by_joints!(self.joints, step_fixed, step_general, c, o, m, w, &step);
         Some(err)
     }
 
@@ -389,14 +485,14 @@ fn output_fixed<const N: usize>(
 ) {
     let (o, m) = (offsets.as_chunks::<N>().0, slopes.as_chunks::<N>().0);
     let mut acc = [0.0; N];
-    match &w.index {
+    match w.kept() {
         None => {
-            for ((c, (o, m)), &p) in centres.iter().zip(o.iter().zip(m)).zip(&w.psi) {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter().zip(m)).zip(w.psi()) {
                 add_model(&mut acc, o, m, p, &sub4(x, c));
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 add_model(&mut acc, &o[k], &m[k], p, &sub4(x, &centres[k]));
             }
         }
@@ -414,15 +510,15 @@ fn output_general(
     w: &Weights,
     out: &mut [f64],
 ) {
-    match &w.index {
+    match w.kept() {
         None => {
             let models = offsets.chunks_exact(n).zip(slopes.chunks_exact(n));
-            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(w.psi()) {
                 add_model(out, o, m, p, &sub4(x, c));
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 let (o, m) = (&offsets[k * n..(k + 1) * n], &slopes[k * n..(k + 1) * n]);
                 add_model(out, o, m, p, &sub4(x, &centres[k]));
             }
@@ -443,14 +539,14 @@ fn add_slope(acc: &mut [[f64; 4]], m: &[[f64; 4]], p: f64) {
 fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
     let m = slopes.as_chunks::<N>().0;
     let mut acc = [[0.0; 4]; N];
-    match &w.index {
+    match w.kept() {
         None => {
-            for (m, &p) in m.iter().zip(&w.psi) {
+            for (m, &p) in m.iter().zip(w.psi()) {
                 add_slope(&mut acc, m, p);
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 add_slope(&mut acc, &m[k], p);
             }
         }
@@ -459,14 +555,14 @@ fn slope_fixed<const N: usize>(slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64
 }
 
 fn slope_general(n: usize, slopes: &[[f64; 4]], w: &Weights, out: &mut [[f64; 4]]) {
-    match &w.index {
+    match w.kept() {
         None => {
-            for (m, &p) in slopes.chunks_exact(n).zip(&w.psi) {
+            for (m, &p) in slopes.chunks_exact(n).zip(w.psi()) {
                 add_slope(out, m, p);
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 add_slope(out, &slopes[k * n..(k + 1) * n], p);
             }
         }
@@ -517,14 +613,14 @@ fn step_fixed<const N: usize>(
         offsets.as_chunks_mut::<N>().0,
         slopes.as_chunks_mut::<N>().0,
     );
-    match &w.index {
+    match w.kept() {
         None => {
-            for ((c, (o, m)), &p) in centres.iter().zip(o.iter_mut().zip(m)).zip(&w.psi) {
+            for ((c, (o, m)), &p) in centres.iter().zip(o.iter_mut().zip(m)).zip(w.psi()) {
                 step_model(o, m, c, p, e, s);
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 step_model(&mut o[k], &mut m[k], &centres[k], p, e, s);
             }
         }
@@ -539,15 +635,15 @@ fn step_general(
     w: &Weights,
     s: &Step<'_>,
 ) {
-    match &w.index {
+    match w.kept() {
         None => {
             let models = offsets.chunks_exact_mut(n).zip(slopes.chunks_exact_mut(n));
-            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(&w.psi) {
+            for ((c, (o, m)), &p) in centres.iter().zip(models).zip(w.psi()) {
                 step_model(o, m, c, p, s.e, s);
             }
         }
         Some(index) => {
-            for (&k, &p) in index.iter().zip(&w.psi) {
+            for (&k, &p) in index.iter().zip(w.psi()) {
                 let (o, m) = (
                     &mut offsets[k * n..(k + 1) * n],
                     &mut slopes[k * n..(k + 1) * n],
@@ -586,6 +682,12 @@ mod tests {
         map
     }
 
+    fn weights_at(map: &LocalLinearMap, x: &[f64; 4]) -> Weights {
+        let mut s = Scratch::default();
+        map.point_weights(x, &mut s);
+        s.w
+    }
+
     fn bits(xs: &[f64]) -> Vec<u64> {
         xs.iter().map(|v| v.to_bits()).collect()
     }
@@ -593,7 +695,7 @@ mod tests {
     /// The fixed and the general kernels on `map` at `x` give the same bits.
     fn kernels_agree(map: &LocalLinearMap, x: [f64; 4]) {
         let (c, n) = (&map.centres[..], map.joints);
-        let w = map.weights_at(&map.distances(&x));
+        let w = weights_at(map, &x);
         let (mut fixed, mut general) = (vec![0.0; n], vec![0.0; n]);
         output_fixed::<3>(c, &map.offsets, &map.slopes, &x, &w, &mut fixed);
         output_general(n, c, &map.offsets, &map.slopes, &x, &w, &mut general);
@@ -623,11 +725,8 @@ mod tests {
         let cut = map.clone().with_weight_cutoff(0.05);
         for x in [[0.07, 0.01, 0.02, -0.01], [0.3, -0.2, 0.1, 0.0]] {
             kernels_agree(&map, x);
-            let w = cut.weights_at(&cut.distances(&x));
-            assert!(
-                w.index.as_ref().is_some_and(|k| k.len() < cut.len()),
-                "{w:?}"
-            );
+            let w = weights_at(&cut, &x);
+            assert!(w.kept().is_some_and(|k| k.len() < cut.len()), "{w:?}");
             kernels_agree(&cut, x);
         }
     }
