@@ -217,7 +217,11 @@ impl LocalLinearMap {
         d.d2.clear();
         d.d2.extend(self.centres.iter().map(|c| {
             let d2 = dist2(x, c);
-            nearest2 = nearest2.min(d2);
+            // `nearest2.min(d2)`: a sum of squares is never -0, and the running minimum never
+            // NaN, so the plain comparison picks the same number (one instruction, not five).
+            if d2 < nearest2 {
+                nearest2 = d2;
+            }
             d2
         }));
         d.nearest2 = nearest2;
@@ -275,8 +279,11 @@ impl LocalLinearMap {
                 let a = (d2 - nearest) * scale;
                 index[kept] = k;
                 psi[kept] = a;
-                // A NaN weighs (and spoils the sum), as without a cutoff.
-                kept += usize::from((a <= self.cutoff_exponent) | a.is_nan());
+                // `a <= cutoff` or NaN in one comparison: a NaN weighs (and spoils the sum), as
+                // without a cutoff.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let keep = !(a > self.cutoff_exponent);
+                kept += usize::from(keep);
             }
             for p in &mut psi[..kept] {
                 *p = (-*p).exp();
@@ -483,7 +490,9 @@ fn output_fixed<const N: usize>(
     w: &Weights,
     out: &mut [f64],
 ) {
+    // Cut to the prototype count, so that one bounds check a prototype covers all three.
     let (o, m) = (offsets.as_chunks::<N>().0, slopes.as_chunks::<N>().0);
+    let (o, m) = (&o[..centres.len()], &m[..centres.len()]);
     let mut acc = [0.0; N];
     match w.kept() {
         None => {
@@ -613,6 +622,7 @@ fn step_fixed<const N: usize>(
         offsets.as_chunks_mut::<N>().0,
         slopes.as_chunks_mut::<N>().0,
     );
+    let (o, m) = (&mut o[..centres.len()], &mut m[..centres.len()]);
     match w.kept() {
         None => {
             for ((c, (o, m)), &p) in centres.iter().zip(o.iter_mut().zip(m)).zip(w.psi()) {
