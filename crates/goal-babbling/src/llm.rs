@@ -268,7 +268,6 @@ impl LocalLinearMap {
         }
         let nearest = d.nearest2;
         let scale = 1.0 / (2.0 * self.radius * self.radius);
-        let mut sum = 0.0;
         if self.has_cutoff() {
             // The prototypes above the cutoff and their exponents, gathered without a branch on
             // each: which pass follows no pattern, and a mispredicted branch a prototype costs
@@ -287,15 +286,18 @@ impl LocalLinearMap {
             }
             for p in &mut psi[..kept] {
                 *p = (-*p).exp();
-                sum += *p;
             }
             (w.len, w.cut) = (kept, true);
         } else {
             for (p, &d2) in w.psi.iter_mut().zip(&d.d2) {
                 *p = (-(d2 - nearest) * scale).exp();
-                sum += *p;
             }
             (w.len, w.cut) = (n, false);
+        }
+        // Summed apart from the exponentials: across their calls the sum would live in memory.
+        let mut sum = 0.0;
+        for p in &w.psi[..w.len] {
+            sum += p;
         }
         for p in &mut w.psi[..w.len] {
             *p /= sum;
