@@ -153,7 +153,7 @@ struct Robot {
     joints: Vec<Joint>,
 }
 
-/// A URDF `<joint>`, with the spec's defaults filled in.
+/// A URDF `<joint>`, with the URDF specification's defaults filled in.
 struct Joint {
     name: String,
     /// The `type` attribute: `revolute`, `fixed`, `continuous`, `prismatic`, ...
