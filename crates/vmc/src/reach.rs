@@ -9,7 +9,12 @@ use visuomotor::Reaching;
 
 /// `vmc reach`'s arguments.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("what").required(true).args(["target", "targets"])))]
+#[command(
+    group(clap::ArgGroup::new("what").required(true).args(["target", "targets"])),
+    after_help = "Exit codes: 0 every target reached; 3 some target not reached (its row's status \
+                  says why: target_unseen, lost or out_of_reach); 1 bad input (the map, config or \
+                  targets file), the reason on stderr; 2 a usage error."
+)]
 pub struct Args {
     /// A map written by `vmc train` (it holds the setup it was trained on).
     #[arg(long)]
