@@ -55,7 +55,7 @@ fn vmc(args: &[String]) -> anyhow::Result<()> {
         if built {
             ""
         } else {
-            ": the first build compiles about 160 crates, a few minutes on 2 cores; later \
+            ": the first build compiles about 140 crates, a few minutes on 2 cores; later \
              builds only what changed"
         }
     );

@@ -142,8 +142,8 @@ pub fn render(
         "Each claim is judged twice: for the paper's rule (the default of every config) and for \
          the robust recipe, every variant learnt with `[learning.remedies]` of \
          `configs/robust-5dof.toml` added. Median, 10-90% over seeds, seeds passing (the mean \
-         and every seed's value are in `summary.json`). R1-R4 are the project's own targets \
-         (every seed learns); a share is the share of seeds, a worst value the worst seed's.\n"
+         and every seed's value are in `summary.json`). R1, R3 and R4 (each also as `-t`, on \
+         the test protocol) and the T-rows are the project's own targets; a share is the share of seeds, a worst value the worst seed's.\n"
     );
     let _ = writeln!(
         s,

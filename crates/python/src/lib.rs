@@ -541,7 +541,8 @@ struct PyReaches {
     #[pyo3(get)]
     flagged: Py<PyArray1<bool>>,
     /// What became of each target (list of N str): "reached", "target_unseen" (the arm did not
-    /// move) or "lost" (the cameras lost the end effector after the gross move).
+    /// move), "lost" (the cameras lost the end effector after the gross move) or
+    /// "out_of_reach" (no posture within the joint limits gets there).
     #[pyo3(get)]
     status: Vec<&'static str>,
     /// The corrections each final posture holds, (N,) int64 (after an undone one).
@@ -641,17 +642,19 @@ impl PyReaches {
     }
 }
 
-/// train(setup, seed=0, trials=None, progress=None) -> Map
+/// train(setup, seed=0, trials=None, progress=None, test=True) -> Map
 ///
 /// Trains a fresh map of `setup` for `trials` trials (default: `setup.trials`) from `seed`
 /// (int >= 0): the same initial map, targets and numbers as `vmc train --seed SEED --trials
-/// TRIALS`, to the bit, and the same verdict (a diagnosis when it did not converge).
+/// TRIALS`, to the bit, and the same verdict (a diagnosis when it did not converge). With
+/// `test`, the map is tested on the held-out targets as `vmc train` tests it (`Map.test_error`)
+/// and judged on that.
 ///
 /// The GIL is released while it trains, so other Python threads run. Every 1000 trials and
 /// after the last, it takes the GIL back briefly: it calls `progress(done, total)` (any
 /// callable; an exception it raises stops training and propagates) and checks for Ctrl-C
 /// (KeyboardInterrupt stops training and propagates). Raises ValueError if trials is not
-/// 1 ..= 100 000 000.
+/// 1 ..= 100 000 000 or seed is negative, TypeError if either is not an int.
 #[pyfunction]
 #[pyo3(signature = (setup, seed = None, trials = None, progress = None, test = true))]
 fn train(

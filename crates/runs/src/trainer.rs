@@ -1,6 +1,6 @@
 //! One training run from a setup to its files: what `vmc train` and the Python `train` both do.
 //! [`train`] runs the trials (stoppable by its caller) and keeps what was asked besides the map
-//! and the learning curve: diagnostics, snapshots; [`write`] puts the run into a directory.
+//! and the learning curve: diagnostics, snapshots; [`write()`] puts the run into a directory.
 
 use std::io::Write;
 use std::ops::ControlFlow;

@@ -1,5 +1,5 @@
 //! The robustness suite: does every seed learn, on the paper's body
-//! and on others, and does a learnt map stay learnt? Its claims (R1-R4) carry the project's
+//! and on others, and does a learnt map stay learnt? Its claims (R1, R3, R4) carry the project's
 //! targets, fixed before the robust recipe was first run on the reported seeds; like every
 //! claim they are judged twice, for the paper's rule and for the robust recipe
 //! (`configs/robust-5dof.toml`: the same `[learning]` plus `[learning.remedies]`).
@@ -108,7 +108,7 @@ fn long_windows(s: &SeedResult, early_end: usize) -> (f64, f64) {
     )
 }
 
-/// R1-R4. C1 and C10a, the other targets, are the claims of those numbers.
+/// R1, R3 and R4. C1 and C10a, the other targets, are the claims of those numbers.
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let level = level();
     let finals = |id: &VariantId| results.get(id).map(VariantResult::final_errors);

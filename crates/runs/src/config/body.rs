@@ -23,7 +23,9 @@ use kinematics::{
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-/// The `[arm]` table, in one of three forms (see the [module docs](self)).
+/// The `[arm]` table, in one of three forms: a yaw-and-pitch arm (`base_height`,
+/// `link_lengths`), a URDF chain (`urdf`, `base_link`, `tip_link`) or joints written out
+/// (`[[arm.joints]]`, `[arm.tip]`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmConfig {
@@ -73,7 +75,8 @@ pub struct PostureConfig {
     /// Convex: `[lo, hi]` of every relative bend, on one side of zero.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bend: Option<[f64; 2]>,
-    /// Home: the posture the starts spread around (default: the middle of every joint's limits).
+    /// Home: the posture the starts spread around (default: a posture within the limits whose
+    /// tip is at the work space's centre, computed when the config is loaded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home: Option<Vec<f64>>,
     /// Home: how far each joint may start from `home`, radians (clipped to the limits).

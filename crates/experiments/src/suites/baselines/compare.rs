@@ -79,7 +79,7 @@ impl Row {
     }
 
     /// Per seed, movements from the pickup until the test error after `k` corrections is back
-    /// within [`RECOVERED`] of the baseline (infinite if never).
+    /// within `RECOVERED` (1.2) times the baseline (infinite if never).
     pub fn recovery(&self, k: usize) -> Option<Vec<f64>> {
         let pickups = self.pickups.as_ref()?;
         Some(
