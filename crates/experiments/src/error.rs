@@ -1,12 +1,11 @@
 //! The errors of a study. Each names what it was doing; the cause is its `source`, so that a
 //! binary printing the chain (`{:#}` of `anyhow`) shows each part once.
 
-use std::path::PathBuf;
-
 use runs::config::ConfigError;
 
-/// What can go wrong in a study: a run, a config, the learner, the model-based reference, a
-/// figure or an output file, or a suite that reads a variant no suite declares.
+/// What can go wrong in a study: a run (its config, the learner, the model-based reference, a
+/// figure or an output file: [`runs::Error`]), a config, the learner, or a suite that reads a
+/// variant no suite declares.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// One run failed (its config, its files, ...).
@@ -38,32 +37,6 @@ pub enum Error {
         context: String,
         /// Why.
         source: goal_babbling::GoalBabblingError,
-    },
-    /// The model-based reference path (Fig. 3) failed.
-    #[error("{context}: pseudo-inverse path")]
-    Reference {
-        /// The variant and seed.
-        context: String,
-        /// Why.
-        source: kinematics::KinematicsError,
-    },
-    /// A figure cannot be drawn from its data.
-    #[error("{file}: cannot draw")]
-    Figure {
-        /// The figure's file name.
-        file: &'static str,
-        /// Why.
-        source: figures::FigureError,
-    },
-    /// A file or directory cannot be written.
-    #[error("cannot {action} {}", path.display())]
-    Io {
-        /// `create`, `write`, ...
-        action: &'static str,
-        /// The file or directory.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
     },
     /// `summary.json` cannot be serialised.
     #[error("cannot serialise summary.json")]

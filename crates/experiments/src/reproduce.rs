@@ -94,7 +94,7 @@ pub fn reproduce(
     if opts.seeds == 0 {
         return Err(Error::Options("--seeds must be at least 1".into()));
     }
-    std::fs::create_dir_all(&opts.out).map_err(|source| Error::Io {
+    std::fs::create_dir_all(&opts.out).map_err(|source| runs::Error::Io {
         action: "create",
         path: opts.out.clone(),
         source,
@@ -265,7 +265,7 @@ fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Me
             file: FILE,
             caption: "Fig. 2: error vs trial, median and 10-90% band over seeds.".into(),
             svg: figures::learning_curves(&fig2)
-                .map_err(|source| Error::Figure { file: FILE, source })?,
+                .map_err(|source| runs::Error::Figure { file: FILE, source })?,
         });
     }
     // Figures are numbered in the order the report shows them.

@@ -296,10 +296,12 @@ pub fn run_seed(
         source,
     })?;
     let paths = if variant.posture_paths {
-        Some(paths_of(setup, &run).map_err(|source| Error::Reference {
-            context: context(),
-            source,
-        })?)
+        Some(
+            paths_of(setup, &run).map_err(|source| runs::Error::Reference {
+                context: context(),
+                source,
+            })?,
+        )
     } else {
         None
     };

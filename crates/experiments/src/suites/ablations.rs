@@ -526,7 +526,7 @@ fn drift_panels(results: &Results) -> Result<Vec<CurvePanel>, Error> {
 /// Figs. 4 (learning curves), 5 (drift) and 6 (sensitivity).
 pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
     let draw = |file, svg: Result<String, figures::FigureError>| {
-        svg.map_err(|source| Error::Figure { file, source })
+        svg.map_err(|source| runs::Error::Figure { file, source })
     };
     let training = drift_of(results.get(&CAMERA_DRIFT)?).from_trial;
     let factors = {

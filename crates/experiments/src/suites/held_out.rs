@@ -401,7 +401,7 @@ pub fn figures(paper: &Results, robust: &Results) -> Result<Vec<Figure>, Error> 
              band over seeds, on the 5-joint arm and with the cameras a third as far apart."
         ),
         svg: figures::learning_curves(&panels)
-            .map_err(|source| Error::Figure { file: FILE, source })?,
+            .map_err(|source| runs::Error::Figure { file: FILE, source })?,
     }])
 }
 

@@ -151,7 +151,7 @@ pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
 pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
     let new5 = results.get(&NEW_5DOF)?;
     let draw = |file, svg: Result<String, figures::FigureError>| {
-        svg.map_err(|source| Error::Figure { file, source })
+        svg.map_err(|source| runs::Error::Figure { file, source })
     };
     Ok(vec![
         Figure {

@@ -310,7 +310,7 @@ pub fn figures(paper: &Results, robust: &Results) -> Result<Vec<Figure>, Error> 
                   7-joint arm, and the long runs."
             .into(),
         svg: figures::learning_curves(&panels)
-            .map_err(|source| Error::Figure { file: FILE, source })?,
+            .map_err(|source| runs::Error::Figure { file: FILE, source })?,
     }])
 }
 

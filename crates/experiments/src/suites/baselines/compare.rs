@@ -242,7 +242,7 @@ pub fn figure(gb: &GbSetup, rows: &[Row]) -> Result<Figure, Error> {
             gb.pickup_at / MOVEMENTS_PER_TRIAL
         ),
         svg: figures::learning_curves_against(&panels, "arm movement")
-            .map_err(|source| Error::Figure { file: FILE, source })?,
+            .map_err(|source| runs::Error::Figure { file: FILE, source })?,
     })
 }
 
