@@ -94,11 +94,7 @@ pub fn reproduce(
     if opts.seeds == 0 {
         return Err(Error::Options("--seeds must be at least 1".into()));
     }
-    std::fs::create_dir_all(&opts.out).map_err(|source| runs::Error::Io {
-        action: "create",
-        path: opts.out.clone(),
-        source,
-    })?;
+    runs::files::create_dir(&opts.out)?;
     let variants = variants_of(&opts.suites, &opts.configs)?;
     let robust = if opts.suites.iter().any(|s| s.judged_twice()) {
         Some(robust_remedies(&opts.configs)?)

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::Error;
 use crate::config::Setup;
-use crate::files::write_bytes;
+use crate::files::{create_dir, write_bytes};
 use crate::measure::PosturePath;
 use crate::snapshots::{self, SnapshotFile};
 use crate::test_protocol::{Checkpoint, TestCurve};
@@ -104,11 +104,7 @@ pub fn write(
     test: Option<&TestCurve>,
     snapshots: Option<&SnapshotFile>,
 ) -> Result<Vec<PathBuf>, Error> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        action: "create",
-        path: dir.to_owned(),
-        source,
-    })?;
+    create_dir(dir)?;
     let trials = run.errors.len() as u64;
     let title = format!(
         "{}, seed {}, {} trials",

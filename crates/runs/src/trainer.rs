@@ -11,7 +11,7 @@ use visuomotor::MapFile;
 use crate::Error;
 use crate::config::Setup;
 use crate::diagnose::{self, Diagnosis, Tracer};
-use crate::files::{write_atomic, write_bytes};
+use crate::files::{create_dir, write_atomic, write_bytes};
 use crate::snapshots::{self, Recorder, SnapshotFile};
 use crate::test_protocol::{self, Plan, TestCurve, Tester};
 use crate::training::{self, Run};
@@ -116,11 +116,7 @@ pub fn write(
     trained: &Trained,
     extras: &Extras,
 ) -> Result<Vec<PathBuf>, Error> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        action: "create",
-        path: dir.to_owned(),
-        source,
-    })?;
+    create_dir(dir)?;
     let run = &trained.run;
     let mut written = Vec::new();
     let mut streamed =

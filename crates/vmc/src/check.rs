@@ -55,8 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(dir) = plot {
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
+        runs::files::create_dir(&dir)?;
         let posture = runs::plots::middle_posture(&setup);
         let svg = runs::plots::setup_view(&setup, &posture).context("cannot draw the setup")?;
         let file = dir.join("fig1_setup.svg");

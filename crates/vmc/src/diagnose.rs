@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use experiments::diagnosis;
 use runs::config::Config;
 use runs::files::{write_atomic, write_bytes};
@@ -26,7 +25,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let Args { config, seeds, out } = args;
     let setup = Config::load(&config)?;
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    runs::files::create_dir(&out)?;
     let seeds: Vec<u64> = seeds.collect();
     let verdicts = diagnosis::study(&setup, &seeds)?;
     write_atomic(&out.join("diagnostics.csv"), |w| {
