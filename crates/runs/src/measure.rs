@@ -103,6 +103,26 @@ pub fn trials_to(errors: &[f64], level: f64) -> Option<usize> {
     None
 }
 
+/// `0`, then `first`, `2 first`, `5 first`, `10 first`, ... below `trials`, then `trials`
+/// (once): the trials at which a run is looked at (test checkpoints, viewer snapshots).
+pub(crate) fn one_two_five(first: u64, trials: u64) -> Vec<u64> {
+    let mut at = vec![0];
+    let mut decade = first;
+    'grow: loop {
+        for m in [1, 2, 5] {
+            let t = m * decade;
+            if t >= trials {
+                break 'grow;
+            }
+            at.push(t);
+        }
+        decade *= 10;
+    }
+    at.push(trials);
+    at.dedup();
+    at
+}
+
 /// The final error of a seed: the mean over its last [`FINAL_WINDOW`] trials.
 pub fn final_error(errors: &[f64]) -> f64 {
     mean_over(

@@ -127,21 +127,7 @@ pub fn parse(list: &str, trials: u64) -> Result<Vec<u64>, Error> {
 /// The snapshots the viewer shows when none are asked for: 0, 10, 20, 50, 100, 200, ... up to
 /// and including `trials`.
 pub fn default_trials(trials: u64) -> Vec<u64> {
-    let mut out = vec![0];
-    let mut decade = 10;
-    'outer: loop {
-        for m in [1, 2, 5] {
-            let t = m * decade;
-            if t >= trials {
-                break 'outer;
-            }
-            out.push(t);
-        }
-        decade *= 10;
-    }
-    out.push(trials);
-    out.dedup();
-    out
+    crate::measure::one_two_five(10, trials)
 }
 
 /// The viewer's fixed targets: the work space's centre and four points of a tetrahedron inside

@@ -40,20 +40,7 @@ pub fn targets(work_space: &WorkSpace, count: usize) -> Vec<DVec3> {
 /// The default checkpoints of a run of `trials` trials: the initial map, then 100, 200, 500,
 /// 1000, 2000, 5000, ... below `trials`, and the last trial.
 pub fn checkpoints(trials: u64) -> Vec<u64> {
-    let mut at = vec![0];
-    let mut decade = 100;
-    'grow: loop {
-        for m in [1, 2, 5] {
-            let t = m * decade;
-            if t >= trials {
-                break 'grow;
-            }
-            at.push(t);
-        }
-        decade *= 10;
-    }
-    at.push(trials);
-    at
+    crate::measure::one_two_five(100, trials)
 }
 
 /// The test errors after `k` corrections at one checkpoint, over the targets the eyes saw.
