@@ -483,7 +483,6 @@ fn add_model(acc: &mut [f64], o: &[f64], m: &[[f64; 4]], p: f64, dx: &[f64; 4]) 
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn output_fixed<const N: usize>(
     centres: &[[f64; 4]],
     offsets: &[f64],
