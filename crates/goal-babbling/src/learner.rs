@@ -1,16 +1,20 @@
 //! The learner: goal sequences, one arm movement per [`Learner::step`], the weighted update, and
-//! the reach with and without visual feedback.
+//! the reach with visual corrections through the map's own slope.
 
-use rand::{Rng, RngExt};
-use world::{Body, Eyes, WorkSpace};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use world::{
+    Call, Corrections, Image, Reaching, Target, World, WorldError, clamp_into, observe_move,
+    observe_target,
+};
 
 use crate::llm::{LocalLinearMap, Scratch};
 use crate::noise::ExplorationNoise;
 use crate::weights::Weight;
 use crate::{GoalBabblingError, GoalBabblingParams, PrototypeSite};
 
-/// How many targets may be drawn in a row that the eyes cannot see before [`Learner::step`] gives
-/// up with [`GoalBabblingError::NoVisibleTarget`].
+/// How many targets in a row the world may show unseen before [`Learner::step`] gives up with
+/// [`GoalBabblingError::NoVisibleTarget`].
 pub const MAX_TARGET_DRAWS: usize = 1000;
 
 /// What one arm movement of babbling was for.
@@ -47,8 +51,7 @@ pub struct StepRecord {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Every arm movement of babbling: `goal_movements + home_movements`. Reaches
-    /// ([`Learner::reach_corrected`]) are not counted here: each [`Reach`] says how many movements it
-    /// made.
+    /// ([`Learner::reach_corrected`]) are not counted here.
     pub movements: u64,
     /// Movements toward a goal.
     pub goal_movements: u64,
@@ -66,53 +69,8 @@ pub struct Stats {
     pub home_returns: u64,
     /// Prototypes inserted (the map has one more: the initial one).
     pub inserted: u64,
-    /// Targets drawn that the eyes could not see (drawn again).
+    /// Targets the world showed that the cameras did not see (another was asked for).
     pub unseen_targets: u64,
-}
-
-/// One reach with the learned estimate, optionally followed by one visual-feedback fine move.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Reach {
-    /// `theta_g = g(x*)`.
-    pub gross: Vec<f64>,
-    /// Where the eyes saw the end effector after the gross move.
-    pub gross_seen: Option<[f64; 4]>,
-    /// `theta_f = theta_g + J_g (x* - x_observed)`, when the gross move was seen.
-    pub fine: Option<Vec<f64>>,
-    /// Arm movements made: 1, or 2 with the fine move.
-    pub movements: u32,
-}
-
-impl Reach {
-    /// The posture the arm ended in: the fine move's if there was one, else the gross move's.
-    pub fn final_posture(&self) -> &[f64] {
-        self.fine.as_deref().unwrap_or(&self.gross)
-    }
-}
-
-/// A reach with iterated corrections ([`Learner::reach_iterated`]): every step's posture and
-/// what the eyes saw after it, and the step the arm ends in.
-#[derive(Clone, Debug, PartialEq)]
-pub struct IteratedReach {
-    /// Step 0 the gross move `g(x*)`, step `k` the `k`-th correction.
-    pub postures: Vec<Vec<f64>>,
-    /// What the eyes saw after each step (`None`: not seen).
-    pub seen: Vec<Option<[f64; 4]>>,
-    /// The step the arm ends in.
-    pub kept: usize,
-    /// The step after which the reach decided to stop early (`None`: it made every correction).
-    pub stopped_at: Option<usize>,
-}
-
-impl IteratedReach {
-    /// The step the same reach ends in when allowed at most `max` corrections (the corrections
-    /// do not depend on how many are allowed).
-    pub fn kept_within(&self, max: usize) -> usize {
-        match self.stopped_at {
-            Some(at) if at <= max => self.kept,
-            _ => max.min(self.kept),
-        }
-    }
 }
 
 /// Where the goal sequence is.
@@ -138,15 +96,19 @@ struct Previous {
     posture: Vec<f64>,
 }
 
-/// Online Goal Babbling on a [`Body`] seen by [`Eyes`]: the inverse estimate, the exploration
-/// noise, the goal sequence and the counters.
+/// Online Goal Babbling in a [`World`]: the inverse estimate, the exploration noise, the goal
+/// sequence, its random stream and the counters.
 ///
 /// Driven from outside one arm movement at a time ([`Learner::step`]) or many
-/// ([`Learner::babble`]); the arm and eyes are passed to every call, so a tool pickup or a camera
-/// drift is simply a different `arm` or `eyes` from some movement on.
+/// ([`Learner::babble`]); the world is passed to every call, so a tool pickup or a camera drift
+/// is simply a changed world from some movement on. Every image is divided by the world's image
+/// scale ([`World::image_scale`]) before the learner sees it: its radius, noise and caps are
+/// stated for a scale of 1.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Learner {
     params: GoalBabblingParams,
+    image_scale: f64,
+    rng: ChaCha8Rng,
     map: LocalLinearMap,
     noise: ExplorationNoise,
     phase: Phase,
@@ -182,30 +144,48 @@ fn lerp4(a: &[f64; 4], b: &[f64; 4], t: f64) -> [f64; 4] {
 }
 
 impl Learner {
-    /// A fresh learner: the estimate is the constant `g(x*) = q^home` with one prototype where the
-    /// eyes see the end effector at `q^home` (the arm starts there; looking is not a movement),
-    /// and the exploration noise's `A_0`, `b_0` are drawn from `rng`.
+    /// A fresh learner: the arm goes to `q^home` (not counted as a movement), the estimate is the
+    /// constant `g(x*) = q^home` with one prototype where the cameras see the end effector
+    /// there, and the exploration noise's `A_0`, `b_0` are drawn from `rng`, the stream the
+    /// learner keeps for its noise and its returns home.
     ///
     /// # Errors
-    /// Invalid `params` ([`GoalBabblingParams::validate`]); an arm whose joint count is not
-    /// `q_home`'s ([`GoalBabblingError::JointCount`]); a home posture the eyes cannot see
-    /// ([`GoalBabblingError::HomeUnseen`]).
-    pub fn new<A: Body, E: Eyes, R: Rng + ?Sized>(
+    /// Invalid `params` ([`GoalBabblingParams::validate`]); a world whose joint count is not
+    /// `q_home`'s ([`GoalBabblingError::JointCount`]) or that describes itself wrongly
+    /// ([`world::check_world`]: [`GoalBabblingError::Invalid`]); `q_home` outside the joint
+    /// limits ([`GoalBabblingError::Invalid`]); a home posture the cameras do not see
+    /// ([`GoalBabblingError::HomeUnseen`]); a world that fails ([`GoalBabblingError::World`]).
+    pub fn new<W: World + ?Sized>(
         params: GoalBabblingParams,
-        arm: &A,
-        eyes: &E,
-        rng: &mut R,
+        world: &mut W,
+        mut rng: ChaCha8Rng,
     ) -> Result<Self, GoalBabblingError> {
         params.validate()?;
-        check_joints(&params, arm)?;
-        let home_seen = eyes
-            .see(arm.end_effector(&params.q_home))
+        check_joints(&params, world)?;
+        world::check_world(world).map_err(|e| GoalBabblingError::Invalid {
+            field: "world".into(),
+            expected: "a world that describes itself".into(),
+            got: e,
+        })?;
+        let mut home = params.q_home.clone();
+        if clamp_into(&mut home, world.joint_limits()) {
+            return Err(GoalBabblingError::Invalid {
+                field: "q_home".into(),
+                expected: "a posture within the world's joint limits".into(),
+                got: format!("{:?}", params.q_home),
+            });
+        }
+        let image_scale = world.image_scale();
+        let home_seen = observe_move(world, &params.q_home, 0, Call::Move)?
+            .map(|u| scaled(&u, image_scale))
             .ok_or(GoalBabblingError::HomeUnseen)?;
         let n = params.joint_count();
         let map = LocalLinearMap::constant(home_seen, &params.q_home, params.radius)
             .with_weight_cutoff(params.weight_cutoff);
-        let noise = ExplorationNoise::new(n, params.sigma, params.sigma_delta, rng);
+        let noise = ExplorationNoise::new(n, params.sigma, params.sigma_delta, &mut rng);
         Ok(Self {
+            image_scale,
+            rng,
             previous: Previous {
                 goal: home_seen,
                 seen: Some(home_seen),
@@ -247,15 +227,21 @@ impl Learner {
         self.home_seen
     }
 
-    /// The posture the estimate suggests for a goal the eyes see at `goal`: `g(goal)`. Uses only
-    /// the estimate; no noise, no movement, no learning.
-    pub fn reach(&self, goal: [f64; 4]) -> Vec<f64> {
+    /// The world's image units per unit tangent that every image is divided by.
+    pub fn image_scale(&self) -> f64 {
+        self.image_scale
+    }
+
+    /// The posture the estimate suggests for a goal the cameras see at `goal` (the learner's
+    /// coordinates: world units divided by the image scale): `g(goal)`. Uses only the estimate;
+    /// no noise, no movement, no learning.
+    pub fn estimate(&self, goal: [f64; 4]) -> Vec<f64> {
         self.map.output(&goal)
     }
 
-    /// The visual-feedback fine move after a gross move to `gross` that the eyes saw at `seen`:
-    /// `theta_f = gross + J_g (goal - seen)`, with `J_g = sum_k psi_k(goal) M_k` the estimate's own
-    /// `d theta / d x*` at the goal ([`LocalLinearMap::weighted_slope`]).
+    /// The visual-feedback fine move after a gross move to `gross` that the cameras saw at `seen`
+    /// (learner coordinates): `theta_f = gross + J_g (goal - seen)`, with `J_g = sum_k psi_k(goal)
+    /// M_k` the estimate's own `d theta / d x*` at the goal ([`LocalLinearMap::weighted_slope`]).
     ///
     /// # Panics
     /// If `gross` does not have one angle per joint.
@@ -265,100 +251,57 @@ impl Learner {
             self.map.joint_count(),
             "gross must have one angle per joint"
         );
-        fine_with(&self.map.weighted_slope(&goal), goal, gross, seen)
+        let mut step = vec![0.0; gross.len()];
+        slope_step(&self.map.weighted_slope(&goal), &goal, &seen, &mut step);
+        gross.iter().zip(&step).map(|(g, d)| g + d).collect()
     }
 
-    /// Reaches for a goal the eyes see at `goal`: the gross move `g(goal)` (one arm movement), and
-    /// with `correct` one fine move ([`Learner::fine_move`]) if the eyes saw the gross move (a
-    /// second movement). Learns nothing and counts nothing in [`Stats`].
+    /// Reaches for a goal the cameras see at `goal` (world units) with learning off: the gross
+    /// move `g(goal)`, then up to `corrections.max` visual corrections through the map's own slope
+    /// at the goal, `theta_k = theta_{k-1} + J_g (goal - seen_{k-1})`, each clamped into the joint
+    /// limits and (as `corrections` says) undone when it does not bring what the cameras see
+    /// closer to the goal, as the Kohonen-map controller's are ([`Reaching::run`]). Learns nothing
+    /// and counts nothing.
     ///
     /// # Errors
-    /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count.
-    pub fn reach_corrected<A: Body, E: Eyes>(
+    /// [`GoalBabblingError::JointCount`] if the world does not have the learner's joint count;
+    /// [`GoalBabblingError::World`] when it fails or answers a non-finite image.
+    pub fn reach_corrected<W: World + ?Sized>(
         &self,
-        arm: &A,
-        eyes: &E,
-        goal: [f64; 4],
-        correct: bool,
-    ) -> Result<Reach, GoalBabblingError> {
-        check_joints(&self.params, arm)?;
-        // The fine move's Jacobian is the slope at the goal: the same weights as the gross move's.
-        let (gross, slope) = if correct {
-            let (gross, slope) = self.map.output_and_slope(&goal);
-            (gross, Some(slope))
-        } else {
-            (self.reach(goal), None)
-        };
-        let gross_seen = eyes.see(arm.end_effector(&gross));
-        let fine = match (slope, gross_seen) {
-            (Some(slope), Some(seen)) => Some(fine_with(&slope, goal, &gross, seen)),
-            _ => None,
-        };
-        let movements = if fine.is_some() { 2 } else { 1 };
-        Ok(Reach {
-            gross,
-            gross_seen,
-            fine,
-            movements,
-        })
-    }
-
-    /// Reaches for a goal the eyes see at `goal` with up to `corrections` visual corrections
-    /// through the map's own slope at the goal, `theta_k = theta_{k-1} + J_g (goal - seen_{k-1})`
-    /// (the first is [`Learner::reach_corrected`]'s fine move); a correction that does not bring
-    /// what the eyes see closer to the goal (or loses sight) is undone and ends the reach, as the
-    /// SOM controller's do. Learns nothing and counts nothing.
-    ///
-    /// # Errors
-    /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count.
-    pub fn reach_iterated<A: Body, E: Eyes>(
-        &self,
-        arm: &A,
-        eyes: &E,
-        goal: [f64; 4],
-        corrections: usize,
-    ) -> Result<IteratedReach, GoalBabblingError> {
-        check_joints(&self.params, arm)?;
+        world: &mut W,
+        goal: &Image,
+        corrections: &Corrections,
+        out: &mut Reaching,
+    ) -> Result<(), GoalBabblingError> {
+        check_joints(&self.params, world)?;
+        let goal = scaled(goal, self.image_scale);
+        // The corrections' Jacobian is the slope at the goal: the same weights as the gross move's.
         let (gross, slope) = self.map.output_and_slope(&goal);
-        let mut out = IteratedReach {
-            seen: vec![eyes.see(arm.end_effector(&gross))],
-            postures: vec![gross],
-            kept: 0,
-            stopped_at: None,
-        };
-        let distance = |v: &[f64; 4]| sub4(&goal, v).iter().map(|d| d * d).sum::<f64>().sqrt();
-        for k in 1..=corrections {
-            let Some(seen) = out.seen[k - 1] else {
-                out.stopped_at = Some(k - 1);
-                break;
-            };
-            let next = fine_with(&slope, goal, &out.postures[k - 1], seen);
-            let now = eyes.see(arm.end_effector(&next));
-            out.postures.push(next);
-            out.seen.push(now);
-            if now.is_none_or(|v| distance(&v) >= distance(&seen)) {
-                out.stopped_at = Some(k);
-                break;
-            }
-            out.kept = k;
-        }
-        Ok(out)
+        out.winner = None;
+        let scale = self.image_scale;
+        out.run(
+            world,
+            goal,
+            &gross,
+            corrections,
+            self.stats.movements,
+            |v| scaled(v, scale),
+            |_, seen, step| slope_step(&slope, &goal, seen, step),
+        )?;
+        Ok(())
     }
 
     /// Runs `movements` arm movements of babbling ([`Learner::step`]).
     ///
     /// # Errors
     /// As [`Learner::step`]; the movements before the failing one are kept.
-    pub fn babble<A: Body, E: Eyes, R: Rng + ?Sized>(
+    pub fn babble<W: World + ?Sized>(
         &mut self,
-        arm: &A,
-        eyes: &E,
-        work_space: &WorkSpace,
+        world: &mut W,
         movements: u64,
-        rng: &mut R,
     ) -> Result<(), GoalBabblingError> {
         for _ in 0..movements {
-            self.step(arm, eyes, work_space, rng)?;
+            self.step(world)?;
         }
         Ok(())
     }
@@ -373,22 +316,21 @@ impl Learner {
     /// home was seen) and ends at a target drawn from `work_space` and seen by the eyes. After a
     /// line, with probability `p_home`, the arm returns home along a straight line in joint space
     /// in `home_steps` movements, each learned with `w = w_eff`. The noise
-    /// takes one step of its walk after every movement.
+    /// takes one step of its walk after every movement. Every executed posture is clamped into
+    /// the world's joint limits (and learned as executed).
     ///
     /// # Errors
-    /// [`GoalBabblingError::JointCount`] if `arm` does not have the learner's joint count
+    /// [`GoalBabblingError::JointCount`] if the world does not have the learner's joint count
     /// (nothing moves); [`GoalBabblingError::NoVisibleTarget`] if [`MAX_TARGET_DRAWS`] targets
-    /// in a row were unseen.
-    pub fn step<A: Body, E: Eyes, R: Rng + ?Sized>(
+    /// in a row were unseen; [`GoalBabblingError::World`] when the world fails or answers a
+    /// non-finite image (the learner is as it was before the movement).
+    pub fn step<W: World + ?Sized>(
         &mut self,
-        arm: &A,
-        eyes: &E,
-        work_space: &WorkSpace,
-        rng: &mut R,
+        world: &mut W,
     ) -> Result<StepRecord, GoalBabblingError> {
-        check_joints(&self.params, arm)?;
+        check_joints(&self.params, world)?;
         if let Phase::NewLine { start } = self.phase {
-            let to = self.draw_target(eyes, work_space, rng)?;
+            let to = self.draw_target(world)?;
             self.stats.lines += 1;
             self.phase = Phase::Line {
                 from: start,
@@ -396,18 +338,31 @@ impl Learner {
                 next: 1,
             };
         }
-        // Every arm below sets the next phase.
+        // Every arm below sets the next phase; a failed movement puts the phase back.
         let phase = std::mem::replace(&mut self.phase, Phase::NewLine { start: [0.0; 4] });
-        let record = match phase {
+        let record = match &phase {
             Phase::Line { from, to, next } => {
-                let record = self.goal_movement(arm, eyes, lerp4(&from, &to, self.line_t(next)));
-                self.phase = if next < self.params.steps_per_line {
-                    Phase::Line {
-                        from,
-                        to,
-                        next: next + 1,
-                    }
-                } else if rng.random::<f64>() < self.params.p_home {
+                let goal = lerp4(from, to, self.line_t(*next));
+                self.goal_movement(world, goal)
+            }
+            Phase::Home { from, next } => self.home_movement(world, from, *next),
+            Phase::NewLine { .. } => unreachable!("a new line was begun above"),
+        };
+        let record = match record {
+            Ok(record) => record,
+            Err(e) => {
+                self.phase = phase;
+                return Err(e);
+            }
+        };
+        self.phase = match phase {
+            Phase::Line { from, to, next } if next < self.params.steps_per_line => Phase::Line {
+                from,
+                to,
+                next: next + 1,
+            },
+            Phase::Line { to, .. } => {
+                if self.rng.random::<f64>() < self.params.p_home {
                     self.stats.home_returns += 1;
                     Phase::Home {
                         from: record.posture.clone(),
@@ -415,30 +370,24 @@ impl Learner {
                     }
                 } else {
                     Phase::NewLine { start: to }
-                };
-                record
+                }
             }
-            Phase::Home { from, next } => {
-                let record = self.home_movement(arm, eyes, &from, next);
-                self.phase = if next < self.params.home_steps {
-                    Phase::Home {
-                        from,
-                        next: next + 1,
-                    }
-                } else {
-                    // The next line starts where home was seen (or, unseen, where it was last).
-                    if let Some(seen) = record.seen {
-                        self.home_seen = seen;
-                    }
-                    Phase::NewLine {
-                        start: self.home_seen,
-                    }
-                };
-                record
+            Phase::Home { from, next } if next < self.params.home_steps => Phase::Home {
+                from,
+                next: next + 1,
+            },
+            Phase::Home { .. } => {
+                // The next line starts where home was seen (or, unseen, where it was last).
+                if let Some(seen) = record.seen {
+                    self.home_seen = seen;
+                }
+                Phase::NewLine {
+                    start: self.home_seen,
+                }
             }
             Phase::NewLine { .. } => unreachable!("a new line was begun above"),
         };
-        self.noise.drift(rng);
+        self.noise.drift(&mut self.rng);
         Ok(record)
     }
 
@@ -450,15 +399,13 @@ impl Learner {
         }
     }
 
-    fn draw_target<E: Eyes, R: Rng + ?Sized>(
+    fn draw_target<W: World + ?Sized>(
         &mut self,
-        eyes: &E,
-        work_space: &WorkSpace,
-        rng: &mut R,
+        world: &mut W,
     ) -> Result<[f64; 4], GoalBabblingError> {
         for _ in 0..MAX_TARGET_DRAWS {
-            if let Some(x) = eyes.see(work_space.sample(rng)) {
-                return Ok(x);
+            if let Some(x) = observe_target(world, Target::Training, self.stats.movements)? {
+                return Ok(scaled(&x, self.image_scale));
             }
             self.stats.unseen_targets += 1;
         }
@@ -467,14 +414,30 @@ impl Learner {
         })
     }
 
-    fn goal_movement<A: Body, E: Eyes>(&mut self, arm: &A, eyes: &E, goal: [f64; 4]) -> StepRecord {
+    /// Moves the arm to `posture` (clamped into the limits) and says what the cameras saw, in
+    /// the learner's coordinates.
+    fn move_to<W: World + ?Sized>(
+        &self,
+        world: &mut W,
+        posture: &mut [f64],
+    ) -> Result<Option<[f64; 4]>, WorldError> {
+        clamp_into(posture, world.joint_limits());
+        let seen = observe_move(world, posture, self.stats.movements, Call::Move)?;
+        Ok(seen.map(|u| scaled(&u, self.image_scale)))
+    }
+
+    fn goal_movement<W: World + ?Sized>(
+        &mut self,
+        world: &mut W,
+        goal: [f64; 4],
+    ) -> Result<StepRecord, GoalBabblingError> {
         let mut inserted = self.params.prototype_site == PrototypeSite::Goal && {
             self.map.distances_into(&goal, &mut self.buffers.map.d);
             self.insert()
         };
         let mut posture = self.map.output_in(&goal, &mut self.buffers.map);
         self.noise.add_to(&goal, &mut posture);
-        let seen = eyes.see(arm.end_effector(&posture));
+        let seen = self.move_to(world, &mut posture)?;
         self.stats.movements += 1;
         self.stats.goal_movements += 1;
         let weight = match (seen, self.previous.seen) {
@@ -495,7 +458,7 @@ impl Learner {
         self.previous.goal = goal;
         self.previous.seen = seen;
         self.previous.posture.clone_from(&posture);
-        StepRecord {
+        Ok(StepRecord {
             kind: MoveKind::Goal,
             goal: Some(goal),
             posture,
@@ -503,18 +466,17 @@ impl Learner {
             weight,
             error,
             inserted,
-        }
+        })
     }
 
-    fn home_movement<A: Body, E: Eyes>(
+    fn home_movement<W: World + ?Sized>(
         &mut self,
-        arm: &A,
-        eyes: &E,
+        world: &mut W,
         from: &[f64],
         next: usize,
-    ) -> StepRecord {
+    ) -> Result<StepRecord, GoalBabblingError> {
         let home = &self.params.q_home;
-        let posture: Vec<f64> = if next == self.params.home_steps {
+        let mut posture: Vec<f64> = if next == self.params.home_steps {
             home.clone()
         } else {
             let t = next as f64 / self.params.home_steps as f64;
@@ -523,7 +485,7 @@ impl Learner {
                 .map(|(a, b)| a + t * (b - a))
                 .collect()
         };
-        let seen = eyes.see(arm.end_effector(&posture));
+        let seen = self.move_to(world, &mut posture)?;
         self.stats.movements += 1;
         self.stats.home_movements += 1;
         let weight = match (seen, self.previous.seen) {
@@ -545,7 +507,7 @@ impl Learner {
         self.previous.goal = seen.unwrap_or(self.previous.goal);
         self.previous.seen = seen;
         self.previous.posture.clone_from(&posture);
-        StepRecord {
+        Ok(StepRecord {
             kind: MoveKind::Home,
             goal: None,
             posture,
@@ -553,7 +515,7 @@ impl Learner {
             weight,
             error,
             inserted,
-        }
+        })
     }
 
     /// Inserts a prototype at the point of the buffered distances if none lies within `d` and
@@ -612,14 +574,22 @@ impl Learner {
     }
 }
 
-/// `gross + J (goal - seen)` for the Jacobian `J` (n x 4 row-major).
-fn fine_with(j: &[f64], goal: [f64; 4], gross: &[f64], seen: [f64; 4]) -> Vec<f64> {
-    let dx = sub4(&goal, &seen);
-    gross
-        .iter()
-        .zip(j.chunks_exact(4))
-        .map(|(g, row)| g + row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3])
-        .collect()
+/// `J (goal - seen)` into `step`, for the Jacobian `J` (n x 4 row-major).
+fn slope_step(j: &[f64], goal: &[f64; 4], seen: &[f64; 4], step: &mut [f64]) {
+    let dx = sub4(goal, seen);
+    for (d, row) in step.iter_mut().zip(j.chunks_exact(4)) {
+        *d = row[0] * dx[0] + row[1] * dx[1] + row[2] * dx[2] + row[3] * dx[3];
+    }
+}
+
+/// An image of the world in the learner's coordinates: divided by the image scale.
+#[inline]
+fn scaled(u: &[f64; 4], scale: f64) -> [f64; 4] {
+    if scale == 1.0 {
+        *u
+    } else {
+        u.map(|x| x / scale)
+    }
 }
 
 /// `q - q_prev` into `out`.
@@ -629,11 +599,51 @@ fn joint_step<'a>(out: &'a mut Vec<f64>, q: &[f64], q_prev: &[f64]) -> &'a [f64]
     out
 }
 
-fn check_joints<A: Body>(params: &GoalBabblingParams, arm: &A) -> Result<(), GoalBabblingError> {
-    let (want, got) = (params.joint_count(), arm.joint_count());
+fn check_joints<W: World + ?Sized>(
+    params: &GoalBabblingParams,
+    world: &W,
+) -> Result<(), GoalBabblingError> {
+    let (want, got) = (params.joint_count(), world.joint_count());
     if want == got {
         Ok(())
     } else {
         Err(GoalBabblingError::JointCount { want, got })
+    }
+}
+
+impl world::Learner for Learner {
+    fn joint_count(&self) -> usize {
+        self.params.joint_count()
+    }
+
+    /// One arm movement of babbling ([`Learner::step`]).
+    fn learn_in<W: World>(&mut self, world: &mut W) -> Result<u32, WorldError> {
+        match self.step(world) {
+            Ok(_) => Ok(1),
+            Err(GoalBabblingError::World(e)) => Err(e),
+            Err(e) => Err(WorldError {
+                trial: self.stats.movements,
+                call: Call::Move,
+                problem: world::Problem::Failed(std::sync::Arc::new(e)),
+            }),
+        }
+    }
+
+    fn reach_in<W: World>(
+        &self,
+        world: &mut W,
+        target: Image,
+        corrections: &Corrections,
+        out: &mut Reaching,
+    ) -> Result<(), WorldError> {
+        match self.reach_corrected(world, &target, corrections, out) {
+            Ok(()) => Ok(()),
+            Err(GoalBabblingError::World(e)) => Err(e),
+            Err(e) => Err(WorldError {
+                trial: self.stats.movements,
+                call: Call::Gross,
+                problem: world::Problem::Failed(std::sync::Arc::new(e)),
+            }),
+        }
     }
 }

@@ -84,7 +84,7 @@ mod noise;
 mod params;
 pub mod weights;
 
-pub use learner::{IteratedReach, Learner, MAX_TARGET_DRAWS, MoveKind, Reach, Stats, StepRecord};
+pub use learner::{Learner, MAX_TARGET_DRAWS, MoveKind, Stats, StepRecord};
 pub use llm::LocalLinearMap;
 pub use noise::{ExplorationNoise, standard_normal};
 pub use params::{GoalBabblingParams, PrototypeSite};
@@ -114,10 +114,13 @@ pub enum GoalBabblingError {
     /// The eyes cannot see the end effector at the home posture.
     #[error("q_home: expected a home posture the eyes can see, got one they cannot")]
     HomeUnseen,
-    /// No target drawn from the work space was seen by the eyes.
-    #[error("work_space: expected targets the eyes can see, got {draws} unseen in a row")]
+    /// No target the world showed was seen by the cameras.
+    #[error("the world's targets: expected targets the cameras see, got {draws} unseen in a row")]
     NoVisibleTarget {
-        /// How many were drawn.
+        /// How many were shown.
         draws: usize,
     },
+    /// The world failed, or answered a non-finite image.
+    #[error(transparent)]
+    World(#[from] world::WorldError),
 }

@@ -4,11 +4,16 @@
 
 use glam::DVec3;
 use kinematics::reference::{self, DlsParams};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use visuomotor::{Network, Skip, TrialRecord};
+use simulated_world::{Eyes, SimWorld};
+use visuomotor::Network;
+use world::Reaching;
 
 use crate::config::{Drift, Setup};
-use crate::training::errors_of;
+use crate::traced::Traced;
+use crate::training::paper_reach;
 
 /// The trials the paper's claims are read at (method.md, "The claims").
 pub mod landmarks {
@@ -268,21 +273,32 @@ impl PosturePath {
 
 /// The network, learning off, reaches each of `count` diagonal targets.
 pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
-    let arm = &setup.arm;
     let d = setup.config.work_space.linear_dimension();
     let targets = setup.config.work_space.diagonal(count);
     let mut postures = Vec::with_capacity(count);
     let mut errors = Vec::with_capacity(count);
-    let mut rec = TrialRecord::default();
+    let sim = SimWorld::new(
+        setup.arm.clone(),
+        setup.eyes.clone(),
+        setup.config.work_space,
+        ChaCha8Rng::seed_from_u64(0),
+    );
+    let mut world = Traced::new(sim);
+    let mut out = Reaching::default();
     for &x in &targets {
-        let outcome = net.reach(arm, &setup.eyes, x, &mut rec);
-        errors.push(errors_of(outcome, &rec, d).0);
+        world.clear_moves();
+        let u = setup.eyes.see(x);
         // An unseen move is still a posture the arm took: it belongs on the path.
-        postures.push(if outcome.map_or_else(Skip::arm_moved, |()| true) {
-            rec.theta_fine.clone()
+        if paper_reach(net, &mut world, u, &mut out) {
+            let fine = world.moves()[out.kept()]
+                .position
+                .expect("a simulated move");
+            errors.push((x - fine).length() / d);
+            postures.push(out.final_posture().to_vec());
         } else {
-            vec![f64::NAN; arm.joint_count()]
-        });
+            errors.push(f64::NAN);
+            postures.push(vec![f64::NAN; setup.arm.joint_count()]);
+        }
     }
     PosturePath {
         targets,

@@ -6,13 +6,18 @@
 
 use glam::DVec3;
 use nalgebra::Matrix3x4;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use visuomotor::{Corrections, Reaching, Stop};
-use world::Eyes;
+use simulated_world::{Eyes, SimWorld};
+use world::{Corrections, Reaching, Stop};
 
 use crate::Error;
 use crate::format::{metres, num};
 use crate::maps::Map;
+use crate::setup_world::Sim;
+use crate::test_protocol::infallible_world;
+use crate::traced::Traced;
 
 /// Corrections a reach makes by default: with three the median test error of a trained map of
 /// the paper's setup falls from about 0.2% of D (one correction, the paper's reach) to about
@@ -187,85 +192,111 @@ pub fn retinal_tolerance(map: &Map, x: DVec3, m: f64) -> Option<f64> {
     Some(m * smallest)
 }
 
-/// Reaches `target` with `map`, learning off, as `options` say; `out` is reused from reach to
-/// reach. A target that is not a finite point is an error; anything else is a [`Reach`].
-pub fn reach(
-    map: &Map,
-    target: [f64; 3],
-    options: &ReachOptions,
-    out: &mut Reaching,
-) -> Result<Reach, Error> {
-    let x = DVec3::from_array(target);
-    if !x.is_finite() {
-        return Err(Error::Options(format!(
-            "the target {target:?} is not a finite point"
-        )));
-    }
-    let setup = &map.setup;
-    let mut warnings = map.warnings.clone();
-    warnings.extend(target_warnings(map, x));
-    let corrections = Corrections {
-        tolerance: options.until_m.and_then(|m| retinal_tolerance(map, x, m)),
-        ..Corrections::up_to(options.corrections)
-    };
-    let seen = map
-        .network
-        .reach_corrected(&setup.arm, &setup.eyes, x, &corrections, out);
-    if seen.is_err() {
-        warnings.push("the cameras cannot see the target: the arm did not move".into());
-        return Ok(Reach {
-            target,
-            status: Status::TargetUnseen,
-            winner: None,
-            gross_posture: Vec::new(),
-            final_posture: Vec::new(),
-            final_position: None,
-            error_m: None,
-            error_fraction_of_d: None,
-            gross_error_m: None,
-            corrections: 0,
-            stop: None,
-            errors_m: Vec::new(),
-            warnings,
-        });
-    }
-    let lost = out.seen(0).is_none();
-    if lost {
-        warnings.push(
-            "the cameras lost the end effector after the gross move: no correction was made".into(),
+/// Reaches targets with one map in its setup's simulated world, one after another (the
+/// buffers reused from reach to reach).
+pub struct Reacher<'m> {
+    map: &'m Map,
+    world: Traced<Sim<ChaCha8Rng>>,
+    out: Reaching,
+}
+
+impl<'m> Reacher<'m> {
+    /// A reacher for `map`, in the world of its setup's arm and cameras.
+    pub fn new(map: &'m Map) -> Self {
+        let setup = &map.setup;
+        // The world of a reach is shown only the targets asked for: its stream is never drawn.
+        let sim = SimWorld::new(
+            setup.arm.clone(),
+            setup.eyes.clone(),
+            setup.config.work_space,
+            ChaCha8Rng::seed_from_u64(0),
         );
+        Self {
+            map,
+            world: Traced::new(sim),
+            out: Reaching::default(),
+        }
     }
-    let d = setup.config.work_space.linear_dimension();
-    let errors_m: Vec<f64> = (0..out.steps())
-        .map(|k| out.position(k).distance(x))
-        .collect();
-    let error = errors_m[out.kept()];
-    Ok(Reach {
-        target,
-        status: if lost {
-            Status::Lost
-        } else if setup.arm.certainly_out_of_reach(x) {
-            Status::OutOfReach
-        } else {
-            Status::Reached
-        },
-        winner: Some(out.winner),
-        gross_posture: out.posture(0).to_vec(),
-        final_posture: out.final_posture().to_vec(),
-        final_position: Some(out.final_position().to_array()),
-        error_m: Some(error),
-        error_fraction_of_d: Some(error / d),
-        gross_error_m: Some(errors_m[0]),
-        corrections: out.kept(),
-        stop: (!lost).then_some(match out.stop {
-            Stop::Done => "done",
-            Stop::Tolerance => "tolerance",
-            Stop::NoProgress => "no_progress",
-            Stop::Unseen => "lost",
-        }),
-        errors_m,
-        warnings,
-    })
+
+    /// Reaches `target`, learning off, as `options` say. A target that is not a finite point is
+    /// an error; anything else is a [`Reach`].
+    pub fn reach(&mut self, target: [f64; 3], options: &ReachOptions) -> Result<Reach, Error> {
+        let map = self.map;
+        let x = DVec3::from_array(target);
+        if !x.is_finite() {
+            return Err(Error::Options(format!(
+                "the target {target:?} is not a finite point"
+            )));
+        }
+        let setup = &map.setup;
+        let mut warnings = map.warnings.clone();
+        warnings.extend(target_warnings(map, x));
+        let corrections = Corrections {
+            tolerance: options.until_m.and_then(|m| retinal_tolerance(map, x, m)),
+            ..Corrections::up_to(options.corrections)
+        };
+        let Some(u) = setup.eyes.see(x) else {
+            warnings.push("the cameras cannot see the target: the arm did not move".into());
+            return Ok(Reach {
+                target,
+                status: Status::TargetUnseen,
+                winner: None,
+                gross_posture: Vec::new(),
+                final_posture: Vec::new(),
+                final_position: None,
+                error_m: None,
+                error_fraction_of_d: None,
+                gross_error_m: None,
+                corrections: 0,
+                stop: None,
+                errors_m: Vec::new(),
+                warnings,
+            });
+        };
+        let out = &mut self.out;
+        self.world.clear_moves();
+        infallible_world(
+            map.network
+                .reach_corrected(&mut self.world, &u, &corrections, out),
+        );
+        let lost = out.seen(0).is_none();
+        if lost {
+            warnings.push(
+                "the cameras lost the end effector after the gross move: no correction was made"
+                    .into(),
+            );
+        }
+        let d = setup.config.work_space.linear_dimension();
+        let position = |k: usize| self.world.moves()[k].position.expect("a simulated move");
+        let errors_m: Vec<f64> = (0..out.steps()).map(|k| position(k).distance(x)).collect();
+        let error = errors_m[out.kept()];
+        Ok(Reach {
+            target,
+            status: if lost {
+                Status::Lost
+            } else if setup.arm.certainly_out_of_reach(x) {
+                Status::OutOfReach
+            } else {
+                Status::Reached
+            },
+            winner: out.winner,
+            gross_posture: out.posture(0).to_vec(),
+            final_posture: out.final_posture().to_vec(),
+            final_position: Some(position(out.kept()).to_array()),
+            error_m: Some(error),
+            error_fraction_of_d: Some(error / d),
+            gross_error_m: Some(errors_m[0]),
+            corrections: out.kept(),
+            stop: (!lost).then_some(match out.stop {
+                Stop::Done => "done",
+                Stop::Tolerance => "tolerance",
+                Stop::NoProgress => "no_progress",
+                Stop::Unseen => "lost",
+            }),
+            errors_m,
+            warnings,
+        })
+    }
 }
 
 /// Reaches every target, in order: one [`Reach`] per target.
@@ -275,9 +306,6 @@ pub fn reach_all(
     options: &ReachOptions,
 ) -> Result<Vec<Reach>, Error> {
     options.validate()?;
-    let mut out = Reaching::default();
-    targets
-        .iter()
-        .map(|&t| reach(map, t, options, &mut out))
-        .collect()
+    let mut reacher = Reacher::new(map);
+    targets.iter().map(|&t| reacher.reach(t, options)).collect()
 }

@@ -11,11 +11,16 @@
 //! and maps are the same with and without them.
 
 use glam::DVec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use visuomotor::{Network, Skip, TrialRecord};
+use simulated_world::Eyes;
+use visuomotor::Network;
+use world::Reaching;
 
 use crate::Error;
 use crate::config::Setup;
+use crate::traced::Traced;
 use crate::training::{self, Run, Step};
 
 /// The snapshot file's name in a run directory.
@@ -146,24 +151,28 @@ pub fn viewer_targets(setup: &Setup) -> Vec<DVec3> {
 
 /// The snapshot of `net` after `trial` trials.
 pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3]) -> Snapshot {
-    let (arm, eyes) = (setup.arm_at(trial), setup.eyes_at(trial));
     let d = setup.config.work_space.linear_dimension();
-    let mut rec = TrialRecord::default();
+    let mut world = Traced::new(setup.world_at(trial, ChaCha8Rng::seed_from_u64(0)));
+    let mut out = Reaching::default();
     let reaches = targets
         .iter()
         .map(|&x| {
-            let outcome = net.reach(&arm, &eyes, x, &mut rec);
-            outcome.map_or_else(Skip::arm_moved, |()| true).then(|| {
-                let error = training::errors_of(outcome, &rec, d).0;
+            world.clear_moves();
+            let u = world.world.eyes().see(x);
+            training::paper_reach(net, &mut world, u, &mut out).then(|| {
+                let fine = world.moves()[out.kept()]
+                    .position
+                    .expect("a simulated move");
                 SnapshotReach {
-                    winner: rec.winner,
-                    gross: rec.theta_gross.clone(),
-                    fine: rec.theta_fine.clone(),
-                    error,
+                    winner: out.winner.expect("the map's winner"),
+                    gross: out.posture(0).to_vec(),
+                    fine: out.final_posture().to_vec(),
+                    error: (x - fine).length() / d,
                 }
             })
         })
         .collect();
+    let arm = world.world.body();
     Snapshot {
         trial,
         w: (0..net.node_count()).map(|s| net.w_in_retina(s)).collect(),

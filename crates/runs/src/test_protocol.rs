@@ -5,36 +5,35 @@
 //! checkpoint and per number of corrections `k = 0..K` (0: the gross move alone) the median, the
 //! 90th percentile and the worst error, and the share of targets within 1 mm. Test reaches are
 //! not training movements: they touch neither the map nor its counters.
+//!
+//! Any learner ([`world::Learner`]) is tested in any world: the world shows its own held-out
+//! targets ([`world::Target::HeldOut`]); the error in the images (world units) is always
+//! measured, the error in metres where the world says where things truly are
+//! ([`world::GroundTruth`]; NaN where it does not).
 
 use glam::DVec3;
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use visuomotor::{Corrections, Network, Reaching};
-use world::{Body, Eyes, WorkSpace};
+use simulated_world::{WorkSpace, held_out_targets};
+use visuomotor::Network;
+use world::{Corrections, GroundTruth, Learner, Reaching, Target, World, WorldError};
 
 use crate::config::Setup;
 use crate::stats::quantile;
+use crate::traced::Traced;
 use crate::training::{Run, Step};
 
 /// Held-out targets per checkpoint.
 pub const TARGETS: usize = 500;
 /// The corrections a test reach makes at most (and the `k` it reports up to).
 pub const CORRECTIONS: usize = 3;
-/// The seed of the held-out targets' stream: one seed for every run, so that every learner and
-/// every seed is tested on the same targets.
-pub const TARGET_SEED: u64 = 0x7e57;
-/// The stream of the held-out targets (the runs' own streams are 0, 1 and 2).
-pub const TARGET_STREAM: u64 = 3;
 /// "Within 1 mm".
 pub const NEAR_M: f64 = 0.001;
 
 /// The held-out targets of a work space: `count` points uniform in the box, the same for every
-/// run of that box.
+/// run of that box (the simulated world's [`held_out_targets`]).
 pub fn targets(work_space: &WorkSpace, count: usize) -> Vec<DVec3> {
-    let mut rng = ChaCha8Rng::seed_from_u64(TARGET_SEED);
-    rng.set_stream(TARGET_STREAM);
-    (0..count).map(|_| work_space.sample(&mut rng)).collect()
+    held_out_targets(work_space, count)
 }
 
 /// The default checkpoints of a run of `trials` trials: the initial map, then 100, 200, 500,
@@ -88,14 +87,42 @@ impl Errors {
     }
 }
 
+/// The test errors in the images after `k` corrections at one checkpoint: `|u - v|` between
+/// the target's image and the end effector's, in the world's image units, over the targets the
+/// cameras saw (a reach that lost sight of the end effector counts where it was last seen).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ImageErrors {
+    /// The median.
+    pub median: f64,
+    /// The 90th percentile.
+    pub p90: f64,
+    /// The worst.
+    pub worst: f64,
+}
+
+impl ImageErrors {
+    fn of(errors: &[f64]) -> ImageErrors {
+        let mut sorted = errors.to_vec();
+        sorted.sort_unstable_by_key(|e| e.to_bits());
+        ImageErrors {
+            median: quantile(&sorted, 0.5),
+            p90: quantile(&sorted, 0.9),
+            worst: quantile(&sorted, 1.0),
+        }
+    }
+}
+
 /// One checkpoint of the test protocol.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Checkpoint {
     /// Trials learnt before the test (0: the initial map).
     pub trial: u64,
-    /// `by_k[k]`: the errors after `k` corrections (0: the gross move alone).
+    /// `by_k[k]`: the errors after `k` corrections (0: the gross move alone), metres (NaN in a
+    /// world that does not say where things truly are).
     pub by_k: Vec<Errors>,
-    /// Targets the eyes did not see (not reached, not in the errors).
+    /// `image[k]`: the errors in the images after `k` corrections (empty where not measured).
+    pub image: Vec<ImageErrors>,
+    /// Targets the cameras did not see (not reached, not in the errors).
     pub unseen: usize,
 }
 
@@ -106,47 +133,78 @@ impl Checkpoint {
     }
 }
 
-/// Tests `net` in the world of `arm` and `eyes` on `targets` with up to `corrections`
-/// corrections (the undo rule on: [`Corrections::up_to`]), after `trial` trials.
-pub fn test<A: Body + ?Sized, E: Eyes + ?Sized>(
+/// Tests `net` in `world` on its first `targets` held-out targets with up to `corrections`
+/// corrections (the undo rule on: [`Corrections::up_to`]), after `trial` trials; a map whose
+/// winner index lags is brought up to date first (on a copy), which changes no result.
+///
+/// # Errors
+/// When the world fails or answers a non-finite image.
+pub fn test_map<W: World + GroundTruth>(
     net: &Network,
-    arm: &A,
-    eyes: &E,
-    targets: &[DVec3],
+    world: &mut W,
+    targets: usize,
     corrections: usize,
     trial: u64,
-) -> Checkpoint {
+) -> Result<Checkpoint, WorldError> {
     // A map fresh from a trial with a wide neighbourhood: its winner index brought up to date
     // once, rather than every reach scanning `w`.
-    let synced;
-    let net = if net.winner_index_lags() {
-        let mut n = net.clone();
-        n.sync_winner_index();
-        synced = n;
-        &synced
-    } else {
-        net
-    };
+    if net.winner_index_lags() {
+        let mut synced = net.clone();
+        synced.sync_winner_index();
+        return test(&synced, world, targets, corrections, trial);
+    }
+    test(net, world, targets, corrections, trial)
+}
+
+/// Tests `learner` in `world` on its first `targets` held-out targets ([`Target::HeldOut`] `0
+/// .. targets`), learning off, with up to `corrections` corrections each undone when it does not
+/// help ([`Corrections::up_to`]), after `trial` trials (or movements).
+///
+/// # Errors
+/// When the world fails or answers a non-finite image.
+pub fn test<L: Learner, W: World + GroundTruth>(
+    learner: &L,
+    world: &mut W,
+    targets: usize,
+    corrections: usize,
+    trial: u64,
+) -> Result<Checkpoint, WorldError> {
     let policy = Corrections::up_to(corrections);
     let mut out = Reaching::default();
-    // errors[k][i]: target i after k corrections.
-    let mut errors: Vec<Vec<f64>> = (0..=corrections)
-        .map(|_| Vec::with_capacity(targets.len()))
-        .collect();
+    let mut world = Traced::new(world);
+    // errors[k][i] and image[k][i]: target i after k corrections.
+    let table = || -> Vec<Vec<f64>> {
+        (0..=corrections)
+            .map(|_| Vec::with_capacity(targets))
+            .collect()
+    };
+    let (mut errors, mut image) = (table(), table());
     let mut unseen = 0;
-    for &x in targets {
-        if net
-            .reach_corrected(arm, eyes, x, &policy, &mut out)
-            .is_err()
-        {
+    for i in 0..targets {
+        let Some(u) = world::observe_target(&mut world, Target::HeldOut(i), trial)? else {
             unseen += 1;
             continue;
-        }
-        for (k, e) in errors.iter_mut().enumerate() {
-            e.push(out.position(out.kept_within(k)).distance(x));
+        };
+        learner.reach_in(&mut world, u, &policy, &mut out)?;
+        let x = world.target_position();
+        let moves = world.moves();
+        for k in 0..=corrections {
+            let m = &moves[out.kept_within(k)];
+            errors[k].push(match (x, m.position) {
+                (Some(x), Some(p)) => p.distance(x),
+                _ => f64::NAN,
+            });
+            // Where the end effector was last seen, up to the step kept.
+            let seen = moves[..=out.kept_within(k)]
+                .iter()
+                .rev()
+                .find_map(|m| m.seen);
+            image[k].push(seen.map_or(f64::NAN, |v| world::distance(&u, &v)));
         }
     }
-    checkpoint(trial, &errors, unseen)
+    let mut c = checkpoint(trial, &errors, unseen);
+    c.image = image.iter().map(|e| ImageErrors::of(e)).collect();
+    Ok(c)
 }
 
 /// The checkpoint of any learner's test: `errors[k][i]` the error (metres) of target `i` after
@@ -158,6 +216,7 @@ pub fn checkpoint(trial: u64, errors: &[Vec<f64>], unseen: usize) -> Checkpoint 
         by_k: (errors.iter().enumerate())
             .map(|(k, e)| Errors::of(k, e, gross, one))
             .collect(),
+        image: Vec::new(),
         unseen,
     }
 }
@@ -217,7 +276,6 @@ impl Plan {
 pub struct Tester<'s> {
     setup: &'s Setup,
     plan: Plan,
-    targets: Vec<DVec3>,
     taken: Vec<Checkpoint>,
 }
 
@@ -225,7 +283,6 @@ impl<'s> Tester<'s> {
     /// A tester of a run of `setup` by `plan`.
     pub fn new(setup: &'s Setup, plan: Plan) -> Self {
         Tester {
-            targets: targets(&setup.config.work_space, plan.targets),
             setup,
             plan,
             taken: Vec::new(),
@@ -236,15 +293,7 @@ impl<'s> Tester<'s> {
     pub fn observe(&mut self, step: &Step<'_>) {
         let done = step.t + 1;
         if self.plan.at.binary_search(&done).is_ok() {
-            let (arm, eyes) = (self.setup.arm_at(step.t), self.setup.eyes_at(step.t));
-            let c = test(
-                step.net,
-                &arm,
-                &eyes,
-                &self.targets,
-                self.plan.corrections,
-                done,
-            );
+            let c = self.test_at(step.net, step.t, done);
             self.taken.push(c);
         }
     }
@@ -252,21 +301,29 @@ impl<'s> Tester<'s> {
     /// The test curve, with the initial map's checkpoint if planned.
     pub fn finish(mut self, run: &Run) -> TestCurve {
         if self.plan.at.first() == Some(&0) {
-            let (arm, eyes) = (self.setup.arm_at(0), self.setup.eyes_at(0));
-            let c = test(
-                &run.initial,
-                &arm,
-                &eyes,
-                &self.targets,
-                self.plan.corrections,
-                0,
-            );
+            let c = self.test_at(&run.initial, 0, 0);
             self.taken.insert(0, c);
         }
         TestCurve {
             checkpoints: self.taken,
         }
     }
+
+    /// The test of `net` in the world of trial `t`, as checkpoint `trial`.
+    fn test_at(&self, net: &Network, t: u64, trial: u64) -> Checkpoint {
+        // The world of a test shows held-out targets only: its training stream is never drawn.
+        let mut world = self
+            .setup
+            .world_at(t, rand_chacha::ChaCha8Rng::seed_from_u64(0));
+        let (targets, k) = (self.plan.targets, self.plan.corrections);
+        infallible_world(test_map(net, &mut world, targets, k, trial))
+    }
+}
+
+/// The answer of the simulated world, which never fails and whose cameras see only finite
+/// images.
+pub fn infallible_world<T>(r: Result<T, WorldError>) -> T {
+    r.expect("the simulated world never fails, and its cameras see only finite images")
 }
 
 /// `test_error.csv`: one row per checkpoint and `k`; errors in millimetres and in % of `d`

@@ -7,9 +7,14 @@ use std::ops::ControlFlow;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::{Eyes, images_of_targets};
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
+use world::{Corrections, GroundTruth, Reaching, Target, World};
 
 use crate::config::Setup;
+use crate::setup_world::SetupWorld;
+use crate::test_protocol::infallible_world;
+use crate::traced::Traced;
 
 /// The random streams of a run: the initial network and the targets come from separate streams
 /// of one seed, so that two rules run with the same seed start from the same map and see the
@@ -46,15 +51,26 @@ pub struct Run {
     pub trained: Network,
 }
 
-/// A fresh network for `setup` with `params`, drawn from `rng`.
+/// A fresh network for `setup` with `params`, drawn from `rng`: its `w` the images of targets
+/// of the work space drawn from `rng` as the setup's cameras see them, then its postures and
+/// `A` ([`Network::random`]).
 pub fn initial_network(
     setup: &Setup,
     params: LearningParams,
     rng: &mut ChaCha8Rng,
 ) -> Result<Network, visuomotor::VisuomotorError> {
+    let nodes = setup.lattice.len();
+    let images =
+        images_of_targets(&setup.eyes, &setup.config.work_space, nodes, rng).map_err(|e| {
+            visuomotor::VisuomotorError::Invalid {
+                field: "work_space".into(),
+                expected: "a box the cameras see".into(),
+                got: format!("{} targets in a row unseen", e.tries),
+            }
+        })?;
     let init = Init {
-        eyes: &setup.eyes,
-        work_space: &setup.config.work_space,
+        images: &images,
+        image_scale: setup.eyes.image_scale(),
         postures: &setup.postures,
     };
     Network::random(
@@ -109,20 +125,18 @@ pub fn drive_while<B>(
     mut each: impl FnMut(Step<'_>) -> ControlFlow<B>,
 ) -> ControlFlow<B> {
     let d = setup.config.work_space.linear_dimension();
-    let (mut arm, mut eyes) = (setup.arm_at(0), setup.eyes_at(0));
+    let mut world = Traced::new(SetupWorld::new(setup, targets));
     let mut rec = TrialRecord::default();
+    let mut out = Reaching::default();
     for t in 0..trials {
-        if setup.world_changes_at(t) {
-            (arm, eyes) = (setup.arm_at(t), setup.eyes_at(t));
-        }
-        let target = setup.config.work_space.sample(targets);
-        let outcome = if setup.frozen_at(t) {
-            net.reach(&arm, &eyes, target, &mut rec)
+        let u = infallible(world.target(Target::Training));
+        let target_seen = if setup.frozen_at(t) {
+            paper_reach(net, &mut world, u, &mut out)
         } else {
-            net.learn(&arm, &eyes, target, &mut rec)
+            let outcome = infallible_world(net.learn(&mut world, u, &mut rec));
+            outcome != Err(Skip::TargetUnseen)
         };
-        let (error, error_gross) = errors_of(outcome, &rec, d);
-        let target_seen = outcome != Err(Skip::TargetUnseen);
+        let (error, error_gross) = errors_of(&world, d);
         each(Step {
             t,
             net,
@@ -134,13 +148,41 @@ pub fn drive_while<B>(
     ControlFlow::Continue(())
 }
 
-/// The errors after the fine and the gross move, fractions of `d`. A trial the cameras could
-/// not follow still left the arm somewhere, so its error counts; only an unseen target has none.
-pub(crate) fn errors_of(outcome: Result<(), Skip>, rec: &TrialRecord, d: f64) -> (f64, f64) {
-    if outcome.map_or_else(Skip::arm_moved, |()| true) {
-        (rec.error() / d, rec.error_gross() / d)
-    } else {
-        (f64::NAN, f64::NAN)
+/// The errors after the fine and the gross move of the trial `world` just saw, fractions of
+/// `d`: the first move is the gross move, the second the fine move (a probe after it is not the
+/// trial's). A trial the cameras could not follow still left the arm somewhere, so its error
+/// counts; only an unseen target (no move) has none.
+pub(crate) fn errors_of<W: World + GroundTruth>(world: &Traced<W>, d: f64) -> (f64, f64) {
+    let moves = world.moves();
+    let (Some(x), Some(gross)) = (world.target_position(), moves.first()) else {
+        return (f64::NAN, f64::NAN);
+    };
+    let fine = moves.get(1).unwrap_or(gross);
+    let error = |m: &crate::traced::Move| m.position.map_or(f64::NAN, |p| (x - p).length() / d);
+    (error(fine), error(gross))
+}
+
+/// The paper's reach with learning off (the gross move and eq. (1)'s fine move, kept whatever it
+/// gives: [`Corrections::PAPER`]) for a target the cameras see at `u` in `world`, which traces
+/// its moves; whether the target was seen (else the arm did not move).
+pub(crate) fn paper_reach<W: World + GroundTruth>(
+    net: &Network,
+    world: &mut Traced<W>,
+    u: Option<world::Image>,
+    out: &mut Reaching,
+) -> bool {
+    let Some(u) = u else {
+        return false;
+    };
+    infallible_world(net.reach_corrected(world, &u, &Corrections::PAPER, out));
+    true
+}
+
+/// The answer of a world that cannot fail.
+pub(crate) fn infallible<T>(r: Result<T, std::convert::Infallible>) -> T {
+    match r {
+        Ok(t) => t,
+        Err(never) => match never {},
     }
 }
 

@@ -32,26 +32,32 @@
 //! The predecessors' rule ([`Rule::Old`]) is here for comparison. Eq. (2) is the quadratic error
 //! whose optimal-step descent eq. (3) is.
 //!
-//! The world is behind the two small traits of the [`world`] crate, [`world::Body`] and
-//! [`world::Eyes`], and the map's neighbourhood behind [`Topology`] (implemented for the
-//! [`som_lattice`] lattice). The controller never touches geometry: a tool pickup
-//! or a camera drift is a change to the world between trials.
+//! The world is behind one small trait of the [`world`] crate, [`world::World`]: it shows
+//! targets and answers a posture with what its cameras see, as images, and the learner learns
+//! from nothing else (it never sees a 3-D point). A trial is driven through a world
+//! ([`Network::learn`]) or, by a caller who owns the loop, move by move ([`Network::begin_trial`],
+//! [`Network::tell`]); both give the same map to the bit. The map's neighbourhood is behind
+//! [`Topology`] (implemented for the [`som_lattice`] lattice). A tool pickup or a camera drift
+//! is a change to the world between trials.
 //!
-//! [`PaperSetup`] holds the project's setup of the paper's experiment (arm, cameras, work space,
-//! initial postures, lattice); a run of 100 trials:
+//! [`PaperMap`] holds the paper's map (its lattice and initial postures); a run of 100 trials in
+//! the project's simulated world (crate `simulated-world`):
 //!
 //! ```
 //! use rand::SeedableRng;
-//! use visuomotor::{LearningParams, PaperSetup, TrialRecord};
+//! use simulated_world::{PaperWorld, SimWorld};
+//! use visuomotor::{LearningParams, PaperMap, TrialRecord};
+//! use world::{Target, World};
 //!
-//! let setup = PaperSetup::new();
+//! let PaperWorld { arm, eyes, work_space } = PaperWorld::new();
+//! let mut sim = SimWorld::new(arm, eyes, work_space, rand_chacha::ChaCha8Rng::seed_from_u64(7));
 //! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-//! let mut net = setup.network(LearningParams::paper_default(), &mut rng).unwrap();
+//! let mut net = PaperMap::new().network(LearningParams::paper_default(), &mut sim, &mut rng).unwrap();
 //! let mut rec = TrialRecord::default();
 //! for _ in 0..100 {
-//!     let target = setup.work_space.sample(&mut rng);
+//!     let u = sim.target(Target::Training).unwrap();
 //!     // A move the cameras cannot see (off a retina) skips the trial; it is counted.
-//!     let _ = net.learn(&setup.arm, &setup.eyes, target, &mut rec);
+//!     let _skipped = net.learn(&mut sim, u, &mut rec).unwrap();
 //! }
 //! assert_eq!(net.stats().trials, 100);
 //! assert!(net.is_finite());
@@ -69,11 +75,14 @@ mod topology;
 mod whitening;
 
 pub use map_file::{FORMAT_VERSION, MapFile, Origin, Verdict};
-pub use network::{Corrections, Init, Network, Reaching, Skip, Stats, Stop, TrialRecord};
-pub use paper::PaperSetup;
+pub use network::{
+    INIT_TRIES, Init, InitError, Network, Next, OutOfTurn, Skip, Stats, TrialRecord,
+};
+pub use paper::PaperMap;
 pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};
 pub use whitening::Whitening;
+pub use world::{Corrections, Reaching, Stop};
 
 /// What can go wrong building, configuring or loading a network.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -32,6 +32,11 @@ pub struct MapFile {
     pub theta: Vec<Vec<f64>>,
     /// `A_s` per neuron, row-major `n x 4` (`4 n` numbers each).
     pub a: Vec<Vec<f64>>,
+    /// The world's image units per unit tangent that the map divides every image by
+    /// ([`world::World::image_scale`]). Absent: 1 (the simulated cameras of focal length 1),
+    /// and not written when 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub image_scale: f64,
     /// The transform the learner sees its images through, when it learns with whitening
     /// (`learning.remedies.whiten`); `w` and `a` are in its coordinates. Absent: none (and not
     /// written, so maps without it keep their bytes).
@@ -108,6 +113,7 @@ impl Network<LatticeTopology> {
             w: self.w.clone(),
             theta: self.theta.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             a: self.a.chunks_exact(4 * n).map(<[f64]>::to_vec).collect(),
+            image_scale: self.image_scale,
             whitening: self.whitening.clone(),
             verdict: None,
             origin: None,
@@ -191,6 +197,9 @@ impl Network<LatticeTopology> {
             file.whitening,
         )
         .map_err(|e| VisuomotorError::MapFormat(e.to_string()))?;
+        crate::network::check_scale(file.image_scale)
+            .map_err(|e| VisuomotorError::MapFormat(e.to_string()))?;
+        net.image_scale = file.image_scale;
         net.stats = file.stats;
         Ok(net)
     }
@@ -205,6 +214,15 @@ impl Network<LatticeTopology> {
     pub fn from_json(json: &str) -> Result<Self, VisuomotorError> {
         Self::from_map_file(MapFile::from_json(json)?)
     }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref, clippy::float_cmp)]
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 /// serde_json's message, with what it most likely means: a truncated file, or a `null` where a

@@ -12,9 +12,7 @@
 //! reaches the same postures); only the winner search and eq. (3)'s metric change, which is the
 //! point.
 
-use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use world::Eyes;
 
 use crate::VisuomotorError;
 
@@ -211,29 +209,6 @@ pub(crate) const IDENTITY: Mat4 = [
     [0.0, 0.0, 1.0, 0.0],
     [0.0, 0.0, 0.0, 1.0],
 ];
-
-/// The eyes as the learner sees through them: every image whitened (`by`), or as it is.
-pub(crate) struct Whitened<'a, E: ?Sized> {
-    eyes: &'a E,
-    by: Option<&'a Whitening>,
-}
-
-impl<'a, E: Eyes + ?Sized> Whitened<'a, E> {
-    pub(crate) fn new(eyes: &'a E, by: Option<&'a Whitening>) -> Self {
-        Self { eyes, by }
-    }
-}
-
-impl<E: Eyes + ?Sized> Eyes for Whitened<'_, E> {
-    #[inline]
-    fn see(&self, point: DVec3) -> Option<[f64; 4]> {
-        let u = self.eyes.see(point)?;
-        Some(match self.by {
-            None => u,
-            Some(t) => t.apply(&u),
-        })
-    }
-}
 
 fn dot(a: &[f64; 4], b: &[f64; 4]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]

@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use runs::format;
 use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions, Status};
-use visuomotor::Reaching;
 
 /// `vmc reach`'s arguments.
 #[derive(clap::Args)]
@@ -106,10 +105,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         header.push("warnings".into());
         w.write_record(&header)?;
     }
-    let mut out = Reaching::default();
+    let mut reacher = reaching::Reacher::new(&loaded);
     let mut missed = 0;
     for p in points {
-        let r = reaching::reach(&loaded, p, &options, &mut out)?;
+        let r = reacher.reach(p, &options)?;
         missed += usize::from(!r.status.reached());
         if json {
             println!("{}", serde_json::to_string(&r)?);

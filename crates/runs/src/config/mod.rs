@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use kinematics::{Arm, PostureSampler};
 use serde::{Deserialize, Serialize};
+use simulated_world::WorkSpace;
 use som_lattice::Lattice;
 use stereo_vision::{StereoDescription, StereoPair};
 use visuomotor::LearningParams;
-use world::WorkSpace;
 
 mod body;
 mod parse;

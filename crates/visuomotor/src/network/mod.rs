@@ -4,17 +4,15 @@
 //! Kohonen step over every neuron, runs as one fused pass (`fused`); `reference` is the same
 //! trial written plainly, which the tests hold it to, bit for bit.
 
-use glam::DVec3;
 use kinematics::PostureSampler;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
+use world::Image;
 
 use crate::VisuomotorError;
-use crate::equations::{self, sub4};
-use crate::params::{ActiveRemedies, LearningParams, Rule};
+use crate::params::{ActiveRemedies, LearningParams};
 use crate::topology::{LatticeTopology, Topology};
-use crate::whitening::{Whitened, Whitening};
-use world::{Body, Eyes, WorkSpace};
+use crate::whitening::Whitening;
 
 /// Why a trial was skipped. A skipped trial leaves the network untouched (but for its counters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -99,54 +97,61 @@ impl Stats {
     }
 }
 
-/// Everything one trial did, for the experiments. The true positions are the world's; the
-/// learner itself only used `u`, `v_i` and `v_f`.
+/// Everything one trial did, in the learner's own coordinates (every image divided by the
+/// world's image scale and, with whitening, whitened). It holds no ground truth: where the target
+/// and the end effector truly were is the world's to say. Its buffers are reused from trial to
+/// trial, and it carries a trial between its moves ([`Network::begin_trial`], [`Network::tell`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrialRecord {
     /// The trial's index `t` (the schedules' position when it ran).
     pub trial: u64,
-    /// The 3-D target.
-    pub target: DVec3,
-    /// The target's retinal image.
+    /// The target's image `u`.
     pub u: [f64; 4],
     /// The winner `s`.
     pub winner: usize,
-    /// The gross posture `theta_s`.
+    /// The gross posture `theta_s` (clamped into the joint limits).
     pub theta_gross: Vec<f64>,
     /// The end effector seen after the gross move.
     pub v_i: [f64; 4],
-    /// The end effector after the gross move (true position).
-    pub x_gross: DVec3,
-    /// The posture after the fine move, `theta_s + dtheta`.
+    /// The posture after the fine move, `theta_s + dtheta` (after an unseen gross move, the
+    /// gross posture: there is no fine move without `v_i`).
     pub theta_fine: Vec<f64>,
     /// The end effector seen after the fine move.
     pub v_f: [f64; 4],
-    /// The end effector after the fine move (true position).
-    pub x_fine: DVec3,
     /// Whether eq. (3) was skipped on this trial.
     pub a_update_skipped: bool,
     /// Whether a probe move (the remedy [`crate::Probe`]) was made after the fine move.
     pub probed: bool,
     /// The posture after the probe, `theta_fine + A_s (u - v_f) + xi` (when `probed`).
     pub theta_probe: Vec<f64>,
-    /// The end effector after the probe (true position; when `probed`).
-    pub x_probe: DVec3,
     /// The end effector seen after the probe (`None` when unseen or no probe).
     pub v_probe: Option<[f64; 4]>,
     /// Whether a joint limit cut the fine move (or the probe): then eq. (3) learnt from the move
     /// executed, `theta_fine - theta_gross`, not from eq. (1)'s.
     pub clamped: bool,
+    /// Where the trial is between its moves.
+    pub(crate) phase: Phase,
+    /// The world's joint limits for this trial (empty: none).
+    pub(crate) limits: Vec<[f64; 2]>,
 }
 
-impl TrialRecord {
-    /// `|x - x_f|`: the error after the fine move, metres.
-    pub fn error(&self) -> f64 {
-        (self.target - self.x_fine).length()
-    }
-    /// `|x - x_i|`: the error after the gross move, metres.
-    pub fn error_gross(&self) -> f64 {
-        (self.target - self.x_gross).length()
-    }
+/// A record's joint limits as the clamp takes them (empty: none).
+pub(crate) fn limits_of(limits: &[[f64; 2]]) -> Option<&[[f64; 2]]> {
+    (!limits.is_empty()).then_some(limits)
+}
+
+/// Where a trial is between its moves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) enum Phase {
+    /// No trial under way.
+    #[default]
+    Idle,
+    /// The gross move was asked for; its image is awaited.
+    Gross,
+    /// The fine move was asked for.
+    Fine,
+    /// The probe move was asked for.
+    Probe,
 }
 
 /// The self-organising visuomotor network: per-neuron state stored as contiguous arrays indexed
@@ -160,6 +165,9 @@ pub struct Network<T: Topology = LatticeTopology> {
     pub(crate) a: Vec<f64>,
     pub(crate) params: LearningParams,
     pub(crate) stats: Stats,
+    /// The world's image units per unit tangent ([`world::World::image_scale`]): every image is
+    /// divided by it before the learner sees it.
+    pub(crate) image_scale: f64,
     /// The transform every image passes through before the learner sees it (the remedy
     /// [`crate::Remedies::whiten`]); `w` and `A` are in its coordinates.
     pub(crate) whitening: Option<Whitening>,
@@ -178,6 +186,13 @@ struct Scratch {
     dtheta: Vec<f64>,
     /// The executed probe move (remedies only).
     dtheta_probe: Vec<f64>,
+    /// The remedies in force on the trial under way.
+    active: Option<ActiveRemedies>,
+    /// The remedies' noise stream of the trial under way, kept between its fine move and its
+    /// probe.
+    rng: Option<rand_chacha::ChaCha8Rng>,
+    /// The record of [`world::Learner::learn_in`]'s trials.
+    rec: TrialRecord,
     /// The box pass's tables and floors (lattice topologies).
     boxes: fused::BoxScratch,
     /// `w` transposed for the winner search, kept in step with `w` (or marked as lagging).
@@ -195,6 +210,9 @@ impl Scratch {
             theta_star: vec![0.0; joints],
             dtheta: vec![0.0; joints],
             dtheta_probe: vec![0.0; joints],
+            active: None,
+            rng: None,
+            rec: TrialRecord::default(),
             boxes: fused::BoxScratch::default(),
             winners: fused::Winners::new(w),
         }
@@ -295,18 +313,25 @@ impl<T: Topology> Network<T> {
             a,
             params,
             stats: Stats::default(),
+            image_scale: 1.0,
             whitening,
         })
     }
 
-    /// The paper's initialisation (`docs/method.md`): `w_s` the images of targets drawn uniformly from the
-    /// work space, `theta_s` random convex postures, `A_s` uniform in `[-a, a]` with
-    /// `a = params.a_init_scale` (never zero: with `A = 0` nothing is ever learnt).
+    /// The paper's initialisation (`docs/method.md`): `w_s` the images of targets the world
+    /// showed, `theta_s` random postures (convex ones for the paper's arm), `A_s` uniform in
+    /// `[-a, a]` with `a = params.a_init_scale` (never zero: with `A = 0` nothing is ever
+    /// learnt). The images are divided by `init.image_scale` first, as every image the map sees
+    /// is.
     ///
     /// With whitening ([`crate::Remedies::whiten`]) the transform is estimated from these `w`,
     /// which are then whitened; `A_s` is drawn in whitened units.
     ///
-    /// The draws come from `rng` in a fixed order (all `w`, then all `theta`, then all `A`).
+    /// The draws come from `rng` in a fixed order (all `theta`, then all `A`).
+    ///
+    /// # Errors
+    /// Invalid `params`; not one image per neuron; an image scale that is not finite and
+    /// positive; images that do not span three dimensions (with whitening).
     pub fn random<R: Rng + ?Sized>(
         topology: T,
         joints: usize,
@@ -315,24 +340,16 @@ impl<T: Topology> Network<T> {
         rng: &mut R,
     ) -> Result<Self, VisuomotorError> {
         let nodes = topology.node_count();
-        let mut w = Vec::with_capacity(nodes);
-        while w.len() < nodes {
-            let mut tries = 0;
-            let u = loop {
-                if let Some(u) = init.eyes.see(init.work_space.sample(rng)) {
-                    break u;
-                }
-                tries += 1;
-                if tries == 1000 {
-                    return Err(VisuomotorError::Invalid {
-                        field: "work_space".into(),
-                        expected: "a box the cameras see".into(),
-                        got: "1000 targets in a row unseen".into(),
-                    });
-                }
-            };
-            w.push(u);
+        check_scale(init.image_scale)?;
+        if init.images.len() != nodes {
+            return Err(VisuomotorError::Invalid {
+                field: "images".into(),
+                expected: format!("one image per neuron ({nodes})"),
+                got: init.images.len().to_string(),
+            });
         }
+        let scale = init.image_scale;
+        let mut w: Vec<[f64; 4]> = init.images.iter().map(|u| u.map(|x| x / scale)).collect();
         let mut theta = Vec::with_capacity(nodes * joints);
         for _ in 0..nodes {
             let posture = init.postures.sample(joints, rng);
@@ -355,7 +372,84 @@ impl<T: Topology> Network<T> {
                 *u = by.apply(u);
             }
         }
-        Self::assemble(topology, joints, w, theta, a, params, whitening)
+        let mut net = Self::assemble(topology, joints, w, theta, a, params, whitening)?;
+        net.image_scale = scale;
+        Ok(net)
+    }
+
+    /// A fresh map for `world`: its `w` the images of the first targets the world shows (as
+    /// many as there are neurons; an unseen target is skipped), then [`Network::random`] with
+    /// the world's joint count and image scale.
+    ///
+    /// # Errors
+    /// [`InitError::World`] when the world fails or answers a non-finite image;
+    /// [`InitError::Unseen`] when 1000 targets in a row are unseen; [`InitError::Invalid`] as
+    /// [`Network::random`] (a world whose description [`world::check_world`] refuses among them).
+    pub fn from_world<W: world::World + ?Sized, R: Rng + ?Sized>(
+        topology: T,
+        params: LearningParams,
+        postures: &PostureSampler,
+        world: &mut W,
+        rng: &mut R,
+    ) -> Result<Self, InitError> {
+        world::check_world(world).map_err(|e| {
+            InitError::Invalid(VisuomotorError::Invalid {
+                field: "world".into(),
+                expected: "a world that describes itself".into(),
+                got: e,
+            })
+        })?;
+        let nodes = topology.node_count();
+        let mut images = Vec::with_capacity(nodes);
+        let mut unseen = 0;
+        while images.len() < nodes {
+            match world::observe_target(world, world::Target::Training, 0)? {
+                Some(u) => {
+                    images.push(u);
+                    unseen = 0;
+                }
+                None => {
+                    unseen += 1;
+                    if unseen == INIT_TRIES {
+                        return Err(InitError::Unseen { tries: unseen });
+                    }
+                }
+            }
+        }
+        let init = Init {
+            images: &images,
+            image_scale: world.image_scale(),
+            postures,
+        };
+        Ok(Self::random(
+            topology,
+            world.joint_count(),
+            params,
+            init,
+            rng,
+        )?)
+    }
+
+    /// The world's image units per unit tangent that this map divides every image by
+    /// ([`world::World::image_scale`]).
+    pub fn image_scale(&self) -> f64 {
+        self.image_scale
+    }
+
+    /// An image `u` of the world (its units) as this map sees it: divided by the image scale,
+    /// then whitened if the map whitens.
+    #[inline]
+    pub fn as_seen(&self, u: &Image) -> Image {
+        let scale = self.image_scale;
+        let u = if scale == 1.0 {
+            *u
+        } else {
+            u.map(|x| x / scale)
+        };
+        match &self.whitening {
+            Some(t) => t.apply(&u),
+            None => u,
+        }
     }
 
     /// The number of joints `n`.
@@ -465,335 +559,6 @@ impl<T: Topology> Network<T> {
             .sum();
         sum / pairs.len() as f64
     }
-
-    /// The gross move: the target seen at `u`, the winner `s`, its posture `theta_s` seen at `v_i`.
-    ///
-    /// When `v_i` is unseen the arm stays there (no fine move without `v_i`): `rec.theta_fine`
-    /// and `rec.x_fine` say so.
-    fn gross_move<A: Body + ?Sized, E: Eyes + ?Sized>(
-        &self,
-        arm: &A,
-        eyes: &E,
-        target: DVec3,
-        rec: &mut TrialRecord,
-    ) -> Result<(), Skip> {
-        assert_eq!(
-            arm.joint_count(),
-            self.joints,
-            "the arm's joint count differs from the network's"
-        );
-        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
-        rec.trial = self.stats.trials;
-        rec.target = target;
-        rec.a_update_skipped = false;
-        rec.probed = false;
-        rec.v_probe = None;
-        rec.clamped = false;
-        rec.u = eyes.see(target).ok_or(Skip::TargetUnseen)?;
-        rec.winner = self.winner(&rec.u);
-        rec.theta_gross.clear();
-        rec.theta_gross.extend_from_slice(self.theta(rec.winner));
-        clamp_into(&mut rec.theta_gross, arm.joint_limits());
-        rec.x_gross = arm.end_effector(&rec.theta_gross);
-        let Some(v_i) = eyes.see(rec.x_gross) else {
-            rec.theta_fine.clone_from(&rec.theta_gross);
-            rec.x_fine = rec.x_gross;
-            return Err(Skip::GrossUnseen);
-        };
-        rec.v_i = v_i;
-        Ok(())
-    }
-
-    /// The fine move after a seen gross move, eq. (1): `theta_s + A_s (u - v_i)`, seen at `v_f`
-    /// (the old rule: `A_s (u - w_s)`).
-    fn fine_move<A: Body + ?Sized, E: Eyes + ?Sized>(
-        &self,
-        arm: &A,
-        eyes: &E,
-        rec: &mut TrialRecord,
-    ) -> Result<(), Skip> {
-        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
-        let s = rec.winner;
-        let from = match self.params.rule {
-            Rule::New => rec.v_i,
-            Rule::Old => self.w[s],
-        };
-        rec.theta_fine.resize(self.joints, 0.0);
-        equations::fine_move(self.a(s), &rec.u, &from, &mut rec.theta_fine);
-        for (t, g) in rec.theta_fine.iter_mut().zip(&rec.theta_gross) {
-            *t += g;
-        }
-        rec.clamped = clamp_into(&mut rec.theta_fine, arm.joint_limits());
-        rec.x_fine = arm.end_effector(&rec.theta_fine);
-        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
-        Ok(())
-    }
-
-    /// The fine move of a trial with remedies in force (`act`), after a seen gross move: eq. (1)'s
-    /// `dtheta`, scaled into the trust region ([`equations::trust_region`]), plus exploration
-    /// noise; then, with a probe, the learning-only second move `A_s (u - v_f) + xi`. The
-    /// executed moves are kept in the scratch for eq. (3).
-    fn fine_move_remedied<A: Body + ?Sized, E: Eyes + ?Sized>(
-        &mut self,
-        arm: &A,
-        eyes: &E,
-        rec: &mut TrialRecord,
-        act: &ActiveRemedies,
-    ) -> Result<(), Skip> {
-        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
-        let (s, n) = (rec.winner, self.joints);
-        let from = match self.params.rule {
-            Rule::New => rec.v_i,
-            Rule::Old => self.w[s],
-        };
-        let a_s = &self.a[s * 4 * n..(s + 1) * 4 * n];
-        let sc = &mut self.scratch;
-        let mut rng = remedy_rng(act.seed, rec.trial);
-        equations::fine_move(a_s, &rec.u, &from, &mut sc.dtheta);
-        if let Some(max) = act.max_fine_move {
-            equations::trust_region(&mut sc.dtheta, max);
-        }
-        if let Some(sigma) = act.explore {
-            add_normals(&mut rng, sigma, &mut sc.dtheta);
-        }
-        rec.theta_fine.clear();
-        rec.theta_fine
-            .extend(sc.dtheta.iter().zip(&rec.theta_gross).map(|(d, g)| d + g));
-        if clamp_into(&mut rec.theta_fine, arm.joint_limits()) {
-            rec.clamped = true;
-            executed(&mut sc.dtheta, &rec.theta_fine, &rec.theta_gross);
-        }
-        rec.x_fine = arm.end_effector(&rec.theta_fine);
-        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
-        if let Some(sigma) = act.probe {
-            rec.probed = true;
-            self.stats.probe_moves += 1;
-            equations::fine_move(a_s, &rec.u, &rec.v_f, &mut sc.dtheta_probe);
-            if sigma > 0.0 {
-                add_normals(&mut rng, sigma, &mut sc.dtheta_probe);
-            }
-            rec.theta_probe.clear();
-            rec.theta_probe.extend(
-                sc.dtheta_probe
-                    .iter()
-                    .zip(&rec.theta_fine)
-                    .map(|(d, f)| d + f),
-            );
-            if clamp_into(&mut rec.theta_probe, arm.joint_limits()) {
-                rec.clamped = true;
-                executed(&mut sc.dtheta_probe, &rec.theta_probe, &rec.theta_fine);
-            }
-            rec.x_probe = arm.end_effector(&rec.theta_probe);
-            rec.v_probe = eyes.see(rec.x_probe);
-            if rec.v_probe.is_none() {
-                self.stats.unseen_probe += 1;
-            }
-        }
-        Ok(())
-    }
-
-    /// Reaches `target` with learning off: the same gross and fine moves, the network untouched.
-    /// The final posture is `rec.theta_fine` (Fig. 3's posture paths, using a trained map).
-    ///
-    /// When a move is not seen, `rec` still holds the posture the arm took (after an unseen
-    /// gross move, the gross posture: there is no fine move without `v_i`).
-    pub fn reach<A: Body + ?Sized, E: Eyes + ?Sized>(
-        &self,
-        arm: &A,
-        eyes: &E,
-        target: DVec3,
-        rec: &mut TrialRecord,
-    ) -> Result<(), Skip> {
-        self.gross_move(arm, eyes, target, rec)?;
-        self.fine_move(arm, eyes, rec)
-    }
-
-    /// One learning trial (`docs/method.md`, "The trial"): see the target, gross and fine move (eq. 1), then eq. (3),
-    /// eq. (4), eq. (5), eq. (6) and the Kohonen step `w_r += eps h_rs (u - w_r)`.
-    ///
-    /// `rec` is filled as far as the trial got (its buffers are reused: no allocation once warm).
-    /// A skipped trial advances the trial counter and leaves the neurons untouched.
-    ///
-    /// With [`LearningParams::remedies`] in force on this trial, the fine move is the remedied one
-    /// (trust region, exploration noise, probe; see [`crate::Remedies`]) and eq. (3) is written
-    /// for the executed move ([`equations::jacobian_update_executed`]); with none in force the
-    /// trial is the paper's, to the bit.
-    ///
-    /// # Joint limits
-    /// When the arm has [`Body::joint_limits`], no posture outside them is ever executed, by one
-    /// rule (the paper's arm has none, and the paper says nothing of them):
-    /// - every executed posture is clamped into the limits, angle by angle: the gross move
-    ///   `clamp(theta_s)`, the fine move `clamp(theta_gross + dtheta)` (and a probe likewise);
-    /// - when a clamp cut the fine move (`rec.clamped`), eq. (3) is written for the move the arm
-    ///   executed, `dtheta = theta_fine - theta_gross`:
-    ///   `A* = A_s + (dtheta - A_s dv) dv^T / |dv|^2` ([`equations::jacobian_update_executed`]
-    ///   with step 1 and no damping), so that `A* dv` is the executed move;
-    /// - eq. (5)'s `theta*` is clamped into the limits, so eq. (6), a convex step toward it,
-    ///   keeps every `theta_r` that starts within them within them.
-    pub fn learn<A: Body + ?Sized, E: Eyes + ?Sized>(
-        &mut self,
-        arm: &A,
-        eyes: &E,
-        target: DVec3,
-        rec: &mut TrialRecord,
-    ) -> Result<(), Skip> {
-        let active = (self.params.remedies.as_ref()).and_then(|r| r.at(self.stats.trials));
-        let moved = self
-            .gross_move(arm, eyes, target, rec)
-            .and_then(|()| match &active {
-                None => self.fine_move(arm, eyes, rec),
-                Some(act) => self.fine_move_remedied(arm, eyes, rec, act),
-            });
-        self.stats.trials += 1;
-        if let Err(skip) = moved {
-            self.stats.count(skip);
-            return Err(skip);
-        }
-
-        let p = &self.params;
-        let (eps, sigma, eps_out, sigma_out) = p.rates(rec.trial);
-        let (s, n, m) = (rec.winner, self.joints, 4 * self.joints);
-        let sc = &mut self.scratch;
-        // On a lattice `h'` is computed in the pass below, only where it can change a bit;
-        // `h'_ss` is exactly 1 there (a product of factors `exp(0) = 1`).
-        let boxed = self.topology.lattice().is_some();
-        let h_out_s = if boxed {
-            1.0
-        } else {
-            self.topology.neighbourhood(s, sigma_out, &mut sc.h_out);
-            self.topology.neighbourhood(s, sigma, &mut sc.h);
-            sc.h_out[s]
-        };
-        let w_s = self.w[s];
-        let dv = sub4(&rec.v_f, &rec.v_i);
-
-        // Eq. (3): A*, the winner's improved Jacobian estimate; with remedies, for the executed
-        // move (the probe's, when it probed).
-        let a_s = &mut self.a[s * m..(s + 1) * m];
-        let has_a_star = match &active {
-            None if rec.clamped => {
-                executed(&mut sc.dtheta, &rec.theta_fine, &rec.theta_gross);
-                equations::jacobian_update_executed(
-                    a_s,
-                    &sc.dtheta,
-                    &dv,
-                    1.0,
-                    0.0,
-                    p.dv_min,
-                    &mut sc.a_star,
-                )
-            }
-            None => {
-                let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
-                equations::jacobian_update(a_s, &residual, &dv, p.dv_min, &mut sc.a_star)
-            }
-            Some(act) => {
-                let (moved_by, seen) = match (rec.probed, rec.v_probe) {
-                    (false, _) => (&sc.dtheta, Some(dv)),
-                    (true, v_p) => (&sc.dtheta_probe, v_p.map(|v_p| sub4(&v_p, &rec.v_f))),
-                };
-                seen.is_some_and(|dv| {
-                    equations::jacobian_update_executed(
-                        a_s,
-                        moved_by,
-                        &dv,
-                        act.step,
-                        act.damping,
-                        p.dv_min,
-                        &mut sc.a_star,
-                    )
-                })
-            }
-        };
-
-        // Eq. (4) for the winner: the new A_s that eq. (5) needs. With sharing, the pass below
-        // applies eq. (4) to every neuron, the winner by this same expression.
-        sc.a_new.copy_from_slice(a_s);
-        if has_a_star {
-            let g = if p.share_a {
-                eps_out * h_out_s
-            } else {
-                eps_out
-            };
-            equations::step_toward(&mut sc.a_new, &sc.a_star, g);
-            if !p.share_a {
-                a_s.copy_from_slice(&sc.a_new);
-                sc.boxes.floor_out.lower(&sc.a_new);
-            }
-        } else {
-            rec.a_update_skipped = true;
-            self.stats.a_updates_skipped += 1;
-        }
-
-        // Eq. (5): theta*, with the new A_s.
-        let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
-        let theta_s = &self.theta[s * n..(s + 1) * n];
-        let has_theta_star = equations::posture_target(theta_s, &sc.a_new, &e, &mut sc.theta_star);
-        clamp_into(&mut sc.theta_star, arm.joint_limits());
-        if !has_theta_star {
-            self.stats.theta_updates_skipped += 1;
-        }
-
-        // Eq. (4) (when shared) and eq. (6) for every neuron, and the Kohonen step:
-        // `equations::step_toward` and `equations::kohonen_move` on each neuron that can change.
-        // On a lattice, only the boxes where a bit can change; else (or without a box proof)
-        // one pass over every neuron.
-        let mut pass = fused::Pass {
-            a_star: (has_a_star && p.share_a).then_some(&sc.a_star[..]),
-            theta_star: has_theta_star.then_some(&sc.theta_star[..]),
-            eps_out,
-            h_out: &[],
-            eps,
-            h: &[],
-            u: &rec.u,
-            cut_out: p.neighbourhood.cutoff(),
-            cut: p.neighbourhood.cutoff(),
-        };
-        let done = match self.topology.lattice() {
-            Some(lattice) if boxed => fused::BoxPass {
-                pass: fused::Pass { ..pass },
-                lattice,
-                winner: s,
-                sigma,
-                sigma_out,
-                trial: rec.trial,
-            }
-            .run(
-                &mut sc.boxes,
-                &mut sc.winners,
-                n,
-                (&mut self.a, &mut self.theta, &mut self.w),
-            ),
-            _ => false,
-        };
-        if !done {
-            if boxed {
-                self.topology.neighbourhood(s, sigma_out, &mut sc.h_out);
-                self.topology.neighbourhood(s, sigma, &mut sc.h);
-            }
-            pass.h_out = &sc.h_out;
-            pass.h = &sc.h;
-            pass.run(n, &mut self.a, &mut self.theta, &mut self.w);
-            sc.winners.refill(&self.w);
-        }
-        debug_assert!(self.is_finite(), "a non-finite number entered the network");
-        Ok(())
-    }
-}
-
-/// Clamps every angle of `theta` into its joint's `[lo, hi]` (no limits: untouched); whether
-/// any moved.
-fn clamp_into(theta: &mut [f64], limits: Option<&[[f64; 2]]>) -> bool {
-    let Some(limits) = limits else {
-        return false;
-    };
-    let mut moved = false;
-    for (t, &[lo, hi]) in theta.iter_mut().zip(limits) {
-        let c = t.clamp(lo, hi);
-        moved |= c != *t;
-        *t = c;
-    }
-    moved
 }
 
 /// `dtheta = to - from`: the move an arm executed.
@@ -802,22 +567,57 @@ fn executed(dtheta: &mut Vec<f64>, to: &[f64], from: &[f64]) {
     dtheta.extend(to.iter().zip(from).map(|(t, f)| t - f));
 }
 
-/// What [`Network::random`] draws its initial state from.
+/// What [`Network::random`] starts from besides its own draws.
 #[derive(Clone, Copy)]
 pub struct Init<'a> {
-    /// The eyes that see the work space (for `w`).
-    pub eyes: &'a dyn Eyes,
-    /// The work space whose image `w` is spread over.
-    pub work_space: &'a WorkSpace,
-    /// The sampler of convex postures (for `theta`).
+    /// One image per neuron, in the world's units: the images of targets the world showed
+    /// (for `w`).
+    pub images: &'a [Image],
+    /// The world's image scale ([`world::World::image_scale`]).
+    pub image_scale: f64,
+    /// The sampler of initial postures (for `theta`).
     pub postures: &'a PostureSampler,
+}
+
+/// How many targets in a row [`Network::from_world`] accepts unseen.
+pub const INIT_TRIES: usize = 1000;
+
+/// Why a map could not be built from a world's images ([`Network::from_world`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum InitError {
+    /// The world failed, or answered a non-finite image.
+    #[error(transparent)]
+    World(#[from] world::WorldError),
+    /// The world showed no target the cameras saw, `tries` in a row.
+    #[error("the world's targets: expected targets the cameras see, got {tries} in a row unseen")]
+    Unseen {
+        /// How many targets in a row were unseen.
+        tries: usize,
+    },
+    /// The parameters or the world's description cannot be used.
+    #[error(transparent)]
+    Invalid(#[from] VisuomotorError),
+}
+
+/// Checks an image scale: finite and positive.
+pub(crate) fn check_scale(scale: f64) -> Result<(), VisuomotorError> {
+    if scale.is_finite() && scale > 0.0 {
+        Ok(())
+    } else {
+        Err(VisuomotorError::Invalid {
+            field: "image_scale".into(),
+            expected: "a finite number > 0 (the cameras' focal length in image units)".into(),
+            got: scale.to_string(),
+        })
+    }
 }
 
 mod corrections;
 mod fused;
+mod trial;
 mod whiten;
 
-pub use corrections::{Corrections, Reaching, Stop};
+pub use trial::{Next, OutOfTurn};
 #[cfg(test)]
 mod reference;
 #[cfg(test)]

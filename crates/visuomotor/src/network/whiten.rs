@@ -13,20 +13,18 @@ impl<T: Topology> Network<T> {
         self.whitening.as_ref()
     }
 
-    /// `w_s` in retina coordinates (what the cameras would see: [`Whitening::to_retina`] of it
-    /// for a whitening map, `w_s` itself otherwise).
+    /// `w_s` in the world's image units (what the cameras would see: [`Whitening::to_retina`]
+    /// of it for a whitening map, times the image scale).
     pub fn w_in_retina(&self, s: usize) -> [f64; 4] {
-        match &self.whitening {
+        let w = match &self.whitening {
             Some(t) => t.to_retina(self.w(s)),
             None => *self.w(s),
-        }
-    }
-
-    /// A retinal image `u` as this map sees it (whitened if it whitens).
-    pub fn as_seen(&self, u: &[f64; 4]) -> [f64; 4] {
-        match &self.whitening {
-            Some(t) => t.apply(u),
-            None => *u,
+        };
+        let scale = self.image_scale;
+        if scale == 1.0 {
+            w
+        } else {
+            w.map(|x| x * scale)
         }
     }
 

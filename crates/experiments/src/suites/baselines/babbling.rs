@@ -9,8 +9,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use runs::config::Setup;
 use runs::measure::{PATH_POINTS, PosturePath};
-use runs::test_protocol::{self, CORRECTIONS, Checkpoint, TARGETS, TestCurve};
-use world::Eyes;
+use runs::test_protocol::{self, CORRECTIONS, Checkpoint, TARGETS, TestCurve, infallible_world};
+use simulated_world::{Eyes, SimWorld};
+use world::{Corrections, Reaching};
 
 use super::{GB_STREAM, GbSetup};
 use crate::Error;
@@ -67,42 +68,34 @@ pub fn run(gb: &GbSetup, n: u64, progress: &(dyn Fn(u64) + Sync)) -> Result<GbRe
     })
 }
 
-/// The learner tested on the held-out targets with `arm`, after `movements` movements.
-fn test(
-    learner: &Learner,
-    arm: &kinematics::Arm,
-    setup: &Setup,
-    targets: &[glam::DVec3],
-    movements: u64,
-) -> Result<Checkpoint, goal_babbling::GoalBabblingError> {
-    let mut errors: Vec<Vec<f64>> = (0..=CORRECTIONS)
-        .map(|_| Vec::with_capacity(targets.len()))
-        .collect();
-    let mut unseen = 0;
-    for &x in targets {
-        let Some(goal) = setup.eyes.see(x) else {
-            unseen += 1;
-            continue;
-        };
-        let r = learner.reach_iterated(arm, &setup.eyes, goal, CORRECTIONS)?;
-        for (k, e) in errors.iter_mut().enumerate() {
-            e.push(arm.end_effector(&r.postures[r.kept_within(k)]).distance(x));
-        }
-    }
-    Ok(test_protocol::checkpoint(movements, &errors, unseen))
+/// The world Goal Babbling learns in: the setup's arm and cameras (or `arm` instead), its
+/// training targets from the run's target stream of `seed` (the SOM's targets, a paired
+/// comparison).
+type GbWorld = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
+
+/// The learner tested on the world's held-out targets, after `movements` movements.
+fn test(learner: &Learner, world: &mut GbWorld, movements: u64) -> Result<Checkpoint, Error> {
+    Ok(infallible_world(test_protocol::test(
+        learner,
+        world,
+        TARGETS,
+        CORRECTIONS,
+        movements,
+    )))
 }
 
 /// `J` of the learner's postures along the work space's diagonal, with one correction.
-fn path_j(learner: &Learner, setup: &Setup) -> Result<f64, goal_babbling::GoalBabblingError> {
+fn path_j(learner: &Learner, setup: &Setup, world: &mut GbWorld) -> Result<f64, Error> {
     let targets = setup.config.work_space.diagonal(PATH_POINTS);
     let n = setup.arm.joint_count();
     let mut postures = Vec::new();
+    let mut out = Reaching::default();
     for &x in &targets {
         postures.push(match setup.eyes.see(x) {
-            Some(goal) => learner
-                .reach_corrected(&setup.arm, &setup.eyes, goal, true)?
-                .final_posture()
-                .to_vec(),
+            Some(goal) => {
+                infallible_gb(learner.reach_corrected(world, &goal, &Corrections::PAPER, &mut out));
+                out.final_posture().to_vec()
+            }
             None => vec![f64::NAN; n],
         });
     }
@@ -114,6 +107,13 @@ fn path_j(learner: &Learner, setup: &Setup) -> Result<f64, goal_babbling::GoalBa
     .total_variation())
 }
 
+/// The answer of Goal Babbling in the simulated world, where only the learner itself can fail.
+fn infallible_gb(r: Result<(), goal_babbling::GoalBabblingError>) {
+    if let Err(e) = r {
+        unreachable!("a reach of a learner of the world's joint count: {e}")
+    }
+}
+
 fn run_seed(gb: &GbSetup, body: usize, seed: u64) -> Result<GbSeed, Error> {
     let (id, setup) = &gb.bodies[body];
     let context = || format!("Goal Babbling, {id}: seed {seed}");
@@ -123,9 +123,10 @@ fn run_seed(gb: &GbSetup, body: usize, seed: u64) -> Result<GbSeed, Error> {
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(GB_STREAM);
-    let targets = test_protocol::targets(&setup.config.work_space, TARGETS);
-    let (arm, eyes, ws) = (&setup.arm, &setup.eyes, &setup.config.work_space);
-    let mut learner = Learner::new(gb.params_for(setup), arm, eyes, &mut rng).map_err(wrap)?;
+    let (_, targets) = runs::training::rngs(seed);
+    let ws = setup.config.work_space;
+    let mut world = SimWorld::new(setup.arm.clone(), setup.eyes.clone(), ws, targets);
+    let mut learner = Learner::new(gb.params_for(setup), &mut world, rng).map_err(wrap)?;
     let with_tool = body == 0;
     let regular = gb.checkpoints();
     let mut stops = regular.clone();
@@ -138,35 +139,28 @@ fn run_seed(gb: &GbSetup, body: usize, seed: u64) -> Result<GbSeed, Error> {
     let mut fork = None;
     let mut done = 0;
     for &m in &stops {
-        learner
-            .babble(arm, eyes, ws, m - done, &mut rng)
-            .map_err(wrap)?;
+        learner.babble(&mut world, m - done).map_err(wrap)?;
         done = m;
         if with_tool && m == gb.pickup_at {
-            fork = Some((learner.clone(), rng.clone()));
+            fork = Some((learner.clone(), world.clone()));
         }
         if regular.contains(&m) {
-            let c = test(&learner, arm, setup, &targets, m).map_err(wrap)?;
-            curve.checkpoints.push(c);
+            curve.checkpoints.push(test(&learner, &mut world, m)?);
         }
     }
-    let path_j = path_j(&learner, setup).map_err(wrap)?;
+    let path_j = path_j(&learner, setup, &mut world)?;
     let pickup = match fork {
         None => None,
-        Some((mut tooled, mut rng)) => {
+        Some((mut tooled, mut world)) => {
             let mut c = TestCurve::default();
             // The baseline: the map at the pickup, with the arm it learnt.
-            c.checkpoints
-                .push(test(&tooled, arm, setup, &targets, gb.pickup_at).map_err(wrap)?);
-            let tool = &gb.tool_arm;
+            c.checkpoints.push(test(&tooled, &mut world, gb.pickup_at)?);
+            world.set_body(gb.tool_arm.clone());
             let mut done = gb.pickup_at;
             for m in gb.tool_checkpoints() {
-                tooled
-                    .babble(tool, eyes, ws, m - done, &mut rng)
-                    .map_err(wrap)?;
+                tooled.babble(&mut world, m - done).map_err(wrap)?;
                 done = m;
-                c.checkpoints
-                    .push(test(&tooled, tool, setup, &targets, m).map_err(wrap)?);
+                c.checkpoints.push(test(&tooled, &mut world, m)?);
             }
             Some(c)
         }
