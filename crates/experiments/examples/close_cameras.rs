@@ -40,9 +40,10 @@ use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use runs::config::{Config, Setup};
+use runs::traced::Traced;
 use runs::training as run;
+use simulated_world::Eyes;
 use visuomotor::{Corrections, Exploration, Network, Reaching, TrialRecord, Whitening};
-use world::Eyes;
 
 /// The number of test targets.
 const TEST_TARGETS: usize = 500;
@@ -296,16 +297,18 @@ fn test(
     let mut out = Reaching::default();
     // errors[k][i]: target i after k corrections, fraction of D.
     let mut errors: Vec<Vec<f64>> = (0..=K).map(|_| Vec::with_capacity(targets.len())).collect();
+    let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0)));
     for &x in targets {
-        if net
-            .reach_corrected(&setup.arm, &setup.eyes, x, &corrections, &mut out)
-            .is_err()
-        {
+        let Some(u) = setup.eyes.see(x) else {
             continue;
-        }
+        };
+        world.clear_moves();
+        net.reach_corrected(&mut world, &u, &corrections, &mut out)
+            .expect("the simulated world never fails");
         for (k, e) in errors.iter_mut().enumerate() {
             let step = out.kept_within(k);
-            e.push((x - out.position(step)).length() / d);
+            let p = world.moves()[step].position.expect("a simulated move");
+            e.push((x - p).length() / d);
         }
     }
     let reached = errors[0].len();
@@ -373,6 +376,7 @@ fn main() {
         let mut window: Vec<[f64; 4]> = Vec::new();
         let mut errors = Vec::with_capacity(last as usize);
         let mut rec = TrialRecord::default();
+        let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0)));
         let mut next = 0;
         for t in 0..last {
             let target = setup.config.work_space.sample(&mut stream);
@@ -388,9 +392,15 @@ fn main() {
                     net.rewhiten(by).expect("whitening on");
                 }
             }
-            let outcome = net.learn(&setup.arm, &setup.eyes, target, &mut rec);
-            let moved = outcome.map_or_else(visuomotor::Skip::arm_moved, |()| true);
-            errors.push(if moved { rec.error() / d } else { f64::NAN });
+            world.clear_moves();
+            let u = setup.eyes.see(target);
+            let _skipped = net
+                .learn(&mut world, u, &mut rec)
+                .expect("the simulated world never fails");
+            // The error after the fine move (the gross move's when the cameras lost sight).
+            let moves = world.moves();
+            let fine = moves.get(1).or(moves.first()).and_then(|m| m.position);
+            errors.push(fine.map_or(f64::NAN, |p| (target - p).length() / d));
             if t + 1 == a.checkpoints[next] {
                 let train = [1000, 10_000].map(|w| mean(&errors[errors.len().saturating_sub(w)..]));
                 test(&a, &setup, &net, &targets, (seed, t + 1, train));

@@ -141,7 +141,7 @@ impl PaperWorld {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Body, Eyes};
+    use crate::Eyes;
     use rand::SeedableRng;
 
     #[test]

@@ -28,10 +28,12 @@ use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::{Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::{
     Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
 };
-use world::WorkSpace;
+
+type Sim = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -43,13 +45,13 @@ fn env(name: &str, default: u64) -> u64 {
 #[inline(never)]
 fn timed_trials(
     net: &mut Network,
-    arm: &kinematics::Arm,
-    eyes: &stereo_vision::StereoPair,
+    world: &mut Sim,
     targets: &[glam::DVec3],
     rec: &mut TrialRecord,
 ) {
     for &t in targets {
-        let _ = black_box(net.learn(arm, eyes, t, rec));
+        let u = world.eyes().see(t);
+        let _ = black_box(net.learn(world, u, rec));
     }
 }
 
@@ -58,19 +60,20 @@ fn timed_trials(
 #[inline(never)]
 fn timed_reaches(
     net: &Network,
-    arm: &kinematics::Arm,
-    eyes: &stereo_vision::StereoPair,
+    world: &mut Sim,
     targets: &[glam::DVec3],
     out: &mut Reaching,
 ) -> u64 {
     let policy = Corrections::up_to(3);
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
     for &t in targets {
-        if net.reach_corrected(arm, eyes, t, &policy, out).is_err() {
+        let Some(u) = world.eyes().see(t) else {
             continue;
-        }
+        };
+        net.reach_corrected(world, &u, &policy, out)
+            .expect("a simulated world");
         for k in 0..=3 {
-            let x = out.position(out.kept_within(k));
+            let x = world.body().end_effector(out.posture(out.kept_within(k)));
             for c in [x.x, x.y, x.z] {
                 hash = (hash ^ c.to_bits()).wrapping_mul(0x0100_0000_01b3);
             }
@@ -92,11 +95,6 @@ fn main() {
     let work_space = WorkSpace::paper_default();
     let mut rng = ChaCha8Rng::seed_from_u64(env("COUNT_SEED", 1));
     let postures = kinematics::PostureSampler::default();
-    let init = Init {
-        eyes: &eyes,
-        work_space: &work_space,
-        postures: &postures,
-    };
     let shape: Vec<usize> = std::env::var("COUNT_SHAPE")
         .unwrap_or_else(|_| "7x12x4".into())
         .split('x')
@@ -110,11 +108,19 @@ fn main() {
     {
         params.neighbourhood = visuomotor::Neighbourhood::Truncated { cutoff };
     }
+    let images = images_of_targets(&eyes, &work_space, lattice.len(), &mut rng).expect("in view");
+    let init = Init {
+        images: &images,
+        image_scale: eyes.image_scale(),
+        postures: &postures,
+    };
     let mut net = Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng)
         .expect("valid setup");
+    let mut world = SimWorld::new(arm, eyes, work_space, ChaCha8Rng::seed_from_u64(0));
     let mut rec = TrialRecord::default();
     for _ in 0..env("COUNT_WARM", 9000) {
-        let _ = net.learn(&arm, &eyes, work_space.sample(&mut rng), &mut rec);
+        let u = world.eyes().see(work_space.sample(&mut rng));
+        let _ = net.learn(&mut world, u, &mut rec);
     }
     let reaches = env("COUNT_REACHES", 0) as usize;
     if reaches > 0 {
@@ -125,9 +131,9 @@ fn main() {
         // index brought up to date first.
         net.sync_winner_index();
         // Warm the buffers: the timed reaches allocate nothing.
-        let _ = timed_reaches(&net, &arm, &eyes, &targets[..1], &mut out);
+        let _ = timed_reaches(&net, &mut world, &targets[..1], &mut out);
         let start = Instant::now();
-        let hash = timed_reaches(&net, &arm, &eyes, &targets, &mut out);
+        let hash = timed_reaches(&net, &mut world, &targets, &mut out);
         let per = start.elapsed().as_secs_f64() / reaches as f64;
         println!(
             "count: {:.3} us per reach with up to 3 corrections after {} trials (hash {hash:016x})",
@@ -142,7 +148,7 @@ fn main() {
     let restore = env("COUNT_RESTORE", 0) as usize;
     let per = if restore == 0 {
         let start = Instant::now();
-        timed_trials(&mut net, &arm, &eyes, &targets, &mut rec);
+        timed_trials(&mut net, &mut world, &targets, &mut rec);
         start.elapsed().as_secs_f64() / targets.len().max(1) as f64
     } else {
         // As the criterion trial benchmarks: the state restored (untimed) every `restore` trials.
@@ -151,7 +157,7 @@ fn main() {
         for block in targets.chunks(restore) {
             net.clone_from(&snapshot);
             let start = Instant::now();
-            timed_trials(&mut net, &arm, &eyes, block, &mut rec);
+            timed_trials(&mut net, &mut world, block, &mut rec);
             total += start.elapsed().as_secs_f64();
         }
         total / targets.len().max(1) as f64

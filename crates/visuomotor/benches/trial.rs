@@ -12,11 +12,13 @@ use std::time::{Duration, Instant};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::{Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::Neighbourhood;
 use visuomotor::{
     Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
 };
-use world::WorkSpace;
+
+type Sim = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 /// Trials timed between two restores of the snapshot.
 const BLOCK: u64 = 64;
@@ -27,6 +29,18 @@ struct World {
     arm: kinematics::Arm,
     eyes: stereo_vision::StereoPair,
     work_space: WorkSpace,
+}
+
+impl World {
+    /// The simulated world the learner drives (its own targets are never drawn here).
+    fn sim(&self) -> Sim {
+        SimWorld::new(
+            self.arm.clone(),
+            self.eyes.clone(),
+            self.work_space,
+            ChaCha8Rng::seed_from_u64(0),
+        )
+    }
 }
 
 fn world(joints: usize) -> World {
@@ -68,9 +82,10 @@ fn network_with(
 ) -> Network {
     let lattice = som_lattice::Lattice::new(shape).expect("valid lattice");
     let postures = kinematics::PostureSampler::default();
+    let images = images_of_targets(&w.eyes, &w.work_space, lattice.len(), rng).expect("in view");
     let init = Init {
-        eyes: &w.eyes,
-        work_space: &w.work_space,
+        images: &images,
+        image_scale: w.eyes.image_scale(),
         postures: &postures,
     };
     Network::random(LatticeTopology::new(lattice), joints, params, init, rng).expect("valid setup")
@@ -79,18 +94,23 @@ fn network_with(
 /// `trials` learning trials on random targets (skipped trials count as trials, as in a run).
 fn train(net: &mut Network, w: &World, trials: u64, rng: &mut ChaCha8Rng) {
     let mut rec = TrialRecord::default();
+    let mut sim = w.sim();
     for _ in 0..trials {
-        let target = w.work_space.sample(rng);
-        let _ = net.learn(&w.arm, &w.eyes, target, &mut rec);
+        let u = w.eyes.see(w.work_space.sample(rng));
+        let _ = net.learn(&mut sim, u, &mut rec);
     }
 }
 
-/// Times `iters` learning trials, each block of `BLOCK` starting from `snapshot`.
+/// Times `iters` learning trials, each block of `BLOCK` starting from `snapshot`: each trial
+/// the target's image, the two moves through the simulated world, and the learning step.
 fn time_trials(snapshot: &Network, w: &World, targets: &[glam::DVec3], iters: u64) -> Duration {
     let mut net = snapshot.clone();
     let mut rec = TrialRecord::default();
+    let mut sim = w.sim();
     // Warm the record's buffers so that the timed trials allocate nothing.
-    let _ = net.clone().learn(&w.arm, &w.eyes, targets[0], &mut rec);
+    let _ = net
+        .clone()
+        .learn(&mut sim, w.eyes.see(targets[0]), &mut rec);
     let mut total = Duration::ZERO;
     let mut done = 0;
     let mut k = 0;
@@ -99,7 +119,8 @@ fn time_trials(snapshot: &Network, w: &World, targets: &[glam::DVec3], iters: u6
         let n = BLOCK.min(iters - done);
         let start = Instant::now();
         for _ in 0..n {
-            let _ = black_box(net.learn(&w.arm, &w.eyes, targets[k % targets.len()], &mut rec));
+            let u = w.eyes.see(targets[k % targets.len()]);
+            let _ = black_box(net.learn(&mut sim, u, &mut rec));
             k += 1;
         }
         total += start.elapsed();
@@ -286,12 +307,15 @@ fn reach(c: &mut Criterion) {
     let targets: Vec<_> = (0..500).map(|_| w.work_space.sample(&mut rng)).collect();
     let policy = Corrections::up_to(3);
     let mut out = Reaching::default();
+    let mut sim = w.sim();
     let mut g = c.benchmark_group("reach");
     g.throughput(Throughput::Elements(targets.len() as u64));
     g.bench_function("corrected_3", |b| {
         b.iter(|| {
             for &x in &targets {
-                let _ = black_box(trained.reach_corrected(&w.arm, &w.eyes, x, &policy, &mut out));
+                if let Some(u) = w.eyes.see(x) {
+                    let _ = black_box(trained.reach_corrected(&mut sim, &u, &policy, &mut out));
+                }
             }
         })
     });

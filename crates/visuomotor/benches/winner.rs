@@ -21,8 +21,8 @@ use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::{Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
-use world::{Eyes, WorkSpace};
 
 fn env(name: &str, default: &str) -> String {
     std::env::var(name).unwrap_or_else(|_| default.into())
@@ -77,18 +77,23 @@ fn main() {
         "trained" => {
             let arm = kinematics::Arm::paper_five_joint();
             let postures = kinematics::PostureSampler::default();
+            let images =
+                images_of_targets(&eyes, &work_space, lattice.len(), &mut rng).expect("in view");
             let init = Init {
-                eyes: &eyes,
-                work_space: &work_space,
+                images: &images,
+                image_scale: eyes.image_scale(),
                 postures: &postures,
             };
             let params = LearningParams::paper_default();
             let topology = LatticeTopology::new(lattice.clone());
             let mut net =
                 Network::random(topology, 5, params, init, &mut rng).expect("valid setup");
+            let mut sim =
+                SimWorld::new(arm, eyes.clone(), work_space, ChaCha8Rng::seed_from_u64(0));
             let mut rec = TrialRecord::default();
             for _ in 0..number("WINNER_TRAIN", 10_000) {
-                let _ = net.learn(&arm, &eyes, work_space.sample(&mut rng), &mut rec);
+                let u = eyes.see(work_space.sample(&mut rng));
+                let _ = net.learn(&mut sim, u, &mut rec);
             }
             net.ws().to_vec()
         }

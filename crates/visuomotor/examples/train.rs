@@ -1,5 +1,7 @@
-//! Trains the paper's 5-joint arm and prints the 100-trial mean error at trials 200, 1000, 6000
-//! and 10 000 (the windowed error of docs/method.md: the mean over trials t-50 .. t+49, clipped to the run).
+//! Trains the paper's 5-joint arm in the project's simulated world and prints the 100-trial mean
+//! error at trials 200, 1000, 6000 and 10 000 (the windowed error of docs/method.md: the mean over
+//! trials t-50 .. t+49, clipped to the run). The map's initial `w` are the images of the first
+//! targets the world shows; the learner sees nothing but images, the error is the world's truth.
 //!
 //! ```sh
 //! cargo run --release -p visuomotor --example train -- [--seed N] [--trials N] [--old]
@@ -7,7 +9,9 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use rand::SeedableRng;
-use visuomotor::{LearningParams, PaperSetup, TrialRecord};
+use simulated_world::{PaperWorld, SimWorld};
+use visuomotor::{LearningParams, PaperMap, TrialRecord};
+use world::{GroundTruth, Target, World};
 
 fn main() {
     let mut seed = 0u64;
@@ -31,28 +35,38 @@ fn main() {
         }
     }
 
-    let setup = PaperSetup::new();
-    let (arm, eyes, work_space) = (&setup.arm, &setup.eyes, &setup.work_space);
+    let PaperWorld {
+        arm,
+        eyes,
+        work_space,
+    } = PaperWorld::new();
     let d = work_space.linear_dimension();
-    // Two streams of one seed, as `vmc` uses them: stream 0 the initial map, stream 1 the targets.
+    // Two streams of one seed: stream 0 the initial map's own draws, stream 1 the world's targets.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut targets = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     targets.set_stream(1);
-    let mut net = setup
-        .network(params, &mut rng)
-        .expect("the default setup is valid");
+    let mut world = SimWorld::new(arm, eyes, work_space, targets);
+    let mut net = PaperMap::new()
+        .network(params, &mut world, &mut rng)
+        .expect("the paper's world is valid");
 
     let mut errors = Vec::with_capacity(trials);
     let mut rec = TrialRecord::default();
     for _ in 0..trials {
-        let target = work_space.sample(&mut targets);
+        let Ok(u) = world.target(Target::Training);
+        let Ok(outcome) = net.learn(&mut world, u, &mut rec) else {
+            unreachable!("the simulated world never fails")
+        };
         // A skipped trial still counts where the arm moved (as `vmc` counts it).
-        match net.learn(arm, eyes, target, &mut rec) {
-            Ok(()) => errors.push(rec.error() / d),
+        let error = |w: &SimWorld<_, _, _>| {
+            (w.target_position().unwrap() - w.effector_position().unwrap()).length() / d
+        };
+        match outcome {
+            Ok(()) => errors.push(error(&world)),
             Err(skip) => {
                 eprintln!("trial {}: skipped ({skip})", rec.trial);
                 errors.push(if skip.arm_moved() {
-                    rec.error() / d
+                    error(&world)
                 } else {
                     f64::NAN
                 });

@@ -13,7 +13,9 @@
 use std::time::Instant;
 
 use rand::SeedableRng;
-use visuomotor::{LearningParams, Neighbourhood, PaperSetup, TrialRecord};
+use simulated_world::{PaperWorld, SimWorld};
+use visuomotor::{LearningParams, Neighbourhood, PaperMap, TrialRecord};
+use world::{GroundTruth, Target, World};
 
 const TRIALS: usize = 10_000;
 const CHECKPOINTS: [usize; 4] = [200, 1000, 6000, 10_000];
@@ -21,28 +23,36 @@ const CHECKPOINTS: [usize; 4] = [200, 1000, 6000, 10_000];
 /// One run as `examples/train.rs` does it: the 100-trial mean error at each checkpoint (% of D)
 /// and the run's wall time (seconds, learning only).
 fn run(seed: u64, neighbourhood: Neighbourhood) -> ([f64; 4], f64) {
-    let setup = PaperSetup::new();
-    let (arm, eyes, work_space) = (&setup.arm, &setup.eyes, &setup.work_space);
+    let PaperWorld {
+        arm,
+        eyes,
+        work_space,
+    } = PaperWorld::new();
     let d = work_space.linear_dimension();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut targets = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     targets.set_stream(1);
+    let mut world = SimWorld::new(arm, eyes, work_space, targets);
     let params = LearningParams {
         neighbourhood,
         ..LearningParams::paper_default()
     };
-    let mut net = setup
-        .network(params, &mut rng)
-        .expect("the default setup is valid");
+    let mut net = PaperMap::new()
+        .network(params, &mut world, &mut rng)
+        .expect("the paper's world is valid");
     let mut errors = Vec::with_capacity(TRIALS);
     let mut rec = TrialRecord::default();
     let start = Instant::now();
     for _ in 0..TRIALS {
-        let target = work_space.sample(&mut targets);
-        errors.push(match net.learn(arm, eyes, target, &mut rec) {
-            Ok(()) => rec.error() / d,
-            Err(skip) if skip.arm_moved() => rec.error() / d,
-            Err(_) => f64::NAN,
+        let Ok(u) = world.target(Target::Training);
+        let Ok(outcome) = net.learn(&mut world, u, &mut rec) else {
+            unreachable!("the simulated world never fails")
+        };
+        let error =
+            (world.target_position().unwrap() - world.effector_position().unwrap()).length() / d;
+        errors.push(match outcome {
+            Err(skip) if !skip.arm_moved() => f64::NAN,
+            _ => error,
         });
     }
     let seconds = start.elapsed().as_secs_f64();

@@ -3,24 +3,32 @@
 //! paper's setup with the two cameras 0.3 m apart (a third of the default baseline), with and
 //! without whitening, the rest of the robust recipe the same.
 
+mod support;
+
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::PaperWorld;
 use stereo_vision::{StereoDescription, StereoPair};
+use support::Recorded;
 use visuomotor::{
-    Corrections, Exploration, LearningParams, Network, PaperSetup, Reaching, Remedies, TrialRecord,
+    Corrections, Exploration, LearningParams, Network, PaperMap, Reaching, Remedies, TrialRecord,
 };
 
 const TRIALS: usize = 3000;
 
-/// The paper's setup with the cameras 0.3 m apart, looking at the same point.
-fn close_setup() -> PaperSetup {
-    let mut setup = PaperSetup::new();
+/// The paper's world with the cameras 0.3 m apart, looking at the same point.
+fn close_setup() -> PaperWorld {
+    let mut setup = PaperWorld::new();
     let mut cameras = StereoDescription::paper_default();
     cameras.left.position[1] = -0.15;
     cameras.right.position[1] = 0.15;
     setup.eyes = StereoPair::from_description(&cameras).unwrap();
     setup
+}
+
+fn world(setup: &PaperWorld) -> Recorded<kinematics::Arm, StereoPair> {
+    Recorded::new(setup.arm.clone(), setup.eyes.clone(), setup.work_space)
 }
 
 /// The robust recipe's remedies (configs/robust-5dof.toml), exploration for the whole run.
@@ -43,30 +51,34 @@ fn params(whiten: bool, seed: u64) -> LearningParams {
     }
 }
 
-fn trained(setup: &PaperSetup, whiten: bool, seed: u64) -> Network {
+fn trained(setup: &PaperWorld, whiten: bool, seed: u64) -> Network {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut targets = ChaCha8Rng::seed_from_u64(seed);
     targets.set_stream(1);
-    let mut net = setup.network(params(whiten, seed), &mut rng).unwrap();
+    let map = PaperMap::new();
+    let (eyes, ws) = (&setup.eyes, &setup.work_space);
+    let params = params(whiten, seed);
+    let mut net = support::network(eyes, ws, &map.postures, map.lattice, 5, params, &mut rng);
+    let mut world = world(setup);
     let mut rec = TrialRecord::default();
     for _ in 0..TRIALS {
         let x = setup.work_space.sample(&mut targets);
-        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let _ = support::learn(&mut net, &mut world, x, &mut rec);
     }
     assert_eq!(net.whitening().is_some(), whiten);
     net
 }
 
 /// The median error after three corrections over held-out targets, a fraction of D.
-fn median_error(setup: &PaperSetup, net: &Network, targets: &[DVec3]) -> f64 {
+fn median_error(setup: &PaperWorld, net: &Network, targets: &[DVec3]) -> f64 {
     let d = setup.work_space.linear_dimension();
     let mut out = Reaching::default();
+    let mut world = world(setup);
     let mut errors: Vec<f64> = targets
         .iter()
         .filter_map(|&x| {
-            net.reach_corrected(&setup.arm, &setup.eyes, x, &Corrections::up_to(3), &mut out)
-                .ok()
-                .map(|()| (x - out.final_position()).length() / d)
+            support::reach(net, &mut world, x, &Corrections::up_to(3), &mut out)?.unwrap();
+            Some((x - world.positions[out.kept()]).length() / d)
         })
         .collect();
     errors.sort_by(f64::total_cmp);

@@ -2,35 +2,52 @@
 //! bit; a reach with many corrections answers for every smaller number; the undo rule never
 //! ends a reach where the eyes see it worse than an earlier step; and corrections help.
 
+mod support;
+
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use simulated_world::{PaperWorld, WorkSpace};
+use support::Recorded;
 use visuomotor::{
-    Corrections, LearningParams, Network, PaperSetup, Reaching, Rule, Stop, TrialRecord,
+    Corrections, LearningParams, Network, PaperMap, Reaching, Rule, Stop, TrialRecord,
 };
-use world::Eyes;
 
-fn trained(rule: Rule, trials: usize, seed: u64) -> (PaperSetup, Network) {
-    let setup = PaperSetup::new();
+type Paper = Recorded<kinematics::Arm, stereo_vision::StereoPair>;
+
+fn trained(rule: Rule, trials: usize, seed: u64) -> (Paper, Network) {
+    let PaperWorld {
+        arm,
+        eyes,
+        work_space: ws,
+    } = PaperWorld::new();
+    let map = PaperMap::new();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let params = LearningParams {
         rule,
         ..LearningParams::paper_default()
     };
-    let mut net = setup.network(params, &mut rng).unwrap();
+    let mut net = support::network(&eyes, &ws, &map.postures, map.lattice, 5, params, &mut rng);
+    let mut world = Recorded::new(arm, eyes, ws);
     let mut rec = TrialRecord::default();
     for _ in 0..trials {
-        let x = setup.work_space.sample(&mut rng);
-        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let x = ws.sample(&mut rng);
+        let _ = support::learn(&mut net, &mut world, x, &mut rec);
     }
-    (setup, net)
+    (world, net)
 }
 
-fn targets(setup: &PaperSetup, count: usize) -> Vec<DVec3> {
+fn targets(count: usize) -> Vec<DVec3> {
     let mut rng = ChaCha8Rng::seed_from_u64(99);
-    (0..count)
-        .map(|_| setup.work_space.sample(&mut rng))
-        .collect()
+    let ws = WorkSpace::paper_default();
+    (0..count).map(|_| ws.sample(&mut rng)).collect()
+}
+
+/// A reach in `world` for the target at `x` (the paper's work space is in view).
+fn reach(net: &Network, world: &mut Paper, x: DVec3, c: &Corrections, out: &mut Reaching) {
+    support::reach(net, world, x, c, out)
+        .expect("the target is seen")
+        .unwrap();
 }
 
 fn observed_error(r: &Reaching, k: usize) -> f64 {
@@ -42,43 +59,39 @@ fn observed_error(r: &Reaching, k: usize) -> f64 {
         .sqrt()
 }
 
+/// The paper's reach (one correction, kept whatever it gives) makes the moves of a learning
+/// trial without remedies, to the bit: the same winner, gross and fine postures.
 #[test]
-fn the_papers_reach_is_one_correction_to_the_bit() {
+fn the_papers_reach_is_a_trials_moves_to_the_bit() {
     for rule in [Rule::New, Rule::Old] {
-        let (setup, net) = trained(rule, 1500, 3);
+        let (mut world, net) = trained(rule, 1500, 3);
         let (mut rec, mut out) = (TrialRecord::default(), Reaching::default());
-        for x in targets(&setup, 200) {
-            let plain = net.reach(&setup.arm, &setup.eyes, x, &mut rec);
-            let corrected =
-                net.reach_corrected(&setup.arm, &setup.eyes, x, &Corrections::PAPER, &mut out);
-            match plain {
-                Err(visuomotor::Skip::TargetUnseen) => assert!(corrected.is_err()),
-                _ => {
-                    assert_eq!(out.winner, rec.winner);
-                    assert_eq!(out.posture(0), &rec.theta_gross[..]);
-                    assert_eq!(out.final_posture(), &rec.theta_fine[..], "{rule:?} {x}");
-                    assert_eq!(out.final_position(), rec.x_fine);
-                }
-            }
+        for x in targets(200) {
+            reach(&net, &mut world, x, &Corrections::PAPER, &mut out);
+            let reached = world.positions[out.kept()];
+            let mut learner = net.clone();
+            let _ = support::learn(&mut learner, &mut world, x, &mut rec);
+            assert_eq!(out.winner, Some(rec.winner));
+            assert_eq!(out.posture(0), &rec.theta_gross[..]);
+            assert_eq!(out.final_posture(), &rec.theta_fine[..], "{rule:?} {x}");
+            assert_eq!(reached, world.positions[1.min(world.positions.len() - 1)]);
         }
     }
 }
 
 #[test]
 fn a_reach_with_many_corrections_answers_for_fewer() {
-    let (setup, net) = trained(Rule::New, 800, 4);
+    let (mut world, net) = trained(Rule::New, 800, 4);
     let (mut many, mut few) = (Reaching::default(), Reaching::default());
-    for x in targets(&setup, 200) {
+    for x in targets(200) {
         for tolerance in [None, Some(2e-4)] {
             let up_to = |max| Corrections {
                 tolerance,
                 ..Corrections::up_to(max)
             };
-            net.reach_corrected(&setup.arm, &setup.eyes, x, &up_to(6), &mut many)
-                .unwrap();
+            reach(&net, &mut world, x, &up_to(6), &mut many);
             for max in 0..=6 {
-                net.reach_corrected(&setup.arm, &setup.eyes, x, &up_to(max), &mut few)
-                    .unwrap();
+                reach(&net, &mut world, x, &up_to(max), &mut few);
                 assert_eq!(many.kept_within(max), few.kept(), "{x} max {max}");
                 assert_eq!(many.posture(few.kept()), few.final_posture());
             }
@@ -89,16 +102,11 @@ fn a_reach_with_many_corrections_answers_for_fewer() {
 #[test]
 fn the_undo_rule_never_ends_worse_than_an_earlier_step_as_seen() {
     // A poorly learnt map, where iterated corrections can diverge.
-    let (setup, net) = trained(Rule::New, 150, 5);
+    let (mut world, net) = trained(Rule::New, 150, 5);
     let mut out = Reaching::default();
     let (mut undone, mut reaches) = (0, 0);
-    for x in targets(&setup, 300) {
-        if net
-            .reach_corrected(&setup.arm, &setup.eyes, x, &Corrections::up_to(8), &mut out)
-            .is_err()
-        {
-            continue;
-        }
+    for x in targets(300) {
+        reach(&net, &mut world, x, &Corrections::up_to(8), &mut out);
         reaches += 1;
         if out.seen(0).is_none() {
             assert_eq!((out.kept(), out.stop), (0, Stop::Unseen));
@@ -124,14 +132,13 @@ fn the_undo_rule_never_ends_worse_than_an_earlier_step_as_seen() {
 
 #[test]
 fn three_corrections_beat_one_on_a_trained_map() {
-    let (setup, net) = trained(Rule::New, 3000, 6);
+    let (mut world, net) = trained(Rule::New, 3000, 6);
     let mut out = Reaching::default();
     let mut errors = [Vec::new(), Vec::new()];
-    for x in targets(&setup, 300) {
-        net.reach_corrected(&setup.arm, &setup.eyes, x, &Corrections::up_to(3), &mut out)
-            .unwrap();
+    for x in targets(300) {
+        reach(&net, &mut world, x, &Corrections::up_to(3), &mut out);
         for (e, k) in errors.iter_mut().zip([1, 3]) {
-            e.push((out.position(out.kept_within(k)) - x).length());
+            e.push((world.positions[out.kept_within(k)] - x).length());
         }
     }
     for e in &mut errors {
@@ -146,16 +153,15 @@ fn three_corrections_beat_one_on_a_trained_map() {
 
 #[test]
 fn a_tolerance_stops_as_soon_as_the_eyes_see_the_target_reached() {
-    let (setup, net) = trained(Rule::New, 2000, 7);
+    let (mut world, net) = trained(Rule::New, 2000, 7);
     let mut out = Reaching::default();
     let tolerance = 1e-3;
     let c = Corrections {
         tolerance: Some(tolerance),
         ..Corrections::up_to(10)
     };
-    for x in targets(&setup, 100) {
-        net.reach_corrected(&setup.arm, &setup.eyes, x, &c, &mut out)
-            .unwrap();
+    for x in targets(100) {
+        reach(&net, &mut world, x, &c, &mut out);
         if out.stop == Stop::Tolerance {
             assert!(observed_error(&out, out.kept()) <= tolerance);
             for k in 0..out.kept() {
@@ -164,20 +170,4 @@ fn a_tolerance_stops_as_soon_as_the_eyes_see_the_target_reached() {
             assert_eq!(out.steps(), out.kept() + 1);
         }
     }
-}
-
-#[test]
-fn an_unseen_target_does_not_move_the_arm() {
-    let (setup, net) = trained(Rule::New, 10, 8);
-    let mut out = Reaching::default();
-    let aside = DVec3::new(0.5, 100.0, 0.1);
-    assert!(setup.eyes.see(aside).is_none());
-    let r = net.reach_corrected(
-        &setup.arm,
-        &setup.eyes,
-        aside,
-        &Corrections::up_to(3),
-        &mut out,
-    );
-    assert_eq!(r, Err(visuomotor::Skip::TargetUnseen));
 }

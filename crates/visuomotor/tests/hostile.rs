@@ -1,14 +1,19 @@
 //! Numerical faults: a world that does not move, eyes that lose sight, an arm that reports
-//! garbage. Skipped work is counted, a skipped trial leaves the map untouched, and nothing
-//! non-finite ever enters the map.
+//! garbage, a world that fails or answers what is not an image. Skipped work is counted, a
+//! skipped trial leaves the map untouched, a failed one leaves it and its counters as they were,
+//! and nothing non-finite ever enters the map.
+
+mod support;
 
 use std::cell::{Cell, RefCell};
 
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
-use world::{Body, Eyes, WorkSpace};
+use simulated_world::{Body, Eyes, WorkSpace};
+use support::Recorded;
+use visuomotor::{LearningParams, Network, Skip, TrialRecord};
+use world::{Call, Image, Problem, Target, World};
 
 fn network(rng: &mut ChaCha8Rng) -> Network {
     network_with(rng, LearningParams::paper_default())
@@ -17,13 +22,9 @@ fn network(rng: &mut ChaCha8Rng) -> Network {
 fn network_with(rng: &mut ChaCha8Rng, params: LearningParams) -> Network {
     let eyes = stereo_vision::StereoPair::paper_default();
     let postures = kinematics::PostureSampler::default();
-    let init = Init {
-        eyes: &eyes,
-        work_space: &WorkSpace::paper_default(),
-        postures: &postures,
-    };
     let lattice = som_lattice::Lattice::new(&[4, 3, 2]).unwrap();
-    Network::random(LatticeTopology::new(lattice), 5, params, init, rng).unwrap()
+    let ws = WorkSpace::paper_default();
+    support::network(&eyes, &ws, &postures, lattice, 5, params, rng)
 }
 
 /// Every number of the map, as bits.
@@ -54,12 +55,12 @@ fn a_world_that_does_not_move_skips_eq3_and_counts_it() {
     let mut net = network(&mut rng);
     let eyes = stereo_vision::StereoPair::paper_default();
     let ws = WorkSpace::paper_default();
-    let arm = Frozen(DVec3::new(0.5, 0.0, 0.1));
+    let mut world = Recorded::new(Frozen(DVec3::new(0.5, 0.0, 0.1)), eyes, ws);
     let a_before = a_bits(&net);
     let mut rec = TrialRecord::default();
     for t in 0..200 {
-        net.learn(&arm, &eyes, ws.sample(&mut rng), &mut rec)
-            .unwrap();
+        let (outcome, _) = support::learn(&mut net, &mut world, ws.sample(&mut rng), &mut rec);
+        outcome.unwrap();
         assert!(
             rec.a_update_skipped,
             "trial {t}: |dv| = 0 must skip eq. (3)"
@@ -90,6 +91,9 @@ impl Eyes for Flaky {
         let u = self.inner.see(point)?;
         assert!(u.iter().all(|x| x.is_finite()));
         Some(u)
+    }
+    fn image_scale(&self) -> f64 {
+        1.0
     }
 }
 
@@ -147,6 +151,7 @@ fn hostile_run(params: LearningParams) {
         calls: Cell::new(0),
     };
     let ws = WorkSpace::paper_default();
+    let mut world = Recorded::new(arm, eyes, ws);
     let mut rec = TrialRecord::default();
     let (mut ok, mut skipped) = (0u64, [0u64; 3]);
     for t in 0..3000 {
@@ -158,7 +163,7 @@ fn hostile_run(params: LearningParams) {
         };
         let before = bits(&net);
         let stats_before = *net.stats();
-        match net.learn(&arm, &eyes, target, &mut rec) {
+        match support::learn(&mut net, &mut world, target, &mut rec).0 {
             Ok(()) => ok += 1,
             Err(skip) => {
                 skipped[skip as usize] += 1;
@@ -197,7 +202,7 @@ fn hostile_run(params: LearningParams) {
     // The hostility was real: every kind of skip happened, and so did learning.
     assert!(skipped.iter().all(|&n| n > 50), "{skipped:?}");
     assert!(ok > 300, "{ok} trials learnt");
-    assert!(arm.calls.get() > 3000);
+    assert!(world.sim.body().calls.get() > 3000);
 }
 
 #[test]
@@ -211,14 +216,122 @@ fn a_map_that_sees_nothing_stays_as_it_was() {
         p: 1, // never sees
     };
     let mut rec = TrialRecord::default();
-    let arm = kinematics::Arm::paper_five_joint();
+    let ws = WorkSpace::paper_default();
+    let mut world = Recorded::new(kinematics::Arm::paper_five_joint(), blind, ws);
     for _ in 0..100 {
-        let target = WorkSpace::paper_default().sample(&mut rng);
+        let target = ws.sample(&mut rng);
         assert_eq!(
-            net.learn(&arm, &blind, target, &mut rec),
+            support::learn(&mut net, &mut world, target, &mut rec).0,
             Err(Skip::TargetUnseen)
         );
     }
     assert_eq!(bits(&net), before);
     assert_eq!(net.stats().unseen_target, 100);
+}
+
+/// A world that fails, or answers what is not an image, on the `at`-th call of `move_to`:
+/// otherwise the paper's simulated world.
+struct Faulty {
+    inner: Recorded<kinematics::Arm, stereo_vision::StereoPair>,
+    moves: usize,
+    at: usize,
+    answer: Result<Image, ()>,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("the robot's controller dropped the connection")]
+struct Dropped;
+
+impl World for Faulty {
+    type Error = Dropped;
+    fn joint_count(&self) -> usize {
+        5
+    }
+    fn image_scale(&self) -> f64 {
+        1.0
+    }
+    fn target(&mut self, which: Target) -> Result<Option<Image>, Dropped> {
+        Ok(self.inner.target(which).unwrap())
+    }
+    fn move_to(&mut self, posture: &[f64]) -> Result<Option<Image>, Dropped> {
+        self.moves += 1;
+        if self.moves == self.at {
+            return self.answer.map(Some).map_err(|()| Dropped);
+        }
+        Ok(self.inner.move_to(posture).unwrap())
+    }
+}
+
+/// A world that fails (or answers a non-finite image) in a trial's gross or fine move: the
+/// learner says which call of which trial, and the map and its counters are as they were
+/// before that trial; the next trials learn as if it had never begun.
+#[test]
+fn a_failing_world_is_named_and_leaves_the_map_as_it_was() {
+    let ws = WorkSpace::paper_default();
+    let nan = [0.1, f64::NAN, 0.0, 0.2];
+    for (at, answer, call) in [
+        (21, Err(()), Call::Gross),
+        (22, Err(()), Call::Fine),
+        (22, Ok(nan), Call::Fine),
+        (21, Ok([f64::INFINITY; 4]), Call::Gross),
+    ] {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut net = network(&mut rng);
+        let eyes = stereo_vision::StereoPair::paper_default();
+        let inner = Recorded::new(kinematics::Arm::paper_five_joint(), eyes, ws);
+        let mut world = Faulty {
+            inner,
+            moves: 0,
+            at,
+            answer,
+        };
+        let mut rec = TrialRecord::default();
+        // Ten trials of two moves each, then the failing one (the 21st or 22nd move).
+        for _ in 0..10 {
+            let u = world.target(Target::Training).unwrap();
+            net.learn(&mut world, u, &mut rec).unwrap().unwrap();
+        }
+        let (before, stats) = (bits(&net), *net.stats());
+        let mut clean = net.clone();
+        let u = world.target(Target::Training).unwrap();
+        let e = net.learn(&mut world, u, &mut rec).unwrap_err();
+        assert_eq!((e.trial, e.call), (10, call), "{e}");
+        match answer {
+            Err(()) => {
+                assert!(matches!(e.problem, Problem::Failed(_)));
+                assert!(e.to_string().contains("dropped the connection"), "{e}");
+                assert!(
+                    e.source_error()
+                        .unwrap()
+                        .downcast_ref::<Dropped>()
+                        .is_some()
+                );
+            }
+            Ok(image) => assert_eq!(e.problem, Problem::NotFinite(image)),
+        }
+        assert_eq!(
+            bits(&net),
+            before,
+            "{call:?}: the failed trial changed the map"
+        );
+        assert_eq!(
+            *net.stats(),
+            stats,
+            "{call:?}: the failed trial was counted"
+        );
+        // The map goes on as if the failed trial had not begun: the same as a clean copy.
+        let mut rec_clean = TrialRecord::default();
+        let mut again = Recorded::new(
+            kinematics::Arm::paper_five_joint(),
+            stereo_vision::StereoPair::paper_default(),
+            ws,
+        );
+        for _ in 0..20 {
+            let x = ws.sample(&mut rng);
+            let a = support::learn(&mut net, &mut again, x, &mut rec).0;
+            let b = support::learn(&mut clean, &mut again, x, &mut rec_clean).0;
+            assert_eq!((a, &rec), (b, &rec_clean));
+        }
+        assert_eq!(bits(&net), bits(&clean));
+    }
 }

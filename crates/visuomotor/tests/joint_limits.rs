@@ -1,11 +1,13 @@
 //! Joint limits: no posture outside them is ever executed, eq. (3) learns the move the arm
 //! made when a limit cut it, and the map still learns to reach.
 
+mod support;
+
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use visuomotor::{Init, LatticeTopology, LearningParams, Network, TrialRecord};
-use world::WorkSpace;
+use simulated_world::WorkSpace;
+use visuomotor::{LearningParams, TrialRecord};
 
 /// The paper's arm with limits that the initial postures press against (the convex sampler
 /// draws yaws in `[-pi/3, pi/3]` and bends down to `-pi/2`) but that leave the work space
@@ -41,25 +43,16 @@ fn every_executed_posture_lies_within_the_limits_and_the_map_learns() {
     let ws = WorkSpace::paper_default();
     let postures = kinematics::PostureSampler::default();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let init = Init {
-        eyes: &eyes,
-        work_space: &ws,
-        postures: &postures,
-    };
     let lattice = som_lattice::Lattice::new(&[5, 6, 3]).unwrap();
-    let mut net = Network::random(
-        LatticeTopology::new(lattice),
-        5,
-        LearningParams::paper_default(),
-        init,
-        &mut rng,
-    )
-    .unwrap();
+    let params = LearningParams::paper_default();
+    let mut net = support::network(&eyes, &ws, &postures, lattice, 5, params, &mut rng);
+    let mut world = support::Recorded::new(arm, eyes, ws);
     let mut rec = TrialRecord::default();
     let (mut clamped, mut late_error, trials) = (0, 0.0, 4000);
     for t in 0..trials {
         let target = ws.sample(&mut rng);
-        if net.learn(&arm, &eyes, target, &mut rec).is_ok() {
+        let (outcome, error) = support::learn(&mut net, &mut world, target, &mut rec);
+        if outcome.is_ok() {
             assert!(
                 within(&rec.theta_gross, &limits),
                 "trial {t}: gross {:?}",
@@ -72,7 +65,7 @@ fn every_executed_posture_lies_within_the_limits_and_the_map_learns() {
             );
             clamped += usize::from(rec.clamped);
             if t >= trials - 500 {
-                late_error += rec.error() / ws.linear_dimension() / 500.0;
+                late_error += error / ws.linear_dimension() / 500.0;
             }
         }
     }
@@ -98,24 +91,19 @@ fn eq3_learns_the_executed_move_when_a_limit_cuts_it() {
     let ws = WorkSpace::paper_default();
     let postures = kinematics::PostureSampler::default();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let init = Init {
-        eyes: &eyes,
-        work_space: &ws,
-        postures: &postures,
-    };
     let lattice = som_lattice::Lattice::new(&[4, 3, 2]).unwrap();
     // No sharing and eps' = 1 at the winner: A_s becomes A* itself, which eq. (3) makes map
     // the seen move dv onto the executed dtheta.
     let mut params = LearningParams::paper_default();
     params.share_a = false;
     params.eps_out = som_lattice::Schedule::constant(1.0).unwrap();
-    let mut net =
-        Network::random(LatticeTopology::new(lattice), 5, params, init, &mut rng).unwrap();
+    let mut net = support::network(&eyes, &ws, &postures, lattice, 5, params, &mut rng);
+    let mut world = support::Recorded::new(arm, eyes, ws);
     let mut rec = TrialRecord::default();
     for _ in 0..2000 {
         let target = DVec3::new(0.7, 0.3, 0.0).lerp(ws.sample(&mut rng), 0.5);
-        if net.learn(&arm, &eyes, target, &mut rec).is_ok() && rec.clamped && !rec.a_update_skipped
-        {
+        let (outcome, _) = support::learn(&mut net, &mut world, target, &mut rec);
+        if outcome.is_ok() && rec.clamped && !rec.a_update_skipped {
             let dtheta: Vec<f64> = rec
                 .theta_fine
                 .iter()

@@ -1,10 +1,12 @@
 //! A linear world (the arm and the eyes are linear maps): there eq. (3) and eq. (5) are exact,
 //! so the new rule must reach near-zero error within a few hundred trials.
 
+mod support;
+
 use glam::DVec3;
 use rand::SeedableRng;
-use visuomotor::{Eq5Reading, Init, LatticeTopology, LearningParams, Network, TrialRecord};
-use world::{Body, Eyes, WorkSpace};
+use simulated_world::{Body, Eyes, WorkSpace};
+use visuomotor::{Eq5Reading, LearningParams, Network, TrialRecord};
 
 /// `x = x0 + M theta`, with 3 joints (not redundant) or 5 (redundant).
 struct LinearArm {
@@ -33,6 +35,9 @@ impl Eyes for LinearEyes {
     fn see(&self, p: DVec3) -> Option<[f64; 4]> {
         Some([p.y + 0.3 * p.x, p.z, p.y - 0.3 * p.x, p.z + 0.1 * p.x])
     }
+    fn image_scale(&self) -> f64 {
+        1.0
+    }
 }
 
 fn arm(n: usize) -> LinearArm {
@@ -56,21 +61,16 @@ fn train_seed(n: usize, params: LearningParams, trials: usize, seed: u64) -> (Ve
     let ws = WorkSpace::paper_default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let postures = kinematics::PostureSampler::default();
-    let init = Init {
-        eyes: &LinearEyes,
-        work_space: &ws,
-        postures: &postures,
-    };
     let lattice = som_lattice::Lattice::new(&[4, 6, 2]).unwrap();
-    let mut net =
-        Network::random(LatticeTopology::new(lattice), n, params, init, &mut rng).unwrap();
-    let arm = arm(n);
+    let mut net = support::network(&LinearEyes, &ws, &postures, lattice, n, params, &mut rng);
+    let mut world = support::Recorded::new(arm(n), LinearEyes, ws);
     let mut rec = TrialRecord::default();
     let errors = (0..trials)
         .map(|_| {
             let x = ws.sample(&mut rng);
-            net.learn(&arm, &LinearEyes, x, &mut rec).unwrap();
-            rec.error()
+            let (outcome, error) = support::learn(&mut net, &mut world, x, &mut rec);
+            outcome.unwrap();
+            error
         })
         .collect();
     (errors, net)

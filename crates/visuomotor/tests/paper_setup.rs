@@ -1,21 +1,28 @@
 //! Seeded end-to-end runs on the paper's setup (5-joint arm, two cameras, 7 x 12 x 4 lattice).
 
+mod support;
+
 use rand::SeedableRng;
-use visuomotor::{LearningParams, PaperSetup, TrialRecord};
+use simulated_world::PaperWorld;
+use visuomotor::{LearningParams, PaperMap, TrialRecord};
 
 /// The per-trial errors (fraction of D) of `trials` trials, seed `seed`.
 fn run(params: LearningParams, seed: u64, trials: usize) -> Vec<f64> {
-    let setup = PaperSetup::new();
-    let (arm, eyes, ws) = (&setup.arm, &setup.eyes, &setup.work_space);
+    let PaperWorld {
+        arm,
+        eyes,
+        work_space: ws,
+    } = PaperWorld::new();
+    let map = PaperMap::new();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut net = setup.network(params, &mut rng).unwrap();
+    let mut net = support::network(&eyes, &ws, &map.postures, map.lattice, 5, params, &mut rng);
+    let mut world = support::Recorded::new(arm, eyes, ws);
     let mut rec = TrialRecord::default();
     let d = ws.linear_dimension();
     (0..trials)
         .map(|_| {
             let x = ws.sample(&mut rng);
-            let _ = net.learn(arm, eyes, x, &mut rec);
-            (rec.target - rec.x_fine).length() / d
+            support::learn(&mut net, &mut world, x, &mut rec).1 / d
         })
         .collect()
 }

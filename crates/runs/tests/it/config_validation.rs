@@ -88,20 +88,22 @@ fn the_repository_configs_are_valid() {
     }
 }
 
-/// `redundant-5dof.toml` is the libraries' `PaperSetup` and `LearningParams::paper_default()`:
-/// the examples, tests and doc examples of the crates run the configured experiment.
+/// `redundant-5dof.toml` is the libraries' `PaperWorld`, `PaperMap` and
+/// `LearningParams::paper_default()`: the examples, tests and doc examples of the crates run the
+/// configured experiment.
 #[test]
 fn the_paper_config_is_the_libraries_paper_setup() {
     let name = "redundant-5dof.toml";
     let setup = Config::parse(&common::config_text(name), Path::new(name)).unwrap();
     let c = setup.config;
-    let paper = visuomotor::PaperSetup::new();
+    let paper = simulated_world::PaperWorld::new();
+    let map = visuomotor::PaperMap::new();
     assert_eq!(setup.arm.description(), paper.arm.description());
     assert_eq!(c.cameras, paper.eyes.description());
     assert_eq!(c.work_space, paper.work_space);
     // Yaw +-pi/3 to the last bit, and the shoulder and bend intervals.
-    assert_eq!(setup.postures, paper.postures);
-    assert_eq!(c.lattice.shape, paper.lattice.shape());
+    assert_eq!(setup.postures, map.postures);
+    assert_eq!(c.lattice.shape, map.lattice.shape());
     assert_eq!(c.learning, visuomotor::LearningParams::paper_default());
 }
 

@@ -4,24 +4,29 @@
 //! skipping of neurons that cannot change. Joint limits by the rule of [`Network::learn`]: every
 //! executed posture clamped, eq. (3) for the move executed when a clamp cut it, `theta*` clamped.
 
-use glam::DVec3;
+use world::{Image, World, clamp_into};
 
-use super::{Network, Skip, TrialRecord, add_normals, clamp_into, remedy_rng};
+use super::{Network, Skip, TrialRecord, add_normals, remedy_rng};
 use crate::equations::{self, sub4};
 use crate::params::{ActiveRemedies, Rule};
 use crate::topology::Topology;
-use crate::whitening::Whitened;
-use world::{Body, Eyes};
+
+/// A move through `world`, seen as the map sees (a simulated world of the tests never fails).
+fn see<T: Topology, W: World>(net: &Network<T>, world: &mut W, posture: &[f64]) -> Option<Image> {
+    let Ok(v) = world.move_to(posture) else {
+        panic!("a test world never fails")
+    };
+    v.map(|v| net.as_seen(&v))
+}
 
 impl<T: Topology> Network<T> {
     /// [`Network::learn`], plainly. In the truncated mode a neuron skips eqs. (4) and (6) when
     /// `h'_rs < cutoff` and the Kohonen step when `h_rs < cutoff`: that is what the mode is (see
     /// [`crate::Neighbourhood::Truncated`]), and what the fused pass does.
-    pub(super) fn learn_reference<A: Body + ?Sized, E: Eyes + ?Sized>(
+    pub(super) fn learn_reference<W: World>(
         &mut self,
-        arm: &A,
-        eyes: &E,
-        target: DVec3,
+        world: &mut W,
+        u: Option<Image>,
         rec: &mut TrialRecord,
     ) -> Result<(), Skip> {
         let active = self
@@ -30,13 +35,21 @@ impl<T: Topology> Network<T> {
             .as_ref()
             .and_then(|r| r.at(self.stats.trials));
         let (mut dtheta, mut dtheta_probe) = (Vec::new(), Vec::new());
-        let moved = match &active {
-            None => self.reach(arm, eyes, target, rec),
-            Some(act) => {
-                self.reach_remedied(arm, eyes, target, rec, act, &mut dtheta, &mut dtheta_probe)
-            }
-        };
+        let moved = self.moves_reference(
+            world,
+            u,
+            rec,
+            active.as_ref(),
+            &mut dtheta,
+            &mut dtheta_probe,
+        );
         self.stats.trials += 1;
+        if rec.probed {
+            self.stats.probe_moves += 1;
+            if rec.v_probe.is_none() {
+                self.stats.unseen_probe += 1;
+            }
+        }
         if let Err(skip) = moved {
             self.stats.count(skip);
             return Err(skip);
@@ -114,7 +127,7 @@ impl<T: Topology> Network<T> {
         let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
         let mut theta_star = vec![0.0; n];
         let has_theta_star = equations::posture_target(self.theta(s), &a_new, &e, &mut theta_star);
-        clamp_into(&mut theta_star, arm.joint_limits());
+        clamp_into(&mut theta_star, world.joint_limits());
         if !has_theta_star {
             self.stats.theta_updates_skipped += 1;
         }
@@ -144,72 +157,79 @@ impl<T: Topology> Network<T> {
 }
 
 impl<T: Topology> Network<T> {
-    /// The two moves of a trial with remedies in force, plainly: the gross move, eq. (1)'s
-    /// `dtheta` clamped by the trust region, exploration noise, the fine move (clamped into the
-    /// joint limits); then the probe (likewise).
-    /// The executed moves are returned in `dtheta` and `dtheta_probe`.
-    #[allow(clippy::too_many_arguments)]
-    fn reach_remedied<A: Body + ?Sized, E: Eyes + ?Sized>(
+    /// The moves of a trial, plainly: the gross move (clamped into the joint limits), eq. (1)'s
+    /// fine move, with remedies in force its `dtheta` clamped by the trust region plus
+    /// exploration noise, clamped into the limits; then the probe (likewise). The executed moves
+    /// are returned in `dtheta` and `dtheta_probe`.
+    fn moves_reference<W: World>(
         &mut self,
-        arm: &A,
-        eyes: &E,
-        target: DVec3,
+        world: &mut W,
+        u: Option<Image>,
         rec: &mut TrialRecord,
-        act: &ActiveRemedies,
+        act: Option<&ActiveRemedies>,
         dtheta: &mut Vec<f64>,
         dtheta_probe: &mut Vec<f64>,
     ) -> Result<(), Skip> {
-        self.gross_move(arm, eyes, target, rec)?;
-        let eyes = &Whitened::new(eyes, self.whitening.as_ref());
+        let n = self.joints;
+        let limits = world.joint_limits().map(<[_]>::to_vec);
+        rec.limits = limits.clone().unwrap_or_default();
+        rec.trial = self.stats.trials;
+        rec.a_update_skipped = false;
+        rec.probed = false;
+        rec.v_probe = None;
+        rec.clamped = false;
+        rec.u = self.as_seen(&u.ok_or(Skip::TargetUnseen)?);
+        rec.winner = self.winner(&rec.u);
         let s = rec.winner;
+        rec.theta_gross = self.theta(s).to_vec();
+        clamp_into(&mut rec.theta_gross, limits.as_deref());
+        let Some(v_i) = see(self, world, &rec.theta_gross) else {
+            rec.theta_fine = rec.theta_gross.clone();
+            return Err(Skip::GrossUnseen);
+        };
+        rec.v_i = v_i;
         let a_s = self.a(s).to_vec();
         let from = if self.params.rule == Rule::New {
             rec.v_i
         } else {
             self.w[s]
         };
-        let mut rng = remedy_rng(act.seed, rec.trial);
-        *dtheta = vec![0.0; self.joints];
+        *dtheta = vec![0.0; n];
         equations::fine_move(&a_s, &rec.u, &from, dtheta);
-        if let Some(max) = act.max_fine_move {
-            equations::trust_region(dtheta, max);
+        let mut rng = act.map(|act| remedy_rng(act.seed, rec.trial));
+        if let (Some(act), Some(rng)) = (act, &mut rng) {
+            if let Some(max) = act.max_fine_move {
+                equations::trust_region(dtheta, max);
+            }
+            if let Some(sigma) = act.explore {
+                add_normals(rng, sigma, dtheta);
+            }
         }
-        if let Some(sigma) = act.explore {
-            add_normals(&mut rng, sigma, dtheta);
-        }
-        rec.theta_fine = (0..self.joints)
-            .map(|j| rec.theta_gross[j] + dtheta[j])
-            .collect();
-        if clamp_into(&mut rec.theta_fine, arm.joint_limits()) {
+        rec.theta_fine = (0..n).map(|j| rec.theta_gross[j] + dtheta[j]).collect();
+        if clamp_into(&mut rec.theta_fine, limits.as_deref()) {
             rec.clamped = true;
-            *dtheta = (0..self.joints)
+            *dtheta = (0..n)
                 .map(|j| rec.theta_fine[j] - rec.theta_gross[j])
                 .collect();
         }
-        rec.x_fine = arm.end_effector(&rec.theta_fine);
-        rec.v_f = eyes.see(rec.x_fine).ok_or(Skip::FineUnseen)?;
-        if let Some(sigma) = act.probe {
+        rec.v_f = see(self, world, &rec.theta_fine).ok_or(Skip::FineUnseen)?;
+        if let (Some(sigma), Some(rng)) = (act.and_then(|a| a.probe), &mut rng) {
             rec.probed = true;
-            self.stats.probe_moves += 1;
-            *dtheta_probe = vec![0.0; self.joints];
+            *dtheta_probe = vec![0.0; n];
             equations::fine_move(&a_s, &rec.u, &rec.v_f, dtheta_probe);
             if sigma > 0.0 {
-                add_normals(&mut rng, sigma, dtheta_probe);
+                add_normals(rng, sigma, dtheta_probe);
             }
-            rec.theta_probe = (0..self.joints)
+            rec.theta_probe = (0..n)
                 .map(|j| rec.theta_fine[j] + dtheta_probe[j])
                 .collect();
-            if clamp_into(&mut rec.theta_probe, arm.joint_limits()) {
+            if clamp_into(&mut rec.theta_probe, limits.as_deref()) {
                 rec.clamped = true;
-                *dtheta_probe = (0..self.joints)
+                *dtheta_probe = (0..n)
                     .map(|j| rec.theta_probe[j] - rec.theta_fine[j])
                     .collect();
             }
-            rec.x_probe = arm.end_effector(&rec.theta_probe);
-            rec.v_probe = eyes.see(rec.x_probe);
-            if rec.v_probe.is_none() {
-                self.stats.unseen_probe += 1;
-            }
+            rec.v_probe = see(self, world, &rec.theta_probe);
         }
         Ok(())
     }

@@ -1,14 +1,111 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use glam::DVec3;
 use kinematics::{HomePostures, PostureSampler};
+use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace, images_of_targets};
 use stereo_vision::{CameraDescription, StereoDescription, StereoPair};
-use world::{Eyes, WorkSpace};
+use world::{Corrections, Reaching};
 
-use super::{Init, TrialRecord};
-use crate::{
-    Eq5Reading, Exploration, LearningParams, Neighbourhood, PaperSetup, Probe, Remedies, Rule,
-};
+use super::{Init, Skip, TrialRecord};
+use crate::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
+
+/// The simulated world of the tests.
+type Sim = SimWorld<kinematics::Arm, StereoPair>;
+
+/// The paper's world and map, for the tests.
+#[derive(Clone)]
+struct PaperSetup {
+    arm: kinematics::Arm,
+    eyes: StereoPair,
+    work_space: WorkSpace,
+    postures: PostureSampler,
+    lattice: som_lattice::Lattice,
+}
+
+impl PaperSetup {
+    fn new() -> Self {
+        let PaperWorld {
+            arm,
+            eyes,
+            work_space,
+        } = PaperWorld::new();
+        let map = crate::PaperMap::new();
+        Self {
+            arm,
+            eyes,
+            work_space,
+            postures: map.postures,
+            lattice: map.lattice,
+        }
+    }
+
+    /// A fresh map: its `w` the images of targets drawn from `rng`, then [`super::Network::random`].
+    fn network(&self, params: LearningParams, rng: &mut ChaCha8Rng) -> super::Network {
+        network(
+            &self.eyes,
+            &self.work_space,
+            &self.postures,
+            &self.lattice,
+            self.arm.joint_count(),
+            params,
+            rng,
+        )
+    }
+
+    fn world(&self) -> Sim {
+        world(&self.arm, &self.eyes, &self.work_space)
+    }
+}
+
+fn world(arm: &kinematics::Arm, eyes: &StereoPair, ws: &WorkSpace) -> Sim {
+    SimWorld::new(arm.clone(), eyes.clone(), *ws, ChaCha8Rng::seed_from_u64(0))
+}
+
+fn network(
+    eyes: &StereoPair,
+    ws: &WorkSpace,
+    postures: &PostureSampler,
+    lattice: &som_lattice::Lattice,
+    joints: usize,
+    params: LearningParams,
+    rng: &mut ChaCha8Rng,
+) -> super::Network {
+    let images = images_of_targets(eyes, ws, lattice.len(), rng).unwrap();
+    let init = Init {
+        images: &images,
+        image_scale: eyes.image_scale(),
+        postures,
+    };
+    super::Network::random(
+        crate::LatticeTopology::new(lattice.clone()),
+        joints,
+        params,
+        init,
+        rng,
+    )
+    .unwrap()
+}
+
+/// A learning trial for the target at `x`.
+fn learn(
+    net: &mut super::Network,
+    sim: &mut Sim,
+    x: DVec3,
+    rec: &mut TrialRecord,
+) -> Result<(), Skip> {
+    let u = sim.eyes().see(x);
+    net.learn(sim, u, rec).unwrap()
+}
+
+/// The paper's reach (one fine move, learning off) for the target at `x`: the winner, unless
+/// the target is unseen.
+fn reach(net: &super::Network, sim: &mut Sim, x: DVec3, out: &mut Reaching) -> Option<usize> {
+    let u = sim.eyes().see(x)?;
+    net.reach_corrected(sim, &u, &Corrections::PAPER, out)
+        .unwrap();
+    out.winner
+}
 
 /// [`super::Network::learn`] (the fused pass) against `learn_reference` (the plain update) over
 /// whole seeded runs on the paper's setup: the same outcome, record, counters and every bit of
@@ -147,7 +244,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             ..LearningParams::paper_default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let net = setup.network(params, &mut rng).unwrap();
+        let net = setup.network(params, &mut rng);
         same_to_the_bit(
             &setup.arm,
             &setup.eyes,
@@ -198,20 +295,16 @@ fn fused_trial_is_the_reference_trial_to_the_bit_on_a_limited_arm() {
             ..LearningParams::paper_default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let init = Init {
-            eyes: &eyes,
-            work_space: &ws,
-            postures: &postures,
-        };
         let lattice = som_lattice::Lattice::new(&[7, 12, 4]).unwrap();
-        let net = super::Network::random(
-            crate::LatticeTopology::new(lattice),
+        let net = network(
+            &eyes,
+            &ws,
+            &postures,
+            &lattice,
             arm.joint_count(),
             params,
-            init,
             &mut rng,
-        )
-        .unwrap();
+        );
         clamped += same_to_the_bit(&arm, &eyes, &ws, net, rng, 2000, &case);
     }
     // The limits are in force on these runs, so a reference that dropped a clamp would differ.
@@ -258,10 +351,12 @@ fn same_to_the_bit(
     let mut reference = fused.clone();
     let (mut rec_f, mut rec_r) = (TrialRecord::default(), TrialRecord::default());
     let mut clamped = 0;
+    let (mut sim_f, mut sim_r) = (world(arm, eyes, ws), world(arm, eyes, ws));
     for t in 0..trials {
         let x = ws.sample(&mut rng);
-        let outcome = fused.learn(arm, eyes, x, &mut rec_f);
-        let expected = reference.learn_reference(arm, eyes, x, &mut rec_r);
+        let u = eyes.see(x);
+        let outcome = fused.learn(&mut sim_f, u, &mut rec_f).unwrap();
+        let expected = reference.learn_reference(&mut sim_r, u, &mut rec_r);
         assert_eq!(outcome, expected, "{case}, trial {t}");
         assert_eq!(rec_f, rec_r, "{case}, trial {t}");
         assert_eq!(fused.stats, reference.stats, "{case}, trial {t}");
@@ -298,7 +393,7 @@ fn fused_trial_on_other_lattices_is_the_reference_trial_to_the_bit() {
                 ..LearningParams::paper_default()
             };
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let net = setup.network(params, &mut rng).unwrap();
+            let net = setup.network(params, &mut rng);
             let case = format!("{shape:?} {neighbourhood:?}");
             same_to_the_bit(
                 &setup.arm,
@@ -336,7 +431,7 @@ fn fused_trial_with_six_joints_is_the_reference_trial_to_the_bit() {
             ..LearningParams::paper_default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let net = setup.network(params, &mut rng).unwrap();
+        let net = setup.network(params, &mut rng);
         let case = format!("6 joints {neighbourhood:?}");
         same_to_the_bit(
             &setup.arm,
@@ -356,10 +451,9 @@ fn fused_trial_with_six_joints_is_the_reference_trial_to_the_bit() {
 #[test]
 fn a_saved_map_with_remedies_resumes_to_the_bit() {
     let setup = PaperSetup::new();
+    let mut sim = setup.world();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let plain = setup
-        .network(LearningParams::paper_default(), &mut rng)
-        .unwrap();
+    let plain = setup.network(LearningParams::paper_default(), &mut rng);
     let json = plain.to_json();
     assert!(
         !json.contains("remedies") && !json.contains("probe"),
@@ -384,15 +478,11 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
         }),
         ..LearningParams::paper_default()
     };
-    let mut net = setup.network(params, &mut rng).unwrap();
+    let mut net = setup.network(params, &mut rng);
     let mut rec = TrialRecord::default();
     for _ in 0..300 {
-        let _ = net.learn(
-            &setup.arm,
-            &setup.eyes,
-            setup.work_space.sample(&mut rng),
-            &mut rec,
-        );
+        let x = setup.work_space.sample(&mut rng);
+        let _ = learn(&mut net, &mut sim, x, &mut rec);
     }
     assert!(net.stats.probe_moves > 250, "{:?}", net.stats);
     assert!(rec.probed && rec.theta_probe.len() == 5);
@@ -401,8 +491,8 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
     let mut rec_b = TrialRecord::default();
     for _ in 0..200 {
         let x = setup.work_space.sample(&mut rng);
-        let a = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
-        let b = back.learn(&setup.arm, &setup.eyes, x, &mut rec_b);
+        let a = learn(&mut net, &mut sim, x, &mut rec);
+        let b = learn(&mut back, &mut sim, x, &mut rec_b);
         assert_eq!((a, &rec), (b, &rec_b));
     }
     let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
@@ -414,6 +504,7 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
 #[test]
 fn remedies_off_are_the_paper_trial_to_the_bit() {
     let setup = PaperSetup::new();
+    let mut sim = setup.world();
     let off = [
         Remedies {
             seed: 5,
@@ -436,16 +527,14 @@ fn remedies_off_are_the_paper_trial_to_the_bit() {
     ];
     for remedies in off {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut paper = setup
-            .network(LearningParams::paper_default(), &mut rng)
-            .unwrap();
+        let mut paper = setup.network(LearningParams::paper_default(), &mut rng);
         let mut other = paper.clone();
         other.params.remedies = Some(remedies.clone());
         let (mut rec_p, mut rec_o) = (TrialRecord::default(), TrialRecord::default());
         for t in 0..500 {
             let x = setup.work_space.sample(&mut rng);
-            let a = paper.learn(&setup.arm, &setup.eyes, x, &mut rec_p);
-            let b = other.learn(&setup.arm, &setup.eyes, x, &mut rec_o);
+            let a = learn(&mut paper, &mut sim, x, &mut rec_p);
+            let b = learn(&mut other, &mut sim, x, &mut rec_o);
             assert_eq!((a, &rec_p), (b, &rec_o), "{remedies:?} {t}");
         }
         let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
@@ -459,6 +548,7 @@ fn remedies_off_are_the_paper_trial_to_the_bit() {
 #[test]
 fn a_whitened_map_saves_and_resumes_to_the_bit() {
     let setup = PaperSetup::new();
+    let mut sim = setup.world();
     let mut rng = ChaCha8Rng::seed_from_u64(13);
     let params = LearningParams {
         remedies: Some(Remedies {
@@ -467,12 +557,12 @@ fn a_whitened_map_saves_and_resumes_to_the_bit() {
         }),
         ..LearningParams::paper_default()
     };
-    let mut net = setup.network(params, &mut rng).unwrap();
+    let mut net = setup.network(params, &mut rng);
     assert!(net.whitening().is_some());
     let mut rec = TrialRecord::default();
     for _ in 0..300 {
         let x = setup.work_space.sample(&mut rng);
-        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let _ = learn(&mut net, &mut sim, x, &mut rec);
     }
     let json = net.to_json();
     assert!(json.contains(r#""whiten":true"#) && json.contains(r#""whitening":{"matrix":"#));
@@ -481,8 +571,8 @@ fn a_whitened_map_saves_and_resumes_to_the_bit() {
     let mut rec_b = TrialRecord::default();
     for _ in 0..200 {
         let x = setup.work_space.sample(&mut rng);
-        let a = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
-        let b = back.learn(&setup.arm, &setup.eyes, x, &mut rec_b);
+        let a = learn(&mut net, &mut sim, x, &mut rec);
+        let b = learn(&mut back, &mut sim, x, &mut rec_b);
         assert_eq!((a, &rec), (b, &rec_b));
     }
     let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
@@ -504,13 +594,14 @@ fn a_whitened_map_saves_and_resumes_to_the_bit() {
 #[test]
 fn re_expressing_a_map_keeps_its_moves() {
     let setup = PaperSetup::new();
+    let mut sim = setup.world();
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     let raw = LearningParams::paper_default();
-    let mut net = setup.network(raw.clone(), &mut rng).unwrap();
+    let mut net = setup.network(raw.clone(), &mut rng);
     let mut rec = TrialRecord::default();
     for _ in 0..2000 {
         let x = setup.work_space.sample(&mut rng);
-        let _ = net.learn(&setup.arm, &setup.eyes, x, &mut rec);
+        let _ = learn(&mut net, &mut sim, x, &mut rec);
     }
     let white = LearningParams {
         remedies: Some(Remedies {
@@ -524,7 +615,7 @@ fn re_expressing_a_map_keeps_its_moves() {
     let images: Vec<[f64; 4]> = (0..40)
         .map(|k| {
             let x = setup.work_space.sample(&mut rng);
-            let u = world::Eyes::see(&setup.eyes, x).unwrap();
+            let u = setup.eyes.see(x).unwrap();
             [u[0], u[1] + 0.01 * f64::from(k % 3), u[2], u[3]]
         })
         .collect();
@@ -540,24 +631,20 @@ fn re_expressing_a_map_keeps_its_moves() {
             .rewhiten(crate::Whitening::estimate(&images, [12.0, 7.0, 4.0]).unwrap())
             .is_err()
     );
-    let (mut r0, mut r1) = (TrialRecord::default(), TrialRecord::default());
+    let (mut r0, mut r1) = (Reaching::default(), Reaching::default());
     let mut same = 0;
     for _ in 0..300 {
         let x = setup.work_space.sample(&mut rng);
         for other in [&whitened, &rewhitened, &back] {
-            let a = net.reach(&setup.arm, &setup.eyes, x, &mut r0);
-            let b = other.reach(&setup.arm, &setup.eyes, x, &mut r1);
-            if a.is_err() || b.is_err() || r0.winner != r1.winner {
+            let a = reach(&net, &mut sim, x, &mut r0);
+            let b = reach(other, &mut sim, x, &mut r1);
+            if a.is_none() || a != b || r0.seen(0).is_none() || r1.seen(0).is_none() {
                 continue;
             }
             same += 1;
-            for (p, q) in r0.theta_fine.iter().zip(&r1.theta_fine) {
-                assert!(
-                    (p - q).abs() < 1e-9,
-                    "{:?} vs {:?}",
-                    r0.theta_fine,
-                    r1.theta_fine
-                );
+            let (p, q) = (r0.final_posture(), r1.final_posture());
+            for (p, q) in p.iter().zip(q) {
+                assert!((p - q).abs() < 1e-9, "{p:?} vs {q:?}");
             }
         }
     }
@@ -569,20 +656,18 @@ fn re_expressing_a_map_keeps_its_moves() {
 #[test]
 fn a_lagging_winner_index_finds_the_same_winners() {
     let setup = PaperSetup::new();
+    let mut sim = setup.world();
     let mut rng = ChaCha8Rng::seed_from_u64(31);
-    let mut net = setup
-        .network(LearningParams::paper_default(), &mut rng)
-        .unwrap();
+    let mut net = setup.network(LearningParams::paper_default(), &mut rng);
     assert!(!net.winner_index_lags());
     let mut rec = TrialRecord::default();
-    while net
-        .learn(
-            &setup.arm,
-            &setup.eyes,
-            setup.work_space.sample(&mut rng),
-            &mut rec,
-        )
-        .is_err()
+    while learn(
+        &mut net,
+        &mut sim,
+        setup.work_space.sample(&mut rng),
+        &mut rec,
+    )
+    .is_err()
     {}
     assert!(
         net.winner_index_lags(),
@@ -591,7 +676,7 @@ fn a_lagging_winner_index_finds_the_same_winners() {
     let mut synced = net.clone();
     synced.sync_winner_index();
     assert!(!synced.winner_index_lags());
-    let (mut a, mut b) = (TrialRecord::default(), TrialRecord::default());
+    let (mut a, mut b) = (Reaching::default(), Reaching::default());
     for _ in 0..200 {
         let x = setup.work_space.sample(&mut rng);
         let u = setup.eyes.see(x);
@@ -600,9 +685,9 @@ fn a_lagging_winner_index_finds_the_same_winners() {
             assert_eq!(synced.winner(&u), net.winner(&u));
         }
         assert_eq!(
-            net.reach(&setup.arm, &setup.eyes, x, &mut a),
-            synced.reach(&setup.arm, &setup.eyes, x, &mut b)
+            reach(&net, &mut sim, x, &mut a),
+            reach(&synced, &mut sim, x, &mut b)
         );
-        assert_eq!(a, b);
+        assert_eq!(a.final_posture(), b.final_posture());
     }
 }
