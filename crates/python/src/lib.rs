@@ -7,6 +7,8 @@
 //! objects and NumPy arrays in, typed errors to Python exceptions, NumPy arrays out. Training
 //! and reaching run with the GIL released.
 
+mod own;
+
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -766,6 +768,8 @@ fn visuomotor_som(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySetup>()?;
     m.add_class::<PyMap>()?;
     m.add_class::<PyReaches>()?;
+    m.add_class::<own::PyLearner>()?;
+    m.add("WorldFailed", m.py().get_type::<own::WorldFailed>())?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("LEVEL", runs::measure::LEVEL)?;

@@ -34,6 +34,7 @@
 
 pub mod config;
 pub mod diagnose;
+pub mod driver;
 mod error;
 pub mod files;
 pub mod format;
