@@ -1,6 +1,7 @@
 //! A fixed workload for profilers and instruction counters: Goal Babbling on the paper's setup
 //! (the 5-joint arm, or with `COUNT_JOINTS=7` the baselines suite's 7-joint arm), seed
-//! `COUNT_SEED` (default 100), with `COUNT_CUTOFF=1e-6` the weight cutoff
+//! `COUNT_SEED` (default 100: the learner's stream ChaCha8 of the seed, the world's training
+//! targets its stream 1), with `COUNT_CUTOFF=1e-6` the weight cutoff
 //! (`GoalBabblingParams::weight_cutoff`, default 0: every prototype weighs). Each phase is a function of its own, so that callgrind gives its
 //! inclusive cost:
 //!
@@ -27,7 +28,8 @@
 //!
 //! Measured (callgrind instructions; seed 100; user CPU time on an AMD EPYC family 23 model 49,
 //! Zen 2), before the map's passes were reworked, after (the same bits), and with the weight
-//! cutoff 1e-6:
+//! cutoff 1e-6, when the training targets still came from the learner's stream (other targets,
+//! so other maps, since):
 //!
 //! | per | before | after | cutoff 1e-6 |
 //! |---|---:|---:|---:|
@@ -48,7 +50,11 @@ use std::time::Instant;
 use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld, WorkSpace};
+use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
+use world::{Corrections, Reaching};
+
+/// The world the learner babbles in: an arm seen by the paper's cameras.
+type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 struct Setup {
     arm: kinematics::Arm,
@@ -94,74 +100,81 @@ fn env(name: &str, default: u64) -> u64 {
         .unwrap_or(default)
 }
 
-fn babble(l: &mut Learner, s: &Setup, arm: &kinematics::Arm, n: u64, rng: &mut ChaCha8Rng) {
-    l.babble(arm, &s.eyes, &s.work_space, n, rng)
-        .expect("babbling runs");
+/// A fresh learner of `seed` (its own stream ChaCha8 of the seed) in the world of `s`, whose
+/// training targets come from the seed's stream 1.
+fn fresh(s: &Setup, seed: u64) -> (Learner, World) {
+    let mut targets = ChaCha8Rng::seed_from_u64(seed);
+    targets.set_stream(1);
+    let mut w = SimWorld::new(s.arm.clone(), s.eyes.clone(), s.work_space, targets);
+    let rng = ChaCha8Rng::seed_from_u64(seed);
+    let l = Learner::new(s.params.clone(), &mut w, rng).expect("learner");
+    (l, w)
+}
+
+fn babble(l: &mut Learner, w: &mut World, n: u64) {
+    l.babble(w, n).expect("babbling runs");
 }
 
 // The phases return different counters, so that the linker does not fold them into one symbol.
 #[inline(never)]
-fn early_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> usize {
-    babble(l, s, &s.arm, 1000, rng);
+fn early_movements(l: &mut Learner, w: &mut World) -> usize {
+    babble(l, w, 1000);
     l.map().len()
 }
 
 #[inline(never)]
-fn warm_up(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) {
-    babble(l, s, &s.arm, 9000, rng);
+fn warm_up(l: &mut Learner, w: &mut World) {
+    babble(l, w, 9000);
 }
 
 #[inline(never)]
-fn late_movements(l: &mut Learner, s: &Setup, rng: &mut ChaCha8Rng) -> u64 {
-    babble(l, s, &s.arm, 1000, rng);
+fn late_movements(l: &mut Learner, w: &mut World) -> u64 {
+    babble(l, w, 1000);
     l.stats().learned
 }
 
 /// The suite's error measure: the mean distance to the targets, without and with the fine move.
-fn test_error(
-    l: &Learner,
-    s: &Setup,
-    arm: &kinematics::Arm,
-    targets: &[(glam::DVec3, [f64; 4])],
-) -> f64 {
+fn test_error(l: &Learner, w: &mut World, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
     let mut sum = 0.0;
+    let mut r = Reaching::default();
     for (x, goal) in targets {
-        let r = l.reach_corrected(arm, &s.eyes, *goal, true).expect("reach");
-        sum += (arm.end_effector(&r.gross) - *x).length();
+        l.reach_corrected(w, goal, &Corrections::PAPER, &mut r)
+            .expect("reach");
+        let arm = w.body();
+        sum += (arm.end_effector(r.posture(0)) - *x).length();
         sum += (arm.end_effector(r.final_posture()) - *x).length();
     }
     sum
 }
 
 #[inline(never)]
-fn eval_reaches(l: &Learner, s: &Setup, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
-    (0..10).map(|_| test_error(l, s, &s.arm, targets)).sum()
+fn eval_reaches(l: &Learner, w: &mut World, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
+    (0..10).map(|_| test_error(l, w, targets)).sum()
 }
 
 #[inline(never)]
 fn suite_seed(s: &Setup, seed: u64, targets: &[(glam::DVec3, [f64; 4])]) -> (Learner, f64) {
     const BUDGET: u64 = 20_000;
     const PICKUP: u64 = 14_000;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
-    let mut sum = test_error(&l, s, &s.arm, targets);
+    let (mut l, mut w) = fresh(s, seed);
+    let mut sum = test_error(&l, &mut w, targets);
     let mut fork = None;
     for _ in 0..BUDGET / 200 {
-        babble(&mut l, s, &s.arm, 200, &mut rng);
+        babble(&mut l, &mut w, 200);
         if l.stats().movements == PICKUP && s.arm.joint_count() == 5 {
-            fork = Some((l.clone(), rng.clone()));
+            fork = Some((l.clone(), w.clone()));
         }
-        sum += test_error(&l, s, &s.arm, targets);
+        sum += test_error(&l, &mut w, targets);
     }
-    if let Some((mut tooled, mut rng)) = fork {
-        let tool = s.arm.with_tool(0.045).expect("tool arm");
+    if let Some((mut tooled, mut w)) = fork {
+        w.set_body(s.arm.with_tool(0.045).expect("tool arm"));
         while tooled.stats().movements < BUDGET {
             let m = tooled.stats().movements;
             let every = if m < PICKUP + 1000 { 20 } else { 200 };
-            sum += test_error(&tooled, s, &tool, targets);
-            babble(&mut tooled, s, &tool, every, &mut rng);
+            sum += test_error(&tooled, &mut w, targets);
+            babble(&mut tooled, &mut w, every);
         }
-        sum += test_error(&tooled, s, &tool, targets);
+        sum += test_error(&tooled, &mut w, targets);
     }
     (l, sum)
 }
@@ -281,27 +294,24 @@ fn main() {
         );
         return;
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
+    let (mut l, mut w) = fresh(&s, seed);
     let t = Instant::now();
-    let k_early = black_box(early_movements(&mut l, &s, &mut rng));
+    let k_early = black_box(early_movements(&mut l, &mut w));
     let early = t.elapsed().as_secs_f64() / 1000.0;
-    warm_up(&mut l, &s, &mut rng);
+    warm_up(&mut l, &mut w);
     let t = Instant::now();
-    black_box(late_movements(&mut l, &s, &mut rng));
+    black_box(late_movements(&mut l, &mut w));
     let late = t.elapsed().as_secs_f64() / 1000.0;
     let t = Instant::now();
-    let sum = black_box(eval_reaches(&l, &s, &targets));
+    let sum = black_box(eval_reaches(&l, &mut w, &targets));
     let reach = t.elapsed().as_secs_f64() / (10 * targets.len()) as f64;
     {
         use parts::*;
-        let (mut l2, mut rng2) = (l.clone(), rng.clone());
-        let records: Vec<_> = (0..1000)
-            .map(|_| {
-                l2.step(&s.arm, &s.eyes, &s.work_space, &mut rng2)
-                    .expect("step")
-            })
-            .collect();
+        let (mut l2, mut w2) = (l.clone(), w.clone());
+        let records: Vec<_> = (0..1000).map(|_| l2.step(&mut w2).expect("step")).collect();
+        // The walk's own stream (the learner keeps its stream to itself).
+        let mut rng2 = ChaCha8Rng::seed_from_u64(seed);
+        rng2.set_stream(2);
         let m = l.map();
         black_box(part_weights(m, &records));
         black_box(part_output(m, &records));

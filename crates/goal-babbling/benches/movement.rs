@@ -1,6 +1,7 @@
 //! Benchmarks of Goal Babbling's arm movement (babbling and learning) early and late in
 //! training, and of the evaluation reach, on the paper's 5-joint arm and the baselines suite's
-//! 7-joint arm (seed 100):
+//! 7-joint arm (seed 100: the learner's stream ChaCha8 of the seed, the world's training targets
+//! its stream 1):
 //!
 //! - `movement/early/N`: the first 1000 movements of a fresh learner (per element: one movement);
 //! - `movement/late/N`: 100 movements from the learner of 10 000 movements (restored, untimed,
@@ -20,7 +21,11 @@ use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, 
 use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld, WorkSpace};
+use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
+use world::{Corrections, Reaching};
+
+/// The world the learner babbles in: an arm seen by the paper's cameras.
+type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 struct Setup {
     arm: kinematics::Arm,
@@ -60,17 +65,19 @@ fn setup(joints: usize) -> Setup {
     }
 }
 
-fn fresh(s: &Setup) -> (Learner, ChaCha8Rng) {
-    let mut rng = ChaCha8Rng::seed_from_u64(100);
-    let l = Learner::new(s.params.clone(), &s.arm, &s.eyes, &mut rng).expect("learner");
-    (l, rng)
+fn fresh(s: &Setup) -> (Learner, World) {
+    let mut targets = ChaCha8Rng::seed_from_u64(100);
+    targets.set_stream(1);
+    let mut w = SimWorld::new(s.arm.clone(), s.eyes.clone(), s.work_space, targets);
+    let rng = ChaCha8Rng::seed_from_u64(100);
+    let l = Learner::new(s.params.clone(), &mut w, rng).expect("learner");
+    (l, w)
 }
 
-fn trained(s: &Setup, movements: u64) -> (Learner, ChaCha8Rng) {
-    let (mut l, mut rng) = fresh(s);
-    l.babble(&s.arm, &s.eyes, &s.work_space, movements, &mut rng)
-        .expect("babbling runs");
-    (l, rng)
+fn trained(s: &Setup, movements: u64) -> (Learner, World) {
+    let (mut l, mut w) = fresh(s);
+    l.babble(&mut w, movements).expect("babbling runs");
+    (l, w)
 }
 
 fn movements(c: &mut Criterion) {
@@ -82,10 +89,9 @@ fn movements(c: &mut Criterion) {
         group.bench_function(BenchmarkId::new("early", joints), |b| {
             b.iter_batched(
                 || start.clone(),
-                |(mut l, mut rng)| {
-                    l.babble(&s.arm, &s.eyes, &s.work_space, 1000, &mut rng)
-                        .expect("babbling runs");
-                    (l, rng)
+                |(mut l, mut w)| {
+                    l.babble(&mut w, 1000).expect("babbling runs");
+                    (l, w)
                 },
                 BatchSize::SmallInput,
             )
@@ -96,10 +102,9 @@ fn movements(c: &mut Criterion) {
             group.bench_function(BenchmarkId::new(name, joints), |b| {
                 b.iter_batched(
                     || late.clone(),
-                    |(mut l, mut rng)| {
-                        l.babble(&s.arm, &s.eyes, &s.work_space, 100, &mut rng)
-                            .expect("babbling runs");
-                        (l, rng)
+                    |(mut l, mut w)| {
+                        l.babble(&mut w, 100).expect("babbling runs");
+                        (l, w)
                     },
                     BatchSize::SmallInput,
                 )
@@ -113,7 +118,7 @@ fn reaches(c: &mut Criterion) {
     let mut group = c.benchmark_group("reach");
     for joints in [5, 7] {
         let s = setup(joints);
-        let (l, _) = trained(&s, 10_000);
+        let (l, mut w) = trained(&s, 10_000);
         let mut rng = ChaCha8Rng::seed_from_u64(100 ^ 0x7e57);
         let goals: Vec<[f64; 4]> = (0..100)
             .filter_map(|_| s.eyes.see(s.work_space.sample(&mut rng)))
@@ -121,18 +126,23 @@ fn reaches(c: &mut Criterion) {
         group.throughput(Throughput::Elements(goals.len() as u64));
         let cut = with_cutoff(setup(joints));
         let (lc, _) = trained(&cut, 10_000);
-        for (name, l, correct) in [
-            ("gross", &l, false),
-            ("corrected", &l, true),
-            ("corrected-cutoff", &lc, true),
+        // The gross move alone, and the paper's reach: one fine move.
+        let gross = Corrections {
+            max: 0,
+            ..Corrections::PAPER
+        };
+        let mut r = Reaching::default();
+        for (name, l, corrections) in [
+            ("gross", &l, gross),
+            ("corrected", &l, Corrections::PAPER),
+            ("corrected-cutoff", &lc, Corrections::PAPER),
         ] {
             group.bench_function(BenchmarkId::new(name, joints), |b| {
                 b.iter(|| {
-                    for &goal in &goals {
-                        black_box(
-                            l.reach_corrected(&s.arm, &s.eyes, goal, correct)
-                                .expect("reach"),
-                        );
+                    for goal in &goals {
+                        l.reach_corrected(&mut w, goal, &corrections, &mut r)
+                            .expect("reach");
+                        black_box(r.final_posture());
                     }
                 })
             });

@@ -3,13 +3,14 @@
 //! suite's own measures on development seeds.
 //!
 //! Per seed and body (the 5-joint arm, the suite's 7-joint arm), as the suite does: the learner's
-//! stream is ChaCha8 of the seed, stream 10; 100 test targets from stream 11; the mean test error
-//! `|x - target| / D` without and with the fine move every 200 movements up to 20 000; on the
-//! 5-joint arm a fork at movement 14 000 with the last link 45 mm longer, measured every 20
-//! movements for 1000, then every 200. The measures: movements to 5% and to 1% of `D` (the first
-//! checkpoint at or below), the final error, and for the pickup the jump (the mean over the first
-//! 40 movements with the tool over the mean of the 1000 before) and the recovery (movements until
-//! a 200-movement mean is within 1.2 x that baseline).
+//! stream is ChaCha8 of the seed, stream 10, the world's training targets its stream 1 (the
+//! SOM's targets); 100 test targets from stream 11; the mean test error `|x - target| / D`
+//! without and with the fine move every 200 movements up to 20 000; on the 5-joint arm a fork
+//! at movement 14 000 with the last link 45 mm longer (the world's body replaced), measured every
+//! 20 movements for 1000, then every 200. The measures: movements to 5% and to 1% of `D` (the
+//! first checkpoint at or below), the final error, and for the pickup the jump (the mean over the
+//! first 40 movements with the tool over the mean of the 1000 before) and the recovery (movements
+//! until a 200-movement mean is within 1.2 x that baseline).
 //!
 //! ```text
 //! cargo run --release -p goal-babbling --example cutoff                 # seeds 100..120; 0, 1e-9, 1e-6, 1e-4
@@ -18,18 +19,20 @@
 //!
 //! Measured on development seeds 100..119 (AMD EPYC family 23 model 49, Zen 2; 75 s of CPU for
 //! the four cutoffs). The medians [p10, p90] over seeds of every measure are the same to the
-//! printed digits for cutoffs 0, 1e-9 and 1e-6 (5-joint: to 1% in 3000 movements [2000, 4600],
-//! 800 [400, 1800] with the correction, final error 0.0034 / 0.0008 D; 7-joint: 3400 [2800, 5400],
-//! 1000 [600, 1400], 0.0035 / 0.0008 D). Per seed, against the exact map:
+//! printed digits for cutoffs 0, 1e-9 and 1e-6 (5-joint: to 1% in 3400 movements [2400, 8400],
+//! 1000 [600, 1800] with the correction, final error 0.0035 / 0.0008 D; 7-joint: 3800
+//! [2600, 5200], 1000 [600, 1400], 0.0036 / 0.0008 D). Per seed, against the exact map:
 //!
 //! | cutoff | seeds with another "to 5%" / "to 1%" (of 20, per body and side) | final error, largest relative change |
 //! |---:|---:|---:|
-//! | 1e-9 | 0 / 0 | 2.7e-8 |
-//! | 1e-6 | 0 / 0 | 2.0e-5 |
-//! | 1e-4 | 0 / 1 (one checkpoint, 200 or 400 movements) | 2.6e-2 |
+//! | 1e-9 | 0 / 0 | 1.1e-7 |
+//! | 1e-6 | 0 / 0 | 2.1e-4 |
+//! | 1e-4 | up to 1 / 3 (5-joint with the correction; by up to 800 movements) | 7.8e-1 |
 //!
-//! The pickup's recovery is the same for every seed at every cutoff; the median jump (17.16 x the
-//! baseline without the correction, 16.03 x with) is the same to four digits up to 1e-6.
+//! The pickup's recovery is the same for every seed up to 1e-6 (at 1e-4 it moves by up to 1200
+//! movements); the median jump (18.02 x the baseline without the correction, 17.56 x with) is the
+//! same to four digits up to 1e-6. (Measured again when the training targets moved into the
+//! world's stream 1: other runs of the same seeds.)
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use std::time::Instant;
@@ -38,7 +41,11 @@ use glam::DVec3;
 use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld, WorkSpace};
+use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
+use world::{Corrections, Reaching};
+
+/// A body seen by the paper's cameras.
+type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 const BUDGET: u64 = 20_000;
 const EVERY: u64 = 200;
@@ -91,18 +98,14 @@ struct Curve {
 }
 
 impl Curve {
-    fn push(
-        &mut self,
-        l: &Learner,
-        arm: &kinematics::Arm,
-        eyes: &impl Eyes,
-        d: f64,
-        t: &[(DVec3, [f64; 4])],
-    ) {
+    fn push(&mut self, l: &Learner, world: &mut World, d: f64, t: &[(DVec3, [f64; 4])]) {
         let (mut g, mut f) = (0.0, 0.0);
+        let mut r = Reaching::default();
         for (x, goal) in t {
-            let r = l.reach_corrected(arm, eyes, *goal, true).expect("reach");
-            g += (arm.end_effector(&r.gross) - *x).length() / d;
+            l.reach_corrected(world, goal, &Corrections::PAPER, &mut r)
+                .expect("reach");
+            let arm = world.body();
+            g += (arm.end_effector(r.posture(0)) - *x).length() / d;
             f += (arm.end_effector(r.final_posture()) - *x).length() / d;
         }
         self.at.push(l.stats().movements);
@@ -175,24 +178,26 @@ fn run(
             targets.push((x, goal));
         }
     }
+    let mut training = ChaCha8Rng::seed_from_u64(seed);
+    training.set_stream(1);
+    let mut world = SimWorld::new(body.arm.clone(), eyes.clone(), *ws, training);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(10);
     let mut params = body.params.clone();
     params.weight_cutoff = cutoff;
-    let mut l = Learner::new(params, &body.arm, eyes, &mut rng).expect("learner");
+    let mut l = Learner::new(params, &mut world, rng).expect("learner");
     let mut curve = Curve::default();
     let mut fork = None;
-    curve.push(&l, &body.arm, eyes, d, &targets);
+    curve.push(&l, &mut world, d, &targets);
     while l.stats().movements < BUDGET {
-        l.babble(&body.arm, eyes, ws, EVERY, &mut rng)
-            .expect("babbling");
+        l.babble(&mut world, EVERY).expect("babbling");
         if body.tool && l.stats().movements == PICKUP {
-            fork = Some((l.clone(), rng.clone()));
+            fork = Some((l.clone(), world.clone()));
         }
-        curve.push(&l, &body.arm, eyes, d, &targets);
+        curve.push(&l, &mut world, d, &targets);
     }
-    let pickup = fork.map(|(mut t, mut rng)| {
-        let tool = body.arm.with_tool(TOOL).expect("tool arm");
+    let pickup = fork.map(|(mut t, mut world)| {
+        world.set_body(body.arm.with_tool(TOOL).expect("tool arm"));
         let mut p = Curve::default();
         for k in 0..curve.at.len() {
             if curve.at[k] < PICKUP {
@@ -202,7 +207,7 @@ fn run(
             }
         }
         loop {
-            p.push(&t, &tool, eyes, d, &targets);
+            p.push(&t, &mut world, d, &targets);
             let m = t.stats().movements;
             if m >= BUDGET {
                 break p;
@@ -212,7 +217,7 @@ fn run(
             } else {
                 EVERY
             };
-            t.babble(&tool, eyes, ws, step, &mut rng).expect("babbling");
+            t.babble(&mut world, step).expect("babbling");
         }
     });
     [false, true].map(|fine| measures(&curve, pickup.as_ref(), fine))

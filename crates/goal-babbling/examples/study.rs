@@ -1,7 +1,8 @@
 //! Goal Babbling on the project's paper setup: median reach error over development seeds.
 //!
-//! Trains a [`Learner`] on `world::PaperWorld` (the 5-joint arm, the two cameras, the work
-//! space of `configs/redundant-5dof.toml`) with the parameters of
+//! Trains a [`Learner`] in `simulated_world::PaperWorld` (the 5-joint arm, the two cameras, the
+//! work space of `configs/redundant-5dof.toml`, as a `SimWorld` whose training targets come from
+//! the seed's stream 1; the learner's own stream is the seed's stream 0) with the parameters of
 //! `configs/goal-babbling-5dof.toml`, one seed after another, and measures at a few movement
 //! counts the mean reach error over 200 test targets of the work space (drawn from their own
 //! stream), `|end effector - target| / D` with `D = 0.6 m`, without and with the one
@@ -19,24 +20,26 @@
 //! | movements | without fine move | with fine move |
 //! |---:|---:|---:|
 //! | 0 | 0.3353 [0.3250, 0.3466] | 0.3353 [0.3250, 0.3466] |
-//! | 500 | 0.0396 [0.0304, 0.0513] | 0.0146 [0.0110, 0.0234] |
-//! | 1000 | 0.0231 [0.0185, 0.0292] | 0.0076 [0.0057, 0.0097] |
-//! | 2000 | 0.0136 [0.0117, 0.0163] | 0.0039 [0.0028, 0.0081] |
-//! | 5000 | 0.0070 [0.0062, 0.0084] | 0.0018 [0.0012, 0.0037] |
-//! | 10000 | 0.0048 [0.0040, 0.0057] | 0.0012 [0.0008, 0.0018] |
-//! | 20000 | 0.0033 [0.0030, 0.0038] | 0.0007 [0.0006, 0.0011] |
+//! | 500 | 0.0467 [0.0336, 0.0589] | 0.0211 [0.0130, 0.0345] |
+//! | 1000 | 0.0266 [0.0197, 0.0361] | 0.0087 [0.0061, 0.0301] |
+//! | 2000 | 0.0146 [0.0122, 0.0217] | 0.0044 [0.0031, 0.0089] |
+//! | 5000 | 0.0068 [0.0061, 0.0120] | 0.0021 [0.0013, 0.0067] |
+//! | 10000 | 0.0049 [0.0044, 0.0077] | 0.0014 [0.0009, 0.0035] |
+//! | 20000 | 0.0035 [0.0030, 0.0043] | 0.0008 [0.0006, 0.0011] |
 //!
-//! The map then has a median 329 prototypes. Two of our choices, switched back, on the same seeds
+//! The map then has a median 335 prototypes. Two of our choices, switched back, on the same seeds
 //! (error without / with the fine move):
 //!
 //! | variant | 5000 movements | 20000 movements |
 //! |---|---:|---:|
-//! | `eta_slope=0.0016` (the plain gradient, `eta d^2`) | 0.1146 / 0.1142 | 0.0399 / 0.0396 |
-//! | `prototype_site=goal` (prototypes at the goals) | 0.1829 / 0.3079 | 0.0822 / 0.1809 (p90 1.22: diverging seeds) |
+//! | `eta_slope=0.0016` (the plain gradient, `eta d^2`) | 0.1166 / 0.1162 | 0.0391 / 0.0389 |
+//! | `prototype_site=goal` (prototypes at the goals) | 0.2114 / 0.3750 | 0.0889 / 0.1810 (p90 1.20 / 1.24: diverging seeds) |
 //!
 //! The parameters were chosen by a coordinate search over the values named in the config's
 //! comments on seeds 100..109 at 10 000 movements (score: the median errors at 5000 and 10 000
-//! added), two rounds, then confirmed here; seeds 0..49 were never used.
+//! added), two rounds, then confirmed here; seeds 0..49 were never used. The search saw these
+//! seeds' training targets drawn from the learner's own stream; the tables were measured again
+//! when the targets moved into the world's stream 1 (other runs of the same seeds).
 
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
@@ -45,7 +48,11 @@ use std::time::Instant;
 use goal_babbling::{GoalBabblingParams, Learner, PrototypeSite};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld};
+use simulated_world::{Eyes, PaperWorld, SimWorld};
+use world::{Corrections, Reaching};
+
+/// The paper's setup as a world.
+type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
 
 /// Movement counts at which the reach is measured.
 const CHECKPOINTS: [u64; 7] = [0, 500, 1000, 2000, 5000, 10_000, 20_000];
@@ -117,16 +124,18 @@ fn parse_args() -> Options {
 }
 
 /// Mean reach error over `targets` as a fraction of `D`: (without, with the fine move).
-fn errors(learner: &Learner, setup: &PaperWorld, targets: &[glam::DVec3]) -> (f64, f64) {
-    let d = setup.work_space.linear_dimension();
+fn errors(learner: &Learner, world: &mut World, targets: &[glam::DVec3]) -> (f64, f64) {
+    let d = world.work_space().linear_dimension();
     let (mut plain, mut fine) = (0.0, 0.0);
+    let mut reach = Reaching::default();
     for &p in targets {
-        let goal = setup.eyes.see(p).expect("work-space targets are seen");
-        let reach = learner
-            .reach_corrected(&setup.arm, &setup.eyes, goal, true)
+        let goal = world.eyes().see(p).expect("work-space targets are seen");
+        learner
+            .reach_corrected(world, &goal, &Corrections::PAPER, &mut reach)
             .expect("the setup's arm fits the learner");
-        plain += (setup.arm.end_effector(&reach.gross) - p).length() / d;
-        fine += (setup.arm.end_effector(reach.final_posture()) - p).length() / d;
+        let arm = world.body();
+        plain += (arm.end_effector(reach.posture(0)) - p).length() / d;
+        fine += (arm.end_effector(reach.final_posture()) - p).length() / d;
     }
     let n = targets.len() as f64;
     (plain / n, fine / n)
@@ -141,7 +150,6 @@ fn quantile(xs: &[f64], q: f64) -> f64 {
 
 fn main() {
     let opts = parse_args();
-    let setup = PaperWorld::new();
     let checkpoints: Vec<u64> = CHECKPOINTS
         .iter()
         .copied()
@@ -152,26 +160,28 @@ fn main() {
     let mut prototypes = Vec::new();
     let start = Instant::now();
     for seed in opts.seeds.clone() {
+        let PaperWorld {
+            arm,
+            eyes,
+            work_space,
+        } = PaperWorld::new();
         let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);
         let targets: Vec<_> = (0..TEST_TARGETS)
-            .map(|_| setup.work_space.sample(&mut test_rng))
+            .map(|_| work_space.sample(&mut test_rng))
             .collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut learner = Learner::new(opts.params.clone(), &setup.arm, &setup.eyes, &mut rng)
+        let mut training = ChaCha8Rng::seed_from_u64(seed);
+        training.set_stream(1);
+        let mut world = SimWorld::new(arm, eyes, work_space, training);
+        let rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut learner = Learner::new(opts.params.clone(), &mut world, rng)
             .expect("valid parameters for the setup");
         let mut done = 0;
         for (row, &c) in rows.iter_mut().zip(&checkpoints) {
             learner
-                .babble(
-                    &setup.arm,
-                    &setup.eyes,
-                    &setup.work_space,
-                    c - done,
-                    &mut rng,
-                )
+                .babble(&mut world, c - done)
                 .expect("babbling on the setup");
             done = c;
-            row.push(errors(&learner, &setup, &targets));
+            row.push(errors(&learner, &mut world, &targets));
         }
         prototypes.push(learner.map().len() as f64);
     }

@@ -313,7 +313,7 @@ impl Learner {
     /// (with [`PrototypeSite::Outcome`], a prototype there if none lies within `d`); the example
     /// `(x_t, q_t)` is learned with weight `w = w_dir * w_eff` ([`LocalLinearMap::learn`] with
     /// rates `eta * w`, `eta_slope * w`). A new line starts at the last one's target (or where
-    /// home was seen) and ends at a target drawn from `work_space` and seen by the eyes. After a
+    /// home was seen) and ends at a training target the world shows and the cameras see. After a
     /// line, with probability `p_home`, the arm returns home along a straight line in joint space
     /// in `home_steps` movements, each learned with `w = w_eff`. The noise
     /// takes one step of its walk after every movement. Every executed posture is clamped into

@@ -1,19 +1,20 @@
 //! Online Goal Babbling (Rolf, Steil & Gienger, "Goal babbling permits direct learning of inverse
 //! kinematics", IEEE TAMD 2010; "Online goal babbling for rapid bootstrapping of inverse models in
-//! high dimensions", ICDL 2011) as a baseline learner on the project's arm and cameras.
+//! high dimensions", ICDL 2011) as a baseline learner in any [`world::World`]: the project's
+//! simulated arm and cameras (crate `simulated-world`), or another world that speaks images.
 //!
 //! The learner knows no geometry. Its goal space is the 4-D retina space `x = (u1, v1, u2, v2)`
-//! of [`world::Eyes`] (targets are what the eyes see), its action space the joint space of
-//! [`world::Body`]. It learns an inverse estimate `g: x* -> q` directly, from its own
-//! goal-directed movements:
+//! of the world's cameras (targets are what the cameras see, divided by the world's
+//! [`world::World::image_scale`]), its action space the world's joint space. It learns an inverse
+//! estimate `g: x* -> q` directly, from its own goal-directed movements:
 //!
-//! 1. **goals**: straight lines in retina coordinates between targets drawn from the
-//!    [`world::WorkSpace`] box and seen by the eyes, `steps_per_line` goals a line; after a
-//!    line, with probability `p_home`, a return to the home posture `q^home` (a line in joint space
-//!    of `home_steps` movements);
+//! 1. **goals**: straight lines in retina coordinates between training targets the world shows
+//!    ([`world::Target::Training`], from the world's own stream) and the cameras see,
+//!    `steps_per_line` goals a line; after a line, with probability `p_home`, a return to the home
+//!    posture `q^home` (a line in joint space of `home_steps` movements);
 //! 2. **one arm movement a goal**: `q_t = g(x*_t) + E_t(x*_t)`, the estimate plus exploratory noise
 //!    `E_t(x*) = A_t x* + b_t` whose entries take a normalised random walk ([`ExplorationNoise`]);
-//!    the eyes see the outcome `x_t`;
+//!    the cameras see the outcome `x_t`;
 //! 3. **weight** `w = w_dir * w_eff` ([`weights`]): `w_dir = 1/2 (1 + cos angle(x_t - x_{t-1},
 //!    x*_t - x*_{t-1}))`, `w_eff = |x_t - x_{t-1}| / |q_t - q_{t-1}|`;
 //! 4. **learning** the example `(x_t, q_t)` by a weighted online gradient step of the local linear
@@ -22,30 +23,41 @@
 //!    initialised so that the map's output there is unchanged.
 //!
 //! [`Learner::step`] is one arm movement (babbling or homeward) with its learning;
-//! [`Learner::babble`] many. [`Learner::reach`] uses only the estimate, `theta_g = g(x*)`;
-//! [`Learner::reach_corrected`] adds one visual-feedback fine move with the map's own Jacobian,
-//! `theta_f = theta_g + J_g (x* - x_observed)`, `J_g = sum_k psi_k(x*) M_k` (the inverse map's
-//! `d theta / d x*` is its slope: no pseudo-inverse). The arm and eyes are arguments of every call,
-//! so a tool pickup or a camera drift is a different arm or eyes from some movement on.
+//! [`Learner::babble`] many. [`Learner::estimate`] is the estimate alone, `theta_g = g(x*)`;
+//! [`Learner::reach_corrected`] moves the arm there and adds visual corrections with the map's
+//! own Jacobian ([`world::Corrections`]: the paper's one fine move,
+//! [`world::Corrections::PAPER`], or up to `k`, [`world::Corrections::up_to`]), each
+//! `theta <- theta + J_g (x* - x_observed)` with `J_g = sum_k psi_k(x*) M_k` (the inverse map's
+//! `d theta / d x*` is its slope: no pseudo-inverse), every step into a [`world::Reaching`]. The
+//! world is an argument of every call, so a tool pickup or a camera drift is a changed world from
+//! some movement on.
 //!
 //! ```
 //! use goal_babbling::{GoalBabblingParams, Learner};
 //! use rand::SeedableRng;
-//! use world::{Eyes, PaperWorld};
+//! use rand_chacha::ChaCha8Rng;
+//! use simulated_world::{Eyes, PaperWorld, SimWorld};
+//! use world::{Corrections, GroundTruth, Reaching};
 //!
-//! let setup = PaperWorld::new();
-//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100);
+//! let PaperWorld { arm, eyes, work_space } = PaperWorld::new();
+//! // The world shows training targets from its own stream; the learner keeps its own.
+//! let mut targets = ChaCha8Rng::seed_from_u64(100);
+//! targets.set_stream(1);
+//! let mut world = SimWorld::new(arm, eyes, work_space, targets);
 //! let params = GoalBabblingParams::five_joint_default(); // configs/goal-babbling-5dof.toml
-//! let mut learner = Learner::new(params, &setup.arm, &setup.eyes, &mut rng).unwrap();
-//! learner
-//!     .babble(&setup.arm, &setup.eyes, &setup.work_space, 2000, &mut rng)
-//!     .unwrap();
+//! let rng = ChaCha8Rng::seed_from_u64(100);
+//! let mut learner = Learner::new(params, &mut world, rng).unwrap();
+//! learner.babble(&mut world, 2000).unwrap();
 //! assert_eq!(learner.stats().movements, 2000);
 //!
 //! let target = glam::DVec3::new(0.6, 0.1, 0.05);
-//! let goal = setup.eyes.see(target).unwrap();
-//! let reach = learner.reach_corrected(&setup.arm, &setup.eyes, goal, true).unwrap();
-//! let miss = (setup.arm.end_effector(reach.final_posture()) - target).length();
+//! let goal = world.eyes().see(target).unwrap();
+//! let mut reach = Reaching::default();
+//! learner
+//!     .reach_corrected(&mut world, &goal, &Corrections::PAPER, &mut reach)
+//!     .unwrap();
+//! assert_eq!(reach.steps(), 2); // the gross move and the fine move
+//! let miss = (world.effector_position().unwrap() - target).length();
 //! assert!(miss < 0.03, "{miss} m"); // 5% of D = 0.6 m
 //! ```
 //!
@@ -75,8 +87,9 @@
 //! leaves out prototypes of negligible weight for speed; every number of `configs/goal-babbling-5dof.toml`, chosen
 //! on development seeds 100..119 (`examples/study.rs` has the measured table).
 //!
-//! This crate does no I/O, prints nothing and reads no clock; randomness comes only from the
-//! caller's RNG, so the same seed gives the same learner to the bit.
+//! This crate does no I/O, prints nothing and reads no clock; randomness comes only from the RNG
+//! the learner is given (its noise and its returns home) and the targets the world shows, so the
+//! same seeds give the same learner to the bit.
 
 mod learner;
 mod llm;

@@ -1,13 +1,16 @@
 //! A linear world, where the inverse kinematics is one linear map: an arm whose end effector is
 //! `p0 + P theta` (3 joints, `P` invertible) and eyes that see `x = C (p - p_ref)` (`C` 4 x 3 of
 //! rank 3). On the image of the work space the inverse is `g*(x) = P^-1 (C^+ x + p_ref - p0)` and
-//! its Jacobian along the image is `P^-1` (`M C = P^-1`). The learner must find it.
+//! its Jacobian along the image is `P^-1` (`M C = P^-1`). The learner must find it. The arm and
+//! the eyes are a simulated [`Body`] and [`Eyes`], driven through a [`SimWorld`] whose training
+//! targets come from the target stream of the learner's seed.
 
 use glam::{DMat3, DVec3};
 use goal_babbling::{GoalBabblingError, GoalBabblingParams, Learner, MoveKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Body, Eyes, WorkSpace};
+use simulated_world::{Body, Eyes, SimWorld, WorkSpace};
+use world::{Corrections, GroundTruth, Reaching};
 
 #[derive(Clone)]
 struct LinearArm {
@@ -25,6 +28,7 @@ impl Body for LinearArm {
     }
 }
 
+#[derive(Clone)]
 struct LinearEyes {
     p_ref: DVec3,
     /// Rows of `C`.
@@ -35,6 +39,9 @@ impl Eyes for LinearEyes {
     fn see(&self, point: DVec3) -> Option<[f64; 4]> {
         let d = point - self.p_ref;
         Some(self.c.map(|row| row.dot(d)))
+    }
+    fn image_scale(&self) -> f64 {
+        1.0
     }
 }
 
@@ -60,6 +67,27 @@ fn world() -> (LinearArm, LinearEyes, WorkSpace) {
     (arm, eyes, ws)
 }
 
+/// The linear world as a [`World`](world::World).
+type Linear = SimWorld<LinearArm, LinearEyes>;
+
+/// `arm` seen by `eyes`, its training targets drawn from `ws` on the target stream of `seed`
+/// (ChaCha8 of the seed, stream 1; the learner's own stream is the seed's stream 0).
+fn sim<B: Body, E: Eyes>(arm: B, eyes: E, ws: WorkSpace, seed: u64) -> SimWorld<B, E> {
+    let mut targets = ChaCha8Rng::seed_from_u64(seed);
+    targets.set_stream(1);
+    SimWorld::new(arm, eyes, ws, targets)
+}
+
+fn linear(seed: u64) -> Linear {
+    let (arm, eyes, ws) = world();
+    sim(arm, eyes, ws, seed)
+}
+
+/// A learner of `params` in `world`, its own stream ChaCha8 of `seed` (stream 0).
+fn learner<W: world::World>(params: GoalBabblingParams, world: &mut W, seed: u64) -> Learner {
+    Learner::new(params, world, ChaCha8Rng::seed_from_u64(seed)).unwrap()
+}
+
 /// The true inverse at a point of the work space.
 fn true_inverse(arm: &LinearArm, p: DVec3) -> DVec3 {
     arm.p.inverse() * (p - arm.p0)
@@ -73,39 +101,35 @@ fn params() -> GoalBabblingParams {
 }
 
 /// The largest distance (m) between the true and the learned inverse over 100 work-space points.
-fn worst_posture_error(
-    learner: &Learner,
-    arm: &LinearArm,
-    eyes: &LinearEyes,
-    ws: &WorkSpace,
-) -> f64 {
+/// (The eyes' image scale is 1: the learner's coordinates are the eyes' images.)
+fn worst_posture_error(learner: &Learner, world: &Linear) -> f64 {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     (0..100)
         .map(|_| {
-            let p = ws.sample(&mut rng);
-            let g = learner.reach(eyes.see(p).unwrap());
-            (DVec3::new(g[0], g[1], g[2]) - true_inverse(arm, p)).length()
+            let p = world.work_space().sample(&mut rng);
+            let g = learner.estimate(world.eyes().see(p).unwrap());
+            (DVec3::new(g[0], g[1], g[2]) - true_inverse(world.body(), p)).length()
         })
         .fold(0.0, f64::max)
 }
 
 #[test]
 fn one_linear_model_finds_the_inverse() {
-    let (arm, eyes, ws) = world();
+    let mut world = linear(100);
     let params = GoalBabblingParams {
         max_prototypes: 1,
         radius: 0.2,
         ..params()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(100);
-    let mut learner = Learner::new(params, &arm, &eyes, &mut rng).unwrap();
-    let before = worst_posture_error(&learner, &arm, &eyes, &ws);
-    learner.babble(&arm, &eyes, &ws, 20_000, &mut rng).unwrap();
+    let mut learner = learner(params, &mut world, 100);
+    let before = worst_posture_error(&learner, &world);
+    learner.babble(&mut world, 20_000).unwrap();
     assert_eq!(learner.map().len(), 1);
-    let after = worst_posture_error(&learner, &arm, &eyes, &ws);
+    let after = worst_posture_error(&learner, &world);
     assert!(before > 0.1, "{before}");
     assert!(after < 1e-12, "worst posture error {after} rad");
     // The slope along the image of the work space is P^-1: M C = P^-1.
+    let (arm, eyes) = (world.body(), world.eyes());
     let m = learner.map().slope(0);
     let want = arm.p.inverse();
     for i in 0..3 {
@@ -118,57 +142,58 @@ fn one_linear_model_finds_the_inverse() {
 
 #[test]
 fn a_map_of_many_local_models_finds_the_inverse() {
-    let (arm, eyes, ws) = world();
-    let mut rng = ChaCha8Rng::seed_from_u64(101);
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
+    let mut world = linear(101);
+    let mut learner = learner(params(), &mut world, 101);
     // Slower than one model: the corners of the work space are seldom visited, and their local
-    // models converge last (2.4e-3 rad at 40 000 movements, 4.7e-4 at 120 000 on this seed).
-    learner.babble(&arm, &eyes, &ws, 120_000, &mut rng).unwrap();
+    // models converge last (1.2e-3 rad at 40 000 movements, 2.8e-4 at 120 000 on this seed).
+    learner.babble(&mut world, 120_000).unwrap();
     assert!(learner.map().len() > 10, "{}", learner.map().len());
-    let after = worst_posture_error(&learner, &arm, &eyes, &ws);
+    let after = worst_posture_error(&learner, &world);
     assert!(after < 1e-3, "worst posture error {after} rad");
 }
 
 #[test]
 fn a_tool_pickup_is_a_new_arm_and_is_learned_again() {
-    let (arm, eyes, ws) = world();
-    let mut rng = ChaCha8Rng::seed_from_u64(102);
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
-    learner.babble(&arm, &eyes, &ws, 10_000, &mut rng).unwrap();
+    let mut world = linear(102);
+    let mut learner = learner(params(), &mut world, 102);
+    learner.babble(&mut world, 10_000).unwrap();
     // The tool: the end effector 2 cm further along x, whatever the posture.
+    let arm = world.body().clone();
     let tool = LinearArm {
         p0: arm.p0 + DVec3::new(0.02, 0.0, 0.0),
-        ..arm.clone()
+        ..arm
     };
-    let reach_error = |learner: &Learner, arm: &LinearArm| {
+    world.set_body(tool);
+    let reach_error = |learner: &Learner, world: &Linear| {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         (0..100)
             .map(|_| {
-                let p = ws.sample(&mut rng);
-                (arm.end_effector(&learner.reach(eyes.see(p).unwrap())) - p).length()
+                let p = world.work_space().sample(&mut rng);
+                let g = learner.estimate(world.eyes().see(p).unwrap());
+                (world.body().end_effector(&g) - p).length()
             })
             .sum::<f64>()
             / 100.0
     };
-    let just_after = reach_error(&learner, &tool);
+    let just_after = reach_error(&learner, &world);
     assert!(just_after > 0.015, "{just_after}");
-    learner.babble(&tool, &eyes, &ws, 5_000, &mut rng).unwrap();
-    let later = reach_error(&learner, &tool);
+    learner.babble(&mut world, 5_000).unwrap();
+    let later = reach_error(&learner, &world);
     assert!(later < 0.1 * just_after, "{later} m vs {just_after} m");
 }
 
 #[test]
 fn the_fine_move_corrects_with_the_maps_own_slope() {
     // With one trained linear model, the fine move from any seen posture lands on the goal.
-    let (arm, eyes, ws) = world();
+    let mut world = linear(103);
     let params = GoalBabblingParams {
         max_prototypes: 1,
         radius: 0.2,
         ..params()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(103);
-    let mut learner = Learner::new(params, &arm, &eyes, &mut rng).unwrap();
-    learner.babble(&arm, &eyes, &ws, 20_000, &mut rng).unwrap();
+    let mut learner = learner(params, &mut world, 103);
+    learner.babble(&mut world, 20_000).unwrap();
+    let (arm, eyes) = (world.body().clone(), world.eyes().clone());
     let p = DVec3::new(0.55, 0.05, 0.15);
     let goal = eyes.see(p).unwrap();
     // A deliberately wrong gross posture, and where it was seen.
@@ -176,27 +201,41 @@ fn the_fine_move_corrects_with_the_maps_own_slope() {
     let seen = eyes.see(arm.end_effector(&gross)).unwrap();
     let fine = learner.fine_move(goal, &gross, seen);
     assert!((arm.end_effector(&fine) - p).length() < 1e-6);
-    let reach = learner.reach_corrected(&arm, &eyes, goal, true).unwrap();
-    assert_eq!(reach.movements, 2);
+    // The paper's reach: the gross move and one fine move, kept.
+    let mut reach = Reaching::default();
+    learner
+        .reach_corrected(&mut world, &goal, &Corrections::PAPER, &mut reach)
+        .unwrap();
+    assert_eq!((reach.steps(), reach.kept()), (2, 1));
     assert!((arm.end_effector(reach.final_posture()) - p).length() < 1e-6);
-    let reach = learner.reach_corrected(&arm, &eyes, goal, false).unwrap();
-    assert_eq!((reach.movements, reach.fine.is_none()), (1, true));
+    assert_eq!(
+        world.effector_position(),
+        Some(arm.end_effector(reach.posture(1)))
+    );
+    // No correction allowed: the gross move alone.
+    let gross_only = Corrections {
+        max: 0,
+        ..Corrections::PAPER
+    };
+    learner
+        .reach_corrected(&mut world, &goal, &gross_only, &mut reach)
+        .unwrap();
+    assert_eq!((reach.steps(), reach.kept()), (1, 0));
 }
 
 #[test]
 fn movements_are_counted_one_a_step() {
-    let (arm, eyes, ws) = world();
+    let mut world = linear(104);
     let params = GoalBabblingParams {
         steps_per_line: 4,
         home_steps: 3,
         p_home: 1.0,
         ..params()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(104);
-    let mut learner = Learner::new(params, &arm, &eyes, &mut rng).unwrap();
+    let mut learner = learner(params, &mut world, 104);
     // With p_home = 1: 4 goal movements, then 3 home movements, and again.
     let kinds: Vec<MoveKind> = (0..14)
-        .map(|_| learner.step(&arm, &eyes, &ws, &mut rng).unwrap().kind)
+        .map(|_| learner.step(&mut world).unwrap().kind)
         .collect();
     let (g, h) = (MoveKind::Goal, MoveKind::Home);
     assert_eq!(kinds, [g, g, g, g, h, h, h, g, g, g, g, h, h, h]);
@@ -207,28 +246,28 @@ fn movements_are_counted_one_a_step() {
     );
     assert_eq!((s.lines, s.home_returns), (2, 2));
     // The last home movement is exactly at q_home.
-    let last = learner.step(&arm, &eyes, &ws, &mut rng).unwrap();
+    let last = learner.step(&mut world).unwrap();
     assert_eq!(last.kind, MoveKind::Goal);
 }
 
 #[test]
 fn the_last_movement_of_a_return_is_home_and_a_line_ends_at_its_target() {
-    let (arm, eyes, ws) = world();
+    let mut world = linear(105);
     let params = GoalBabblingParams {
         steps_per_line: 3,
         home_steps: 2,
         p_home: 1.0,
         ..params()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(105);
-    let mut learner = Learner::new(params, &arm, &eyes, &mut rng).unwrap();
-    let recs: Vec<_> = (0..5)
-        .map(|_| learner.step(&arm, &eyes, &ws, &mut rng).unwrap())
-        .collect();
+    let mut learner = learner(params, &mut world, 105);
+    let recs: Vec<_> = (0..5).map(|_| learner.step(&mut world).unwrap()).collect();
     assert_eq!(recs[4].posture, vec![0.0; 3]);
     // Goals on a straight line from home: equal steps.
     let g: Vec<[f64; 4]> = recs[..3].iter().map(|r| r.goal.unwrap()).collect();
-    let home = eyes.see(arm.end_effector(&[0.0; 3])).unwrap();
+    let home = world
+        .eyes()
+        .see(world.body().end_effector(&[0.0; 3]))
+        .unwrap();
     for j in 0..4 {
         let step = g[0][j] - home[j];
         assert!((g[1][j] - g[0][j] - step).abs() < 1e-15);
@@ -239,13 +278,13 @@ fn the_last_movement_of_a_return_is_home_and_a_line_ends_at_its_target() {
 #[test]
 fn an_arm_of_the_wrong_size_is_an_error() {
     let (arm, eyes, ws) = world();
-    let mut rng = ChaCha8Rng::seed_from_u64(106);
+    let mut world = sim(arm, &eyes, ws, 106);
     let five = GoalBabblingParams::five_joint_default();
     assert_eq!(
-        Learner::new(five, &arm, &eyes, &mut rng).unwrap_err(),
+        Learner::new(five, &mut world, ChaCha8Rng::seed_from_u64(106)).unwrap_err(),
         GoalBabblingError::JointCount { want: 5, got: 3 }
     );
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
+    let mut learner = learner(params(), &mut world, 106);
     struct TwoJoints;
     impl Body for TwoJoints {
         fn joint_count(&self) -> usize {
@@ -255,14 +294,16 @@ fn an_arm_of_the_wrong_size_is_an_error() {
             unreachable!("never moved")
         }
     }
+    let mut two = sim(TwoJoints, &eyes, ws, 106);
     let before = learner.clone();
     assert!(matches!(
-        learner.step(&TwoJoints, &eyes, &ws, &mut rng),
+        learner.step(&mut two),
         Err(GoalBabblingError::JointCount { want: 3, got: 2 })
     ));
+    let mut reach = Reaching::default();
     assert!(
         learner
-            .reach_corrected(&TwoJoints, &eyes, [0.0; 4], true)
+            .reach_corrected(&mut two, &[0.0; 4], &Corrections::PAPER, &mut reach)
             .is_err()
     );
     assert_eq!(learner, before);
@@ -276,10 +317,13 @@ fn blind_eyes_are_errors_not_panics() {
         fn see(&self, _: DVec3) -> Option<[f64; 4]> {
             None
         }
+        fn image_scale(&self) -> f64 {
+            1.0
+        }
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(107);
+    let mut blind = sim(&arm, Blind, ws, 107);
     assert_eq!(
-        Learner::new(params(), &arm, &Blind, &mut rng).unwrap_err(),
+        Learner::new(params(), &mut blind, ChaCha8Rng::seed_from_u64(107)).unwrap_err(),
         GoalBabblingError::HomeUnseen
     );
     // Eyes that see only the home position: no target can be drawn.
@@ -288,12 +332,15 @@ fn blind_eyes_are_errors_not_panics() {
         fn see(&self, p: DVec3) -> Option<[f64; 4]> {
             (p == self.0).then_some([0.0; 4])
         }
+        fn image_scale(&self) -> f64 {
+            1.0
+        }
     }
-    let eyes = OnlyHome(arm.p0);
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
-    let err = learner.step(&arm, &eyes, &ws, &mut rng).unwrap_err();
+    let mut world = sim(&arm, OnlyHome(arm.p0), ws, 107);
+    let mut learner = learner(params(), &mut world, 107);
+    let err = learner.step(&mut world).unwrap_err();
     assert_eq!(err, GoalBabblingError::NoVisibleTarget { draws: 1000 });
-    assert!(err.to_string().starts_with("work_space: expected"));
+    assert!(err.to_string().starts_with("the world's targets: expected"));
 }
 
 #[test]
@@ -305,13 +352,15 @@ fn unseen_outcomes_are_counted_and_not_learned() {
         fn see(&self, p: DVec3) -> Option<[f64; 4]> {
             if p.x > 0.56 { None } else { self.0.see(p) }
         }
+        fn image_scale(&self) -> f64 {
+            self.0.image_scale()
+        }
     }
     let (arm, eyes, ws) = world();
-    let eyes = Partial(eyes);
-    let mut rng = ChaCha8Rng::seed_from_u64(108);
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
+    let mut world = sim(arm, Partial(eyes), ws, 108);
+    let mut learner = learner(params(), &mut world, 108);
     let records: Vec<_> = (0..3000)
-        .map(|_| learner.step(&arm, &eyes, &ws, &mut rng).unwrap())
+        .map(|_| learner.step(&mut world).unwrap())
         .collect();
     let s = *learner.stats();
     assert!(s.unseen > 0 && s.unseen_targets > 0, "{s:?}");
@@ -333,25 +382,43 @@ fn unseen_outcomes_are_counted_and_not_learned() {
 /// reach allowed many corrections answers for every smaller number.
 #[test]
 fn iterated_corrections_continue_the_fine_move() {
-    let (arm, eyes, ws) = world();
-    let mut rng = ChaCha8Rng::seed_from_u64(103);
-    let mut learner = Learner::new(params(), &arm, &eyes, &mut rng).unwrap();
-    learner.babble(&arm, &eyes, &ws, 3000, &mut rng).unwrap();
+    let mut world = linear(103);
+    let mut learner = learner(params(), &mut world, 103);
+    learner.babble(&mut world, 3000).unwrap();
+    let (arm, eyes, ws) = (
+        world.body().clone(),
+        world.eyes().clone(),
+        *world.work_space(),
+    );
+    // The test targets, from a stream of their own (the learner and the world keep theirs).
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let (mut it, mut single, mut fewer) = (
+        Reaching::default(),
+        Reaching::default(),
+        Reaching::default(),
+    );
     let (mut one, mut three) = (Vec::new(), Vec::new());
     for _ in 0..50 {
         let x = ws.sample(&mut rng);
         let goal = eyes.see(x).unwrap();
-        let it = learner.reach_iterated(&arm, &eyes, goal, 5).unwrap();
-        let single = learner.reach_corrected(&arm, &eyes, goal, true).unwrap();
-        assert_eq!(it.postures[0], single.gross);
-        if it.kept >= 1 {
-            assert_eq!(Some(&it.postures[1]), single.fine.as_ref());
+        learner
+            .reach_corrected(&mut world, &goal, &Corrections::up_to(5), &mut it)
+            .unwrap();
+        learner
+            .reach_corrected(&mut world, &goal, &Corrections::PAPER, &mut single)
+            .unwrap();
+        assert_eq!(it.posture(0), single.posture(0));
+        if it.kept() >= 1 {
+            assert_eq!(single.steps(), 2);
+            assert_eq!(it.posture(1), single.posture(1));
         }
         for max in 0..=5 {
-            let fewer = learner.reach_iterated(&arm, &eyes, goal, max).unwrap();
-            assert_eq!(it.kept_within(max), fewer.kept, "max {max}");
+            learner
+                .reach_corrected(&mut world, &goal, &Corrections::up_to(max), &mut fewer)
+                .unwrap();
+            assert_eq!(it.kept_within(max), fewer.kept(), "max {max}");
         }
-        let miss = |k: usize| (arm.end_effector(&it.postures[it.kept_within(k)]) - x).length();
+        let miss = |k: usize| (arm.end_effector(it.posture(it.kept_within(k))) - x).length();
         one.push(miss(1));
         three.push(miss(3));
     }

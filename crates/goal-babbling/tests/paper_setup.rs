@@ -1,5 +1,6 @@
-//! Goal Babbling on the project's real setup (`world::PaperWorld`: the 5-joint arm, the two
-//! cameras, the work space), judged on the median of three development seeds.
+//! Goal Babbling on the project's real setup (`simulated_world::PaperWorld`: the 5-joint arm, the
+//! two cameras, the work space, as a `SimWorld`), judged on the median of three development
+//! seeds.
 //!
 //! The thresholds were fixed before the first run of this test and are not to be loosened: after
 //! 5000 arm movements the median over seeds of the mean reach error over 100 test targets is
@@ -7,26 +8,31 @@
 //! half the error of the untrained (constant) estimate, and the visual-feedback fine move makes
 //! it smaller still.
 
+mod support;
+
 use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld};
+use simulated_world::Eyes;
+use world::{Corrections, Reaching};
 
 const MOVEMENTS: u64 = 5000;
 const SEEDS: [u64; 3] = [200, 201, 202];
 const TEST_TARGETS: usize = 100;
 
 /// The mean reach error over `targets` as a fraction of `D`: (without, with the fine move).
-fn errors(learner: &Learner, setup: &PaperWorld, targets: &[glam::DVec3]) -> (f64, f64) {
-    let d = setup.work_space.linear_dimension();
+fn errors(learner: &Learner, world: &mut support::Paper, targets: &[glam::DVec3]) -> (f64, f64) {
+    let d = world.work_space().linear_dimension();
     let (mut plain, mut corrected) = (0.0, 0.0);
+    let mut reach = Reaching::default();
     for &p in targets {
-        let goal = setup.eyes.see(p).expect("test targets are seen");
-        let reach = learner
-            .reach_corrected(&setup.arm, &setup.eyes, goal, true)
+        let goal = world.eyes().see(p).expect("test targets are seen");
+        learner
+            .reach_corrected(world, &goal, &Corrections::PAPER, &mut reach)
             .unwrap();
-        plain += (setup.arm.end_effector(&reach.gross) - p).length() / d;
-        corrected += (setup.arm.end_effector(reach.final_posture()) - p).length() / d;
+        let arm = world.body();
+        plain += (arm.end_effector(reach.posture(0)) - p).length() / d;
+        corrected += (arm.end_effector(reach.final_posture()) - p).length() / d;
     }
     let n = targets.len() as f64;
     (plain / n, corrected / n)
@@ -39,34 +45,21 @@ fn median(mut xs: Vec<f64>) -> f64 {
 
 #[test]
 fn the_reach_error_falls_below_five_percent_of_d() {
-    let setup = PaperWorld::new();
     let (mut before, mut after, mut after_fine) = (Vec::new(), Vec::new(), Vec::new());
     for seed in SEEDS {
-        let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);
-        let targets: Vec<_> = (0..TEST_TARGETS)
-            .map(|_| setup.work_space.sample(&mut test_rng))
-            .collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut world = support::paper_world(seed);
+        let targets = support::test_targets(world.work_space(), seed, TEST_TARGETS);
         let mut learner = Learner::new(
             GoalBabblingParams::five_joint_default(),
-            &setup.arm,
-            &setup.eyes,
-            &mut rng,
+            &mut world,
+            ChaCha8Rng::seed_from_u64(seed),
         )
         .unwrap();
-        before.push(errors(&learner, &setup, &targets).0);
-        learner
-            .babble(
-                &setup.arm,
-                &setup.eyes,
-                &setup.work_space,
-                MOVEMENTS,
-                &mut rng,
-            )
-            .unwrap();
+        before.push(errors(&learner, &mut world, &targets).0);
+        learner.babble(&mut world, MOVEMENTS).unwrap();
         assert_eq!(learner.stats().movements, MOVEMENTS);
         assert!(learner.map().is_finite());
-        let (plain, fine) = errors(&learner, &setup, &targets);
+        let (plain, fine) = errors(&learner, &mut world, &targets);
         after.push(plain);
         after_fine.push(fine);
     }

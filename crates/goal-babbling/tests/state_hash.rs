@@ -5,12 +5,19 @@
 //!
 //! The hashes were recorded once from the plain implementation (one pass over every prototype
 //! per query, weights recomputed for every call) and are not to be re-recorded to make a change
-//! pass: a change that is meant to alter results is a new parameter, off by default.
+//! pass: a change that is meant to alter results is a new parameter, off by default. They were
+//! re-recorded once, when the training targets moved from the learner's stream into the world's
+//! own (ChaCha8 of the seed, stream 1) and in the same change the fine move became `theta +
+//! (J dx)` rather than `J dx` added to `theta` term by term (the old learner with both changes
+//! gives these hashes to the bit); the rule otherwise stands.
+
+mod support;
 
 use goal_babbling::{GoalBabblingParams, Learner, PrototypeSite, StepRecord};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use world::{Eyes, PaperWorld};
+use simulated_world::Eyes;
+use world::{Corrections, Reaching};
 
 /// FNV-1a over 64-bit words.
 struct Hash(u64);
@@ -86,7 +93,8 @@ impl Hash {
 }
 
 /// Runs `movements` steps from `seed` with `params` on `arm` (the paper's cameras and work
-/// space), reaching for 100 test targets, with and without the fine move, every `check_every`
+/// space; the learner's stream ChaCha8 of `seed`, the world's training targets from its target
+/// stream), reaching for 100 test targets, with and without the fine move, every `check_every`
 /// movements; the hash of everything, and the final prototype count.
 fn run(
     params: GoalBabblingParams,
@@ -95,32 +103,35 @@ fn run(
     movements: u64,
     check_every: u64,
 ) -> (u64, usize) {
-    let setup = PaperWorld::new();
-    let mut test_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7e57);
-    let goals: Vec<[f64; 4]> = (0..100)
-        .filter_map(|_| setup.eyes.see(setup.work_space.sample(&mut test_rng)))
+    let mut world = support::world_of(arm.clone(), seed);
+    let goals: Vec<[f64; 4]> = support::test_targets(world.work_space(), seed, 100)
+        .into_iter()
+        .filter_map(|x| world.eyes().see(x))
         .collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut learner = Learner::new(params, arm, &setup.eyes, &mut rng).unwrap();
+    let mut learner = Learner::new(params, &mut world, ChaCha8Rng::seed_from_u64(seed)).unwrap();
+    // The gross move alone, and the paper's reach: one fine move if the gross move was seen.
+    let gross_only = Corrections {
+        max: 0,
+        ..Corrections::PAPER
+    };
+    let mut r = Reaching::default();
     let mut h = Hash::new();
     for m in 0..=movements {
         if m % check_every == 0 {
-            for &goal in &goals {
-                for correct in [false, true] {
-                    let r = learner
-                        .reach_corrected(arm, &setup.eyes, goal, correct)
+            for goal in &goals {
+                for corrections in [&gross_only, &Corrections::PAPER] {
+                    learner
+                        .reach_corrected(&mut world, goal, corrections, &mut r)
                         .unwrap();
-                    h.floats(&r.gross);
-                    h.maybe(r.gross_seen.as_ref().map(|s| &s[..]));
-                    h.maybe(r.fine.as_deref());
-                    h.word(u64::from(r.movements));
+                    h.floats(r.posture(0));
+                    h.maybe(r.seen(0).as_ref().map(|s| &s[..]));
+                    h.maybe((r.steps() > 1).then(|| r.posture(1)));
+                    h.word(r.steps() as u64);
                 }
             }
         }
         if m < movements {
-            let r = learner
-                .step(arm, &setup.eyes, &setup.work_space, &mut rng)
-                .unwrap();
+            let r = learner.step(&mut world).unwrap();
             h.record(&r);
         }
     }
@@ -156,7 +167,7 @@ fn the_paper_setup_seed_100_is_unchanged() {
     let (hash, prototypes) = run(exact(), &arm, 100, 5000, 1000);
     assert_eq!(
         (hash, prototypes),
-        (0x792a_af9c_d6f5_84a7, 218),
+        (0x6f6b_b5a1_df8f_6c48, 262),
         "hash {hash:#018x}"
     );
 }
@@ -167,7 +178,7 @@ fn the_seven_joint_arm_is_unchanged() {
     let (hash, prototypes) = run(params, &arm, 101, 3000, 1500);
     assert_eq!(
         (hash, prototypes),
-        (0xc3cf_44c6_c771_e3fd, 209),
+        (0xcc3c_1763_8e29_777a, 213),
         "hash {hash:#018x}"
     );
 }
@@ -181,7 +192,7 @@ fn goal_sites_and_a_full_map_are_unchanged() {
     let (hash, prototypes) = run(params, &arm, 102, 1500, 500);
     assert_eq!(
         (hash, prototypes),
-        (0x4df3_ec69_040c_747a, 40),
+        (0xf3e4_39cd_b856_bfcd, 40),
         "hash {hash:#018x}"
     );
 }
@@ -195,7 +206,7 @@ fn the_weight_cutoff_is_unchanged() {
     let (hash, prototypes) = run(params, &arm, 100, 5000, 1000);
     assert_eq!(
         (hash, prototypes),
-        (0x6bf4_44e1_5073_a3e4, 218),
+        (0xd701_b6a7_8a72_043b, 262),
         "hash {hash:#018x}"
     );
 }
