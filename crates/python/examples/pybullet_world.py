@@ -20,6 +20,7 @@ import argparse
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from importlib import metadata
 
 import numpy as np
 import pybullet as p
@@ -88,7 +89,9 @@ class PyBulletWorld:
     Attributes: `joint_limits` (6, 2) radians; `image_scale` the cameras' focal length in px;
     `home` (6,) a posture whose marker sits at the work space's centre; `work_space` the (lo, hi)
     corners of the target box, metres; `width`, `height`; `last_views` the two cameras' `View` of
-    the last frame; `client`, `robot`, `effector_body`, `target_body` PyBullet's ids.
+    the last frame; `client`, `robot`, `effector_body`, `target_body` PyBullet's ids. For
+    measuring only: `project` (the exact images of a point), `forward` (the marker's position at
+    a posture), `render` (the images and segmentation masks), `without_arm`.
 
     `seed` seeds the training targets only; the held-out targets depend on their index alone.
     The same seed and the same calls give the same targets and the same images.
@@ -185,10 +188,10 @@ class PyBulletWorld:
         image (x_left, y_left, x_right, y_right), px, or None when a camera does not see it.
 
         Its own render of both cameras, with the effector marker hidden and the arm out of the
-        scene: a target's image depends on the target alone. With the arm left where the last
-        move put it, it hid 14% of random targets, so which held-out targets a learner could
-        be scored on would depend on its own history. A held-out target's image is rendered
-        once and remembered: it cannot change."""
+        scene: a target's image depends on the target alone. Left where the last move put the
+        marker, somewhere in the box, the arm would hide about 14% of random targets, so which
+        held-out targets a learner could be scored on would depend on its own history. A
+        held-out target's image is rendered once and remembered: it cannot change."""
         lo, hi = self.work_space
         if held_out is None:
             key, rng = None, self._training
@@ -262,7 +265,8 @@ class PyBulletWorld:
             p.resetBasePositionAndOrientation(self.robot, *self._base, physicsClientId=self.client)
 
     def render(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The scene as it stands (the arm, and the marker or target of the last call), per
+        """The scene as it stands: the arm where the last move left it (after target() too,
+        whose own frames leave it out) and the marker or the target of the last call; per
         camera: (RGB (h, w, 3) uint8, segmentation (h, w) int32 body ids, -1 for background)."""
         return [self._render(cam, segmentation=True) for cam in self._cameras]
 
@@ -419,8 +423,8 @@ def rank3_pinv(jac: np.ndarray) -> np.ndarray:
 
 
 def servo(world: PyBulletWorld, held_out: int, iterations: int,
-          delta: float = 0.05, max_step: float = 0.5) -> list[float]:
-    """Visual servoing from `home` toward held-out target `held_out`, through the world's images
+          delta: float = 0.05, max_step: float = 0.5, start: np.ndarray | None = None) -> list[float]:
+    """Visual servoing from `start` (default `home`) toward held-out target `held_out`, through the world's images
     only: each iteration estimates the image Jacobian by moving each joint by `delta` rad (the
     other way at its upper limit; a zero column where that move loses the marker), then takes the least-squares step toward the target's image
     (at most `max_step` rad on any joint). Returns the true 3-D error, m, after each iteration
@@ -429,7 +433,7 @@ def servo(world: PyBulletWorld, held_out: int, iterations: int,
     if goal is None:
         return [np.nan] * iterations
     lo, hi = world.joint_limits[:, 0], world.joint_limits[:, 1]
-    q = world.home.copy()
+    q = (world.home if start is None else np.asarray(start, float)).copy()
     u = world.move(q)
     errors = []
     for _ in range(iterations):
@@ -468,7 +472,7 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=5, help="visual-servo iterations per target")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    print(f"PyBullet {p.getAPIVersion()}, TinyRenderer, on {cpu_name()}")
+    print(f"PyBullet {metadata.version('pybullet')}, TinyRenderer, on {cpu_name()}")
     for width, height in [(320, 240), (640, 480)]:
         with PyBulletWorld(args.seed, width, height) as world:
             postures = postures_in_box(world, args.postures, np.random.default_rng(args.seed))

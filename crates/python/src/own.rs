@@ -462,7 +462,8 @@ impl PyLearner {
     /// (`world.target()`), the gross and the fine move (`world.move(...)`, and a probe while
     /// the recipe asks for one), then eqs. (3)-(6). The learning curve grows by a row a trial
     /// (`learning_curve`). Every `every` trials and after the last it calls `progress(done,
-    /// total)`; Ctrl-C is checked after every trial. A world that raises, or answers what is
+    /// total)` (the learner itself is busy then: read it after `train` returns); Ctrl-C is
+    /// checked after every trial. A world that raises, or answers what is
     /// not 4 finite numbers or None, raises WorldFailed naming the call and the trial (its
     /// `__cause__` the world's exception); the map keeps every trial learnt before it.
     #[pyo3(signature = (world, trials, progress = None, every = 100))]
@@ -627,7 +628,8 @@ impl PyLearner {
     /// help: per k = 0 .. corrections (column k; 0 the gross move) the median, 90th percentile
     /// and worst error in the images ("image_median", "image_p90", "image_worst", image units)
     /// and, with `world.truth()`, in metres ("median_m", "p90_m", "worst_m", NaN without),
-    /// "within_1mm", and "unseen" (targets the cameras did not see).
+    /// "within_1mm", "unseen" (targets the cameras did not see) and "lost" (targets whose end
+    /// effector the cameras did not see after the gross move: no correction was made).
     #[pyo3(signature = (world, targets = 100, corrections = 3))]
     fn test<'py>(
         &self,
@@ -653,6 +655,7 @@ impl PyLearner {
             col(&|k| c.by_k[k].within_1mm).into_pyarray(py),
         )?;
         d.set_item("unseen", c.unseen)?;
+        d.set_item("lost", c.lost)?;
         d.set_item("trial", trial)?;
         Ok(d)
     }

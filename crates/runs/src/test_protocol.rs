@@ -124,6 +124,9 @@ pub struct Checkpoint {
     pub image: Vec<ImageErrors>,
     /// Targets the cameras did not see (not reached, not in the errors).
     pub unseen: usize,
+    /// Targets seen whose end effector the cameras lost after the gross move (no correction
+    /// could be made; in the errors where the gross move left the arm).
+    pub lost: usize,
 }
 
 impl Checkpoint {
@@ -179,13 +182,14 @@ pub fn test<L: Learner, W: World + GroundTruth>(
             .collect()
     };
     let (mut errors, mut image) = (table(), table());
-    let mut unseen = 0;
+    let (mut unseen, mut lost) = (0, 0);
     for i in 0..targets {
         let Some(u) = world::observe_target(&mut world, Target::HeldOut(i), trial)? else {
             unseen += 1;
             continue;
         };
         learner.reach_in(&mut world, u, &policy, &mut out)?;
+        lost += usize::from(out.seen(0).is_none());
         let x = world.target_position();
         let moves = world.moves();
         for k in 0..=corrections {
@@ -204,6 +208,7 @@ pub fn test<L: Learner, W: World + GroundTruth>(
     }
     let mut c = checkpoint(trial, &errors, unseen);
     c.image = image.iter().map(|e| ImageErrors::of(e)).collect();
+    c.lost = lost;
     Ok(c)
 }
 
@@ -218,6 +223,7 @@ pub fn checkpoint(trial: u64, errors: &[Vec<f64>], unseen: usize) -> Checkpoint 
             .collect(),
         image: Vec::new(),
         unseen,
+        lost: 0,
     }
 }
 
