@@ -297,7 +297,7 @@ fn test(
     let mut out = Reaching::default();
     // errors[k][i]: target i after k corrections, fraction of D.
     let mut errors: Vec<Vec<f64>> = (0..=K).map(|_| Vec::with_capacity(targets.len())).collect();
-    let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0)));
+    let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0), 0));
     for &x in targets {
         let Some(u) = setup.eyes.see(x) else {
             continue;
@@ -376,7 +376,7 @@ fn main() {
         let mut window: Vec<[f64; 4]> = Vec::new();
         let mut errors = Vec::with_capacity(last as usize);
         let mut rec = TrialRecord::default();
-        let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0)));
+        let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0), seed));
         let mut next = 0;
         for t in 0..last {
             let target = setup.config.work_space.sample(&mut stream);

@@ -277,7 +277,7 @@ pub fn run_seed(
             at: variant.test_at.clone(),
             ..Plan::default_for(trials)
         };
-        Tester::new(setup, plan)
+        Tester::new(setup, plan, seed)
     });
     let run = training::train_observed(
         setup,

@@ -266,8 +266,8 @@ pub fn verdict(
     run: &training::Run,
     test: Option<&TestCurve>,
 ) -> Option<visuomotor::Verdict> {
-    let level = crate::measure::LEVEL;
     let d = setup.config.work_space.linear_dimension();
+    let mut level = crate::measure::LEVEL;
     let (error, measured_as) = match test.and_then(TestCurve::last) {
         Some(c) => (
             c.at(1).median_m / d,
@@ -284,6 +284,11 @@ pub fn verdict(
     if !error.is_finite() {
         return None;
     }
+    // Cameras with pixels cannot do better than their limit: a map within 1.5 x of what the
+    // true-Jacobian servo gets from them (one step) has learnt what they allow.
+    if let Some(limit) = test.and_then(|t| t.limits.last()) {
+        level = level.max(NOISE_MARGIN * limit.at(1).median_m / d);
+    }
     let converged = error <= level;
     Some(visuomotor::Verdict {
         converged,
@@ -293,6 +298,10 @@ pub fn verdict(
         measured_as: Some(measured_as),
     })
 }
+
+/// How far above the cameras' limit (after one step) a map of cameras with pixels still counts
+/// as converged.
+pub const NOISE_MARGIN: f64 = 1.5;
 
 /// What the last diagnosis of a run that did not converge points at, in words. The map's order
 /// is reported, not judged: the topographic error is 0.23-0.34 on converging and failing seeds

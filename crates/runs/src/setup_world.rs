@@ -16,14 +16,16 @@ pub type Sim<R> = SimWorld<Arm, StereoPair, R>;
 
 impl Setup {
     /// The world as it is when trial `t` runs (the arm and cameras of [`Setup::arm_at`] and
-    /// [`Setup::eyes_at`]), its training targets drawn from `training`.
-    pub fn world_at<R: Rng>(&self, t: u64, training: R) -> Sim<R> {
+    /// [`Setup::eyes_at`]), its training targets drawn from `training`, the noise of cameras
+    /// with retinas of pixels keyed by `seed` (the run's).
+    pub fn world_at<R: Rng>(&self, t: u64, training: R, seed: u64) -> Sim<R> {
         SimWorld::new(
             self.arm_at(t),
             self.eyes_at(t),
             self.config.work_space,
             training,
         )
+        .with_noise_seed(seed)
     }
 }
 
@@ -37,11 +39,12 @@ pub struct SetupWorld<'s, R> {
 }
 
 impl<'s, R: Rng> SetupWorld<'s, R> {
-    /// The world before trial 0, its training targets drawn from `training`.
-    pub fn new(setup: &'s Setup, training: R) -> Self {
+    /// The world before trial 0 of the run of `seed`, its training targets drawn from
+    /// `training`.
+    pub fn new(setup: &'s Setup, training: R, seed: u64) -> Self {
         Self {
             setup,
-            sim: setup.world_at(0, training),
+            sim: setup.world_at(0, training, seed),
             next: 0,
         }
     }

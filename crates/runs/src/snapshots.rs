@@ -149,10 +149,10 @@ pub fn viewer_targets(setup: &Setup) -> Vec<DVec3> {
     ]
 }
 
-/// The snapshot of `net` after `trial` trials.
-pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3]) -> Snapshot {
+/// The snapshot of `net` after `trial` trials of the run of `seed`.
+pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3], seed: u64) -> Snapshot {
     let d = setup.config.work_space.linear_dimension();
-    let mut world = Traced::new(setup.world_at(trial, ChaCha8Rng::seed_from_u64(0)));
+    let mut world = Traced::new(setup.world_at(trial, ChaCha8Rng::seed_from_u64(0), seed));
     let mut out = Reaching::default();
     let reaches = targets
         .iter()
@@ -187,17 +187,20 @@ pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3]) -> Snap
 /// [`training::train_observed`]'s observer), then [`Recorder::finish`] with the run.
 pub struct Recorder<'s> {
     setup: &'s Setup,
+    seed: u64,
     at: Vec<u64>,
     targets: Vec<DVec3>,
     taken: Vec<Snapshot>,
 }
 
 impl<'s> Recorder<'s> {
-    /// A recorder of the snapshots after the trials `at` (as [`validate`] returns them).
-    pub fn new(setup: &'s Setup, at: Vec<u64>) -> Self {
+    /// A recorder of the snapshots of the run of `seed` after the trials `at` (as [`validate`]
+    /// returns them).
+    pub fn new(setup: &'s Setup, at: Vec<u64>, seed: u64) -> Self {
         Recorder {
             targets: viewer_targets(setup),
             setup,
+            seed,
             at,
             taken: Vec::new(),
         }
@@ -208,14 +211,14 @@ impl<'s> Recorder<'s> {
         let done = step.t + 1;
         if self.at.binary_search(&done).is_ok() {
             self.taken
-                .push(take(self.setup, step.net, done, &self.targets));
+                .push(take(self.setup, step.net, done, &self.targets, self.seed));
         }
     }
 
     /// The file, with the initial map's snapshot (trial 0) if asked for.
     pub fn finish(mut self, run: &Run) -> SnapshotFile {
         if self.at.first() == Some(&0) {
-            let initial = take(self.setup, &run.initial, 0, &self.targets);
+            let initial = take(self.setup, &run.initial, 0, &self.targets, self.seed);
             self.taken.insert(0, initial);
         }
         SnapshotFile {
@@ -239,7 +242,7 @@ pub fn train(
     at: Vec<u64>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Run, SnapshotFile), visuomotor::VisuomotorError> {
-    let mut recorder = Recorder::new(setup, at);
+    let mut recorder = Recorder::new(setup, at, seed);
     let run = training::train_observed(setup, params, seed, trials, progress, |step, _, _| {
         recorder.observe(step)
     })?;

@@ -13,15 +13,17 @@
 
 use glam::DVec3;
 use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use simulated_world::{WorkSpace, held_out_targets};
+use simulated_world::{SimWorld, WorkSpace, held_out_targets};
 use visuomotor::Network;
 use world::{Corrections, GroundTruth, Learner, Reaching, Target, World, WorldError};
 
 use crate::config::Setup;
+use crate::setup_world::Sim;
 use crate::stats::quantile;
 use crate::traced::Traced;
-use crate::training::{Run, Step};
+use crate::training::{Run, Step, infallible};
 
 /// Held-out targets per checkpoint.
 pub const TARGETS: usize = 500;
@@ -232,6 +234,9 @@ pub fn checkpoint(trial: u64, errors: &[Vec<f64>], unseen: usize) -> Checkpoint 
 pub struct TestCurve {
     /// The checkpoints.
     pub checkpoints: Vec<Checkpoint>,
+    /// The cameras' limit at the same checkpoints ([`limit`]), for cameras with retinas of
+    /// pixels (empty for ideal ones).
+    pub limits: Vec<Checkpoint>,
 }
 
 impl TestCurve {
@@ -282,16 +287,20 @@ impl Plan {
 pub struct Tester<'s> {
     setup: &'s Setup,
     plan: Plan,
+    seed: u64,
     taken: Vec<Checkpoint>,
+    limits: Vec<Checkpoint>,
 }
 
 impl<'s> Tester<'s> {
-    /// A tester of a run of `setup` by `plan`.
-    pub fn new(setup: &'s Setup, plan: Plan) -> Self {
+    /// A tester of the run of `seed` of `setup` by `plan`.
+    pub fn new(setup: &'s Setup, plan: Plan, seed: u64) -> Self {
         Tester {
             setup,
             plan,
+            seed,
             taken: Vec::new(),
+            limits: Vec::new(),
         }
     }
 
@@ -301,6 +310,9 @@ impl<'s> Tester<'s> {
         if self.plan.at.binary_search(&done).is_ok() {
             let c = self.test_at(step.net, step.t, done);
             self.taken.push(c);
+            if let Some(l) = self.limit_at(step.net, step.t, done) {
+                self.limits.push(l);
+            }
         }
     }
 
@@ -309,21 +321,132 @@ impl<'s> Tester<'s> {
         if self.plan.at.first() == Some(&0) {
             let c = self.test_at(&run.initial, 0, 0);
             self.taken.insert(0, c);
+            if let Some(l) = self.limit_at(&run.initial, 0, 0) {
+                self.limits.insert(0, l);
+            }
         }
         TestCurve {
             checkpoints: self.taken,
+            limits: self.limits,
         }
+    }
+
+    /// The world of a test at trial `t`: it shows held-out targets only, so its training stream
+    /// is never drawn.
+    fn world(&self, t: u64) -> Sim<ChaCha8Rng> {
+        self.setup
+            .world_at(t, ChaCha8Rng::seed_from_u64(0), self.seed)
     }
 
     /// The test of `net` in the world of trial `t`, as checkpoint `trial`.
     fn test_at(&self, net: &Network, t: u64, trial: u64) -> Checkpoint {
-        // The world of a test shows held-out targets only: its training stream is never drawn.
-        let mut world = self
-            .setup
-            .world_at(t, rand_chacha::ChaCha8Rng::seed_from_u64(0));
         let (targets, k) = (self.plan.targets, self.plan.corrections);
-        infallible_world(test_map(net, &mut world, targets, k, trial))
+        infallible_world(test_map(net, &mut self.world(t), targets, k, trial))
     }
+
+    /// The cameras' limit from `net`'s gross postures in the world of trial `t`, when the
+    /// cameras have retinas of pixels.
+    fn limit_at(&self, net: &Network, t: u64, trial: u64) -> Option<Checkpoint> {
+        self.setup.eyes.retina?;
+        let (targets, k) = (self.plan.targets, self.plan.corrections);
+        Some(limit(net, &mut self.world(t), targets, k, trial))
+    }
+}
+
+/// The cameras' limit on the first `targets` held-out targets: what a model-based controller
+/// gets from these cameras. A visual servo with the true Jacobian of the image map (central
+/// differences of the exact projection of the end effector, `J = d v / d theta`, 4 x n) from the
+/// map's own gross posture for each target, `theta_k = theta_{k-1} + J^+ (u - v_{k-1})` with
+/// `J^+` the pseudo-inverse of `J`'s three largest singular values (two images of a point have
+/// three degrees of freedom), each step clamped into the limits, `corrections` plain steps
+/// (none undone); the images `u` and `v` are the world's own (pixels, noise: the streams the
+/// map's test reaches draw, step for step). Errors in metres (truth); the checkpoint of `trial`.
+pub fn limit<B, E, R>(
+    net: &Network,
+    world: &mut SimWorld<B, E, R>,
+    targets: usize,
+    corrections: usize,
+    trial: u64,
+) -> Checkpoint
+where
+    B: simulated_world::Body,
+    E: simulated_world::Eyes,
+    R: rand::Rng,
+{
+    let mut errors: Vec<Vec<f64>> = (0..=corrections)
+        .map(|_| Vec::with_capacity(targets))
+        .collect();
+    let (mut unseen, mut lost) = (0, 0);
+    let limits = world.joint_limits().map(<[_]>::to_vec);
+    for i in 0..targets {
+        let Some(u) = infallible(world.target(Target::HeldOut(i))) else {
+            unseen += 1;
+            continue;
+        };
+        let x = world.target_position().expect("a target shown");
+        let mut theta = net.theta(net.winner(&net.as_seen(&u))).to_vec();
+        world::clamp_into(&mut theta, limits.as_deref());
+        let mut v = infallible(world.move_to(&theta));
+        lost += usize::from(v.is_none());
+        let error = |w: &SimWorld<B, E, R>| (w.effector_position().expect("moved") - x).length();
+        errors[0].push(error(world));
+        for e in errors.iter_mut().skip(1) {
+            if let Some(seen) = v {
+                let step = servo_step(world.body(), world.eyes(), &theta, &u, &seen);
+                for (t, d) in theta.iter_mut().zip(step) {
+                    *t += d;
+                }
+                world::clamp_into(&mut theta, limits.as_deref());
+                v = infallible(world.move_to(&theta));
+            }
+            e.push(error(world));
+        }
+    }
+    let mut c = checkpoint(trial, &errors, unseen);
+    c.lost = lost;
+    c
+}
+
+/// One step of the true-Jacobian servo at `theta`: `J^+ (u - v)`, `J` by central differences of
+/// the exact projection (a zero column where the eyes do not see both sides), `J^+` of its
+/// three largest singular values.
+fn servo_step<B: simulated_world::Body, E: simulated_world::Eyes>(
+    body: &B,
+    eyes: &E,
+    theta: &[f64],
+    u: &[f64; 4],
+    v: &[f64; 4],
+) -> Vec<f64> {
+    const H: f64 = 1e-6;
+    let n = theta.len();
+    let mut j = nalgebra::DMatrix::<f64>::zeros(4, n);
+    let mut q = theta.to_vec();
+    for c in 0..n {
+        q[c] = theta[c] + H;
+        let plus = eyes.see(body.end_effector(&q));
+        q[c] = theta[c] - H;
+        let minus = eyes.see(body.end_effector(&q));
+        q[c] = theta[c];
+        if let (Some(p), Some(m)) = (plus, minus) {
+            for r in 0..4 {
+                j[(r, c)] = (p[r] - m[r]) / (2.0 * H);
+            }
+        }
+    }
+    let svd = j.svd(true, true);
+    let (left, right) = (svd.u.expect("asked for"), svd.v_t.expect("asked for"));
+    let e =
+        nalgebra::DVector::from_column_slice(&[u[0] - v[0], u[1] - v[1], u[2] - v[2], u[3] - v[3]]);
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let mut step = nalgebra::DVector::<f64>::zeros(n);
+    for &k in order.iter().take(3) {
+        let s = svd.singular_values[k];
+        if s > 1e-12 {
+            step += right.row(k).transpose() * (left.column(k).dot(&e) / s);
+        }
+    }
+    step.iter().copied().collect()
 }
 
 /// The answer of the simulated world, which never fails and whose cameras see only finite
@@ -333,10 +456,17 @@ pub fn infallible_world<T>(r: Result<T, WorldError>) -> T {
 }
 
 /// `test_error.csv`: one row per checkpoint and `k`; errors in millimetres and in % of `d`
-/// (the work space's linear dimension, metres).
+/// (the work space's linear dimension, metres). Cameras with pixels add the cameras' limit
+/// ([`limit`]) and the targets lost behind the arm: `limit_median_mm`, `limit_p90_mm`, `lost`.
 pub fn write_csv(w: impl std::io::Write, curve: &TestCurve, d: f64) -> std::io::Result<()> {
     let mut csv = csv::Writer::from_writer(w);
-    csv.write_record([
+    let limits = !curve.limits.is_empty();
+    let extra: &[&str] = if limits {
+        &["limit_median_mm", "limit_p90_mm", "lost"]
+    } else {
+        &[]
+    };
+    let header = [
         "trial",
         "corrections",
         "median_mm",
@@ -349,8 +479,9 @@ pub fn write_csv(w: impl std::io::Write, curve: &TestCurve, d: f64) -> std::io::
         "worse_than_gross",
         "worse_than_one",
         "unseen",
-    ])?;
-    for c in &curve.checkpoints {
+    ];
+    csv.write_record(header.iter().chain(extra))?;
+    for (i, c) in curve.checkpoints.iter().enumerate() {
         for (k, e) in c.by_k.iter().enumerate() {
             let mut row = vec![c.trial.to_string(), k.to_string()];
             row.extend([e.median_m, e.p90_m, e.worst_m].map(|m| (1000.0 * m).to_string()));
@@ -359,6 +490,11 @@ pub fn write_csv(w: impl std::io::Write, curve: &TestCurve, d: f64) -> std::io::
             row.push(e.worse_than_gross.to_string());
             row.push(e.worse_than_one.to_string());
             row.push(c.unseen.to_string());
+            if let Some(l) = limits.then(|| &curve.limits[i]) {
+                let le = l.at(k);
+                row.extend([le.median_m, le.p90_m].map(|m| (1000.0 * m).to_string()));
+                row.push(c.lost.to_string());
+            }
             csv.write_record(&row)?;
         }
     }

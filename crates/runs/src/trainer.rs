@@ -59,8 +59,11 @@ pub fn train<B>(
 ) -> Result<ControlFlow<B, Trained>, Error> {
     let every = every.max(1);
     let mut tracer = keep.diagnostics.then(|| Tracer::new(setup, seed, trials));
-    let mut recorder = keep.snapshots.clone().map(|at| Recorder::new(setup, at));
-    let mut tester = keep.test.clone().map(|plan| Tester::new(setup, plan));
+    let mut recorder = keep
+        .snapshots
+        .clone()
+        .map(|at| Recorder::new(setup, at, seed));
+    let mut tester = keep.test.clone().map(|plan| Tester::new(setup, plan, seed));
     let params = setup.config.learning.clone();
     let flow = training::train_with(setup, params, seed, trials, |step, errors, gross| {
         if let Some(t) = &mut tracer {

@@ -96,17 +96,18 @@ pub struct Step<'a> {
     pub target_seen: bool,
 }
 
-/// Runs `trials` trials of `net` in `setup`'s world, drawing targets from `targets`, and calls
-/// `each` after every trial. The world changes as the config says (the tool picked up at its
+/// Runs `trials` trials of `net` in `setup`'s world, drawing targets from `targets` (the noise of
+/// cameras with retinas of pixels keyed by the run's `seed`), and calls `each` after every
+/// trial. The world changes as the config says (the tool picked up at its
 /// trial, the drift over its trials); a frozen drift run only reaches from the drift's start on.
 pub fn drive(
     setup: &Setup,
     net: &mut Network,
-    targets: &mut ChaCha8Rng,
+    (targets, seed): (&mut ChaCha8Rng, u64),
     trials: u64,
     mut each: impl FnMut(Step<'_>),
 ) {
-    let flow = drive_while(setup, net, targets, trials, |step| {
+    let flow = drive_while(setup, net, (targets, seed), trials, |step| {
         each(step);
         ControlFlow::<Infallible>::Continue(())
     });
@@ -120,12 +121,12 @@ pub fn drive(
 pub fn drive_while<B>(
     setup: &Setup,
     net: &mut Network,
-    targets: &mut ChaCha8Rng,
+    (targets, seed): (&mut ChaCha8Rng, u64),
     trials: u64,
     mut each: impl FnMut(Step<'_>) -> ControlFlow<B>,
 ) -> ControlFlow<B> {
     let d = setup.config.work_space.linear_dimension();
-    let mut world = Traced::new(SetupWorld::new(setup, targets));
+    let mut world = Traced::new(SetupWorld::new(setup, targets, seed));
     let mut rec = TrialRecord::default();
     let mut out = Reaching::default();
     for t in 0..trials {
@@ -264,7 +265,7 @@ pub fn train_with<B>(
     let mut net = initial.clone();
     let mut errors = Vec::with_capacity(trials as usize);
     let mut errors_gross = Vec::with_capacity(trials as usize);
-    let flow = drive_while(setup, &mut net, &mut target_rng, trials, |step| {
+    let flow = drive_while(setup, &mut net, (&mut target_rng, seed), trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
         each(&step, &errors, &errors_gross)

@@ -47,6 +47,11 @@ pub trait Body {
     fn joint_limits(&self) -> Option<&[[f64; 2]]> {
         None
     }
+    /// The body's links at `theta` as a polyline, base to end effector (for eyes that model
+    /// a marker the links can hide); none by default.
+    fn links(&self, _theta: &[f64]) -> Vec<DVec3> {
+        Vec::new()
+    }
 }
 
 /// A simulated pair of eyes: a 3-D point in, the 4-D retinal image `(u1, v1, u2, v2)` out.
@@ -56,6 +61,22 @@ pub trait Eyes {
     fn see(&self, point: DVec3) -> Option<Image>;
     /// The image units per unit tangent of the view angle ([`world::World::image_scale`]).
     fn image_scale(&self) -> f64;
+    /// Whether the eyes are ideal: an image is the point's exact projection, never hidden.
+    /// Eyes that are not ([`Eyes::observe`], [`Eyes::hidden`]) get a noise stream from the
+    /// world.
+    fn is_ideal(&self) -> bool {
+        true
+    }
+    /// What the eyes make of the exact image `u` (pixels, noise), drawing from `rng`; `u`
+    /// itself by default.
+    fn observe(&self, u: Image, _rng: &mut dyn rand::Rng) -> Image {
+        u
+    }
+    /// Whether the links `chain` hide the end effector at `point` from either eye; never by
+    /// default.
+    fn hidden(&self, _point: DVec3, _chain: &[DVec3]) -> bool {
+        false
+    }
 }
 
 impl Body for kinematics::Arm {
@@ -68,6 +89,9 @@ impl Body for kinematics::Arm {
     fn joint_limits(&self) -> Option<&[[f64; 2]]> {
         kinematics::Arm::joint_limits(self)
     }
+    fn links(&self, theta: &[f64]) -> Vec<DVec3> {
+        self.joint_positions(theta)
+    }
 }
 
 impl Eyes for stereo_vision::StereoPair {
@@ -78,6 +102,15 @@ impl Eyes for stereo_vision::StereoPair {
     /// times the tangents of the view angles).
     fn image_scale(&self) -> f64 {
         0.5 * (self.left.focal_length() + self.right.focal_length())
+    }
+    fn is_ideal(&self) -> bool {
+        self.retina.is_none()
+    }
+    fn observe(&self, u: Image, rng: &mut dyn rand::Rng) -> Image {
+        stereo_vision::StereoPair::observe(self, u, rng)
+    }
+    fn hidden(&self, point: DVec3, chain: &[DVec3]) -> bool {
+        stereo_vision::StereoPair::hidden(self, point, chain)
     }
 }
 
@@ -91,6 +124,9 @@ impl<T: Body + ?Sized> Body for &T {
     fn joint_limits(&self) -> Option<&[[f64; 2]]> {
         (**self).joint_limits()
     }
+    fn links(&self, theta: &[f64]) -> Vec<DVec3> {
+        (**self).links(theta)
+    }
 }
 
 impl<T: Eyes + ?Sized> Eyes for &T {
@@ -99,5 +135,14 @@ impl<T: Eyes + ?Sized> Eyes for &T {
     }
     fn image_scale(&self) -> f64 {
         (**self).image_scale()
+    }
+    fn is_ideal(&self) -> bool {
+        (**self).is_ideal()
+    }
+    fn observe(&self, u: Image, rng: &mut dyn rand::Rng) -> Image {
+        (**self).observe(u, rng)
+    }
+    fn hidden(&self, point: DVec3, chain: &[DVec3]) -> bool {
+        (**self).hidden(point, chain)
     }
 }

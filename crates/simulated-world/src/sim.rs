@@ -40,6 +40,13 @@ pub struct UnseenBox {
 /// space from a random stream `R` (a seeded ChaCha8, or a borrowed one), held-out targets from the fixed stream of
 /// [`held_out_targets`], and the true positions of the last target and the end effector
 /// ([`GroundTruth`]). It never fails.
+///
+/// Eyes that are not ideal ([`Eyes::is_ideal`]: pixels, noise, a marker the arm hides) draw
+/// their noise from streams keyed by the world's noise seed ([`SimWorld::with_noise_seed`]) and
+/// the target: the `t`-th training target's stream `t`, held-out target `i`'s stream `2^62 +
+/// i`, each drawn in order from the target's image through every move until the next target.
+/// So a target and the moves that reach for it see the same noise whatever was shown before,
+/// and a test of held-out targets touches no training noise.
 #[derive(Clone, Debug)]
 pub struct SimWorld<B, E, R = ChaCha8Rng> {
     body: B,
@@ -49,7 +56,15 @@ pub struct SimWorld<B, E, R = ChaCha8Rng> {
     held_out: HeldOut,
     target: Option<DVec3>,
     effector: Option<DVec3>,
+    /// Training targets shown so far.
+    shown: u64,
+    noise_seed: u64,
+    /// The noise stream of the target shown last (eyes that are not ideal only).
+    noise: Option<ChaCha8Rng>,
 }
+
+/// The first noise stream of the held-out targets (training targets count up from 0).
+const HELD_OUT_NOISE: u64 = 1 << 62;
 
 /// The held-out targets drawn so far (the stream is drawn lazily, always in order).
 #[derive(Clone, Debug)]
@@ -73,7 +88,16 @@ impl<B: Body, E: Eyes, R: Rng> SimWorld<B, E, R> {
             },
             target: None,
             effector: None,
+            shown: 0,
+            noise_seed: 0,
+            noise: None,
         }
+    }
+
+    /// The same world with its noise keyed by `seed` (0 by default); ideal eyes draw none.
+    pub fn with_noise_seed(mut self, seed: u64) -> Self {
+        self.noise_seed = seed;
+        self
     }
 
     /// The body.
@@ -109,7 +133,7 @@ impl<B: Body, E: Eyes, R: Rng> SimWorld<B, E, R> {
 
 /// `count` images of targets uniform in `work_space` drawn from `rng`, each drawn again while
 /// `eyes` do not see it: what a map's initial `w` is spread over. Draws three numbers a target,
-/// in order.
+/// in order (and, for eyes that are not ideal, the image's noise after them).
 ///
 /// # Errors
 /// [`UnseenBox`] when 1000 targets in a row are unseen.
@@ -125,7 +149,11 @@ pub fn images_of_targets<E: Eyes + ?Sized, R: Rng + ?Sized>(
         let mut tries = 0;
         let u = loop {
             if let Some(u) = eyes.see(work_space.sample(rng)) {
-                break u;
+                break if eyes.is_ideal() {
+                    u
+                } else {
+                    eyes.observe(u, &mut &mut *rng)
+                };
             }
             tries += 1;
             if tries == TRIES {
@@ -154,19 +182,41 @@ impl<B: Body, E: Eyes, R: Rng> World for SimWorld<B, E, R> {
 
     #[inline]
     fn target(&mut self, which: Target) -> Result<Option<Image>, Infallible> {
-        let x = match which {
-            Target::Training => self.work_space.sample(&mut self.training),
-            Target::HeldOut(i) => self.held_out(i),
+        let (x, stream) = match which {
+            Target::Training => {
+                self.shown += 1;
+                (self.work_space.sample(&mut self.training), self.shown - 1)
+            }
+            Target::HeldOut(i) => (self.held_out(i), HELD_OUT_NOISE | i as u64),
         };
         self.target = Some(x);
-        Ok(self.eyes.see(x))
+        if self.eyes.is_ideal() {
+            return Ok(self.eyes.see(x));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.noise_seed);
+        rng.set_stream(stream);
+        let rng = self.noise.insert(rng);
+        Ok(self.eyes.see(x).map(|u| self.eyes.observe(u, rng)))
     }
 
     #[inline]
     fn move_to(&mut self, posture: &[f64]) -> Result<Option<Image>, Infallible> {
         let x = self.body.end_effector(posture);
         self.effector = Some(x);
-        Ok(self.eyes.see(x))
+        if self.eyes.is_ideal() {
+            return Ok(self.eyes.see(x));
+        }
+        let Some(u) = self.eyes.see(x) else {
+            return Ok(None);
+        };
+        if self.eyes.hidden(x, &self.body.links(posture)) {
+            return Ok(None);
+        }
+        let seed = self.noise_seed;
+        let rng = self
+            .noise
+            .get_or_insert_with(|| ChaCha8Rng::seed_from_u64(seed));
+        Ok(Some(self.eyes.observe(u, rng)))
     }
 }
 

@@ -80,6 +80,14 @@ pub enum VisionError {
         #[source]
         source: Box<VisionError>,
     },
+    /// The retinas' pixels, noise or marker cannot be used.
+    #[error("{message}")]
+    Retina {
+        /// The field at fault, from the config's top (`cameras.retina.noise_px`).
+        field: String,
+        /// What is wrong and what is accepted.
+        message: String,
+    },
 }
 
 /// Why a camera cannot image a point. Never carries a non-finite number.

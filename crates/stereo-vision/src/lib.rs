@@ -30,11 +30,13 @@
 //! work space (callers pass points and boxes); the learner (it only consumes
 //! `u`). The cameras' parameters are used only to *simulate* what is seen;
 //! the learner never reads them. Camera drift (claim C10) is expressed with
-//! [`Camera::perturbed`]; noise with [`add_retina_noise`]. Lens distortion,
-//! pixels and occlusion are not modelled.
+//! [`Camera::perturbed`]; noise with [`add_retina_noise`]; retinas of pixels, with
+//! their noise, and a marker the arm's links can hide with [`Retina`] (the
+//! caller passes the links). Lens distortion is not modelled.
 
 mod camera;
 mod error;
+mod retina;
 mod stereo;
 
 pub use camera::{
@@ -42,4 +44,5 @@ pub use camera::{
 };
 pub use error::{ProjectionError, Side, StereoError, VisionError};
 pub use glam::{DVec2, DVec3};
+pub use retina::{Retina, hidden_from};
 pub use stereo::{StereoDescription, StereoPair, add_retina_noise};

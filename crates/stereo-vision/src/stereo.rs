@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, CameraDescription};
 use crate::error::{Side, StereoError, VisionError};
+use crate::retina::{Retina, hidden_from};
 
 /// Serializable parameters of a [`StereoPair`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -16,6 +17,10 @@ pub struct StereoDescription {
     pub left: CameraDescription,
     /// The right camera (gives `u2, v2`).
     pub right: CameraDescription,
+    /// The retinas as pixels, with their noise and a marker the arm can hide (absent: ideal
+    /// cameras, which see every point exactly). Both cameras need a `retina_half_size`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retina: Option<Retina>,
 }
 
 /// The pair of cameras whose images of a point form the network's input.
@@ -25,12 +30,18 @@ pub struct StereoPair {
     pub left: Camera,
     /// Gives `(u2, v2)`.
     pub right: Camera,
+    /// The retinas as pixels (`None`: ideal cameras).
+    pub retina: Option<Retina>,
 }
 
 impl StereoPair {
-    /// Pairs two cameras.
+    /// Pairs two ideal cameras.
     pub fn new(left: Camera, right: Camera) -> StereoPair {
-        StereoPair { left, right }
+        StereoPair {
+            left,
+            right,
+            retina: None,
+        }
     }
 
     /// Builds both cameras; an error says which one is bad.
@@ -41,10 +52,24 @@ impl StereoPair {
                 source: Box::new(e),
             }
         };
-        Ok(StereoPair {
+        let pair = StereoPair {
             left: Camera::new(&desc.left).map_err(wrap(Side::Left))?,
             right: Camera::new(&desc.right).map_err(wrap(Side::Right))?,
-        })
+            retina: desc.retina,
+        };
+        if let Some(r) = &desc.retina {
+            r.validate()
+                .map_err(|(field, message)| VisionError::Retina { field, message })?;
+            if pair.left.retina_half_size().is_none() || pair.right.retina_half_size().is_none() {
+                return Err(VisionError::Retina {
+                    field: "cameras.retina".into(),
+                    message: "pixels need a retina of a size: give both cameras a \
+                              retina_half_size"
+                        .into(),
+                });
+            }
+        }
+        Ok(pair)
     }
 
     /// The parameters of both cameras; round-trips through
@@ -53,7 +78,32 @@ impl StereoPair {
         StereoDescription {
             left: self.left.description(),
             right: self.right.description(),
+            retina: self.retina,
         }
+    }
+
+    /// What the retinas make of the ideal image `u` ([`Retina::observe`], each camera on its
+    /// own retina), drawing four standard normals from `rng`; `u` itself for ideal cameras
+    /// (nothing drawn).
+    pub fn observe(&self, u: [f64; 4], rng: &mut dyn rand::Rng) -> [f64; 4] {
+        let Some(r) = &self.retina else {
+            return u;
+        };
+        let half = |c: &Camera| c.retina_half_size().expect("checked: pixels need a retina");
+        let l = r.observe([u[0], u[1]], half(&self.left), rng);
+        let q = r.observe([u[2], u[3]], half(&self.right), rng);
+        [l[0], l[1], q[0], q[1]]
+    }
+
+    /// Whether the polyline `chain` (the arm's links) hides the marker at `point` from either
+    /// camera ([`hidden_from`] with the retina's marker radius); never without one.
+    pub fn hidden(&self, point: DVec3, chain: &[DVec3]) -> bool {
+        let Some(radius) = self.retina.and_then(|r| r.marker_radius) else {
+            return false;
+        };
+        [&self.left, &self.right]
+            .iter()
+            .any(|c| hidden_from(c.position(), point, radius, chain))
     }
 
     /// The project's default setup. **Our choice: the paper gives no camera
@@ -155,6 +205,7 @@ impl StereoDescription {
         StereoDescription {
             left: camera(-0.45),
             right: camera(0.45),
+            retina: None,
         }
     }
 }

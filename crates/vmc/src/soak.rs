@@ -44,7 +44,7 @@ fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<Exit
     let mut non_finite_errors = 0u64;
     let started = std::time::Instant::now();
     let window_mean = |w: &[f64]| measure::mean_over(w, 0, w.len());
-    training::drive(&setup, &mut net, &mut target_rng, trials, |step| {
+    training::drive(&setup, &mut net, (&mut target_rng, seed), trials, |step| {
         if step.target_seen && !step.error.is_finite() {
             non_finite_errors += 1;
         }

@@ -18,16 +18,18 @@ pub mod baselines;
 pub mod held_out;
 pub mod redundancy;
 pub mod remedies;
+pub mod retinas;
 pub mod robustness;
 pub mod tool_pickup;
 
 /// Every suite, in the order they run and report.
-pub static ALL: [&'static dyn Suite; 7] = [
+pub static ALL: [&'static dyn Suite; 8] = [
     &redundancy::Redundancy,
     &tool_pickup::ToolPickup,
     &ablations::Ablations,
     &robustness::Robustness,
     &held_out::HeldOut,
+    &retinas::Retinas,
     &remedies::RemedyCandidates,
     &baselines::Baselines,
 ];

@@ -297,6 +297,7 @@ impl Config {
             stereo_vision::VisionError::Camera { side, source } => {
                 invalid(&format!("cameras.{side}"), source.to_string())
             }
+            stereo_vision::VisionError::Retina { field, message } => invalid(&field, message),
             e => invalid("cameras", e.to_string()),
         })?;
         let lattice = Lattice::new(&self.lattice.shape)
@@ -574,7 +575,11 @@ impl Setup {
             Eye::Left => (turn(&self.eyes.left)?, self.eyes.right.clone()),
             Eye::Right => (self.eyes.left.clone(), turn(&self.eyes.right)?),
         };
-        Ok(StereoPair::new(left, right))
+        Ok(StereoPair {
+            left,
+            right,
+            retina: self.eyes.retina,
+        })
     }
 
     /// The arm as it is when trial `t` runs: the base moved by the drift so far, and the tool

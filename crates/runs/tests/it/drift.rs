@@ -89,7 +89,7 @@ fn a_frozen_map_never_changes_after_the_drift_starts() {
         let mut net = training::initial_network(s, params.clone(), &mut init).unwrap();
         let mut at_start = None;
         let mut errors = Vec::new();
-        drive(s, &mut net, &mut targets, trials, |step| {
+        drive(s, &mut net, (&mut targets, 3), trials, |step| {
             errors.push(step.error);
             if step.t == 149 {
                 at_start = Some(step.net.clone());

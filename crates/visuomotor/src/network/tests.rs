@@ -327,6 +327,7 @@ fn panda() -> (kinematics::Arm, StereoPair, WorkSpace, PostureSampler) {
     let eyes = StereoPair::from_description(&StereoDescription {
         left: camera(-0.45),
         right: camera(0.45),
+        retina: None,
     })
     .unwrap();
     let ws = WorkSpace::new([0.30, -0.30, 0.10], [0.65, 0.30, 0.30]).unwrap();
