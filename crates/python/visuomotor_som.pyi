@@ -6,7 +6,7 @@ every float array is float64.
 """
 
 import os
-from typing import Callable, Optional, TypedDict, Union
+from typing import Callable, Optional, Protocol, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -194,3 +194,142 @@ def train(
     (KeyboardInterrupt). An exception from progress stops training and propagates. ValueError
     names `seed` or `trials` when out of range."""
 
+
+
+# ---- A world of one's own ---------------------------------------------------------------------
+
+_Image = Optional[npt.ArrayLike]
+"""4 numbers (x_left, y_left, x_right, y_right) in the world's image units, or None when a camera
+does not see the point."""
+
+class World(Protocol):
+    """What `Learner` drives: it shows targets and answers a posture with what the cameras see.
+    A robot, another simulator (crates/python/examples/pybullet_world.py), anything."""
+
+    joint_limits: npt.ArrayLike
+    """(n, 2) [lo, hi] radians per joint: the learner never sends a posture outside them."""
+    image_scale: float
+    """The cameras' focal length in the image's units (pixels for cameras in pixels): every image
+    is divided by it before the learner sees it, so that the recipe means the same for any camera."""
+
+    def target(self, held_out: Optional[int] = None) -> _Image:
+        """Show a target and say where the cameras see it: held_out None the next training target
+        (a fresh one each call), held_out i the i-th held-out target (always the same point)."""
+    def move(self, posture: _F64) -> _Image:
+        """Put the joints at `posture` ((n,) float64, within joint_limits) and say where the cameras
+        see the end effector."""
+
+class WorldWithTruth(World, Protocol):
+    """A world that can also say where things truly are, for measuring only (optional)."""
+
+    home: npt.ArrayLike
+    """Optional: (n,) a posture whose end effector the cameras see mid-work-space; the initial
+    postures spread around it (default: the middle of the limits)."""
+
+    def truth(self) -> Optional[tuple[Optional[npt.ArrayLike], Optional[npt.ArrayLike]]]:
+        """(target, end effector): the 3-D positions (metres) of the target last shown and of the
+        end effector after the last move, either None where unknown."""
+
+class WorldFailed(RuntimeError):
+    """A world's call failed, or answered what is not 4 finite numbers or None: the message names
+    the call and the trial; __cause__ is the world's own exception. The learner keeps every trial
+    learnt before."""
+
+class OwnTest(TypedDict):
+    """Learner.test's result: column k after k corrections (0: the gross move)."""
+
+    image_median: _F64
+    image_p90: _F64
+    image_worst: _F64
+    """(K + 1,) |target - seen| in image units."""
+    median_m: _F64
+    p90_m: _F64
+    worst_m: _F64
+    """(K + 1,) metres (NaN without world.truth())."""
+    within_1mm: _F64
+    unseen: int
+    """Held-out targets the cameras did not see."""
+    lost: int
+    """Targets whose end effector the cameras did not see after the gross move."""
+    trial: int
+
+class OwnReach(TypedDict):
+    final: _F64
+    """(n,) the posture the arm ends in."""
+    kept: int
+    stop: str
+    """"done", "tolerance", "no_progress" (undone) or "lost" (unseen; undone)."""
+    postures: _F64
+    """(steps, n) every executed step's posture."""
+    seen: _F64
+    """(steps, 4) what the cameras saw after each step (NaN: unseen), image units."""
+    image_error: _F64
+    error_m: _F64
+
+class Learner:
+    """The Kohonen-map controller in a world of one's own (the robust recipe by default)."""
+
+    def __init__(
+        self,
+        joint_limits: npt.ArrayLike,
+        image_scale: float,
+        home: npt.ArrayLike,
+        images: npt.ArrayLike,
+        seed: int = 0,
+        spread: float = 0.3,
+        recipe: str = "robust",
+        trials: int = 10000,
+    ) -> None:
+        """A fresh map for a loop you own: `images` (neurons, 4) the images of targets the world
+        showed (336 for the paper's lattice), the initial postures within `spread` rad of `home`.
+        `recipe` "robust", "paper" or a config file's path ([lattice], [learning]); `trials` the
+        run the schedules are planned for (annealing, exploration)."""
+    @staticmethod
+    def for_world(
+        world: World,
+        seed: int = 0,
+        home: Optional[npt.ArrayLike] = None,
+        spread: float = 0.3,
+        recipe: str = "robust",
+        trials: int = 10000,
+    ) -> "Learner":
+        """A fresh map for `world`: its w the images of the first targets the world shows."""
+    def train(
+        self,
+        world: World,
+        trials: int,
+        progress: Optional[Callable[[int, int], object]] = None,
+        every: int = 100,
+    ) -> None:
+        """Learn `trials` trials through `world`; progress(done, total) every `every` trials (the
+        learner is busy then); Ctrl-C after every trial; WorldFailed names a failing call."""
+    def ask(self, target: _Image) -> Optional[_F64]:
+        """Begin a trial for the target seen at `target`: the gross posture, or None (unseen)."""
+    def tell(self, seen: _Image) -> Optional[_F64]:
+        """Where the cameras saw the end effector after the move asked for: the next posture, or
+        None when the trial is over (learnt). RuntimeError without a move asked for; ValueError
+        for what is not 4 finite numbers or None (tell again)."""
+    def reach(self, world: World, target: npt.ArrayLike, corrections: int = 3) -> OwnReach:
+        """Reach the target seen at `target` through `world`, learning off, with up to
+        `corrections` corrections, each undone when it does not help."""
+    def test(self, world: World, targets: int = 100, corrections: int = 3) -> OwnTest:
+        """The test protocol on the world's held-out targets 0 .. targets, learning off."""
+    def save(self, path: _Path) -> None: ...
+    def to_json(self) -> str: ...
+    @staticmethod
+    def load(path: _Path) -> "Learner": ...
+    @staticmethod
+    def from_json(text: str) -> "Learner": ...
+    @property
+    def joint_count(self) -> int: ...
+    @property
+    def neuron_count(self) -> int: ...
+    @property
+    def trials(self) -> int: ...
+    @property
+    def image_scale(self) -> float: ...
+    @property
+    def joint_limits(self) -> Optional[_F64]: ...
+    @property
+    def learning_curve(self) -> _F64:
+        """(trials, 2) float64 of this process's training: |u - v_f| in image units, metres."""
