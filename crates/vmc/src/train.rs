@@ -131,17 +131,28 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     // The verdict travels with the map, so that `vmc reach` can warn its users.
+    // The level is 1% of D, or for cameras of pixels 1.5 x their limit where that is higher.
+    let level = |v: &visuomotor::Verdict| {
+        if v.level > runs::measure::LEVEL {
+            format!(
+                "{}% of D (1.5 x the cameras' limit after one step)",
+                format::num(100.0 * v.level)
+            )
+        } else {
+            format!("{} of D", format::level())
+        }
+    };
     match &trained.map.verdict {
         Some(v) if v.converged => println!(
-            "converged: the {} is at most {} of D",
+            "converged: the {} is at most {}",
             v.measured_as.as_deref().unwrap_or("final error"),
-            format::level()
+            level(v)
         ),
         Some(v) => tracing::warn!(
             "not converged: the {} is {}% of D, above {}; {}",
             v.measured_as.as_deref().unwrap_or("final error"),
             format::num(100.0 * v.final_error),
-            format::level(),
+            level(v),
             v.cause.as_deref().unwrap_or("no diagnosis")
         ),
         None => {
