@@ -618,15 +618,8 @@ impl world::Learner for Learner {
 
     /// One arm movement of babbling ([`Learner::step`]).
     fn learn_in<W: World>(&mut self, world: &mut W) -> Result<u32, WorldError> {
-        match self.step(world) {
-            Ok(_) => Ok(1),
-            Err(GoalBabblingError::World(e)) => Err(e),
-            Err(e) => Err(WorldError {
-                trial: self.stats.movements,
-                call: Call::Move,
-                problem: world::Problem::Failed(std::sync::Arc::new(e)),
-            }),
-        }
+        let r = self.step(world);
+        r.map(|_| 1).map_err(|e| self.as_world_error(e, Call::Move))
     }
 
     fn reach_in<W: World>(
@@ -636,14 +629,22 @@ impl world::Learner for Learner {
         corrections: &Corrections,
         out: &mut Reaching,
     ) -> Result<(), WorldError> {
-        match self.reach_corrected(world, &target, corrections, out) {
-            Ok(()) => Ok(()),
-            Err(GoalBabblingError::World(e)) => Err(e),
-            Err(e) => Err(WorldError {
+        self.reach_corrected(world, &target, corrections, out)
+            .map_err(|e| self.as_world_error(e, Call::Gross))
+    }
+}
+
+impl Learner {
+    /// A failure as the [`world::Learner`] trait reports it: the world's own error as it is,
+    /// the learner's (no target seen, a joint count) as a failed `call`.
+    fn as_world_error(&self, e: GoalBabblingError, call: Call) -> WorldError {
+        match e {
+            GoalBabblingError::World(e) => e,
+            e => WorldError {
                 trial: self.stats.movements,
-                call: Call::Gross,
+                call,
                 problem: world::Problem::Failed(std::sync::Arc::new(e)),
-            }),
+            },
         }
     }
 }

@@ -469,24 +469,27 @@ impl PyMap {
     }
 }
 
-/// The targets of `reach`: anything `np.asarray(obj, dtype=np.float64)` converts, of shape
-/// (N, 3) or (3,), every coordinate finite.
-fn targets_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+/// `np.asarray(obj, dtype=np.float64)`: the one conversion of every array argument.
+fn float64_array<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     let py = obj.py();
     let np = py.import("numpy")?;
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", np.getattr("float64")?)?;
-    let array = np
-        .call_method("asarray", (obj,), Some(&kwargs))
-        .map_err(|e| {
-            PyTypeError::new_err(format!(
-                "targets must be convertible to a float64 array of shape (N, 3) or (3,) (what \
+    np.call_method("asarray", (obj,), Some(&kwargs))
+}
+
+/// The targets of `reach`: anything `np.asarray(obj, dtype=np.float64)` converts, of shape
+/// (N, 3) or (3,), every coordinate finite.
+fn targets_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+    let array = float64_array(obj).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "targets must be convertible to a float64 array of shape (N, 3) or (3,) (what \
              np.asarray(targets, dtype=np.float64) accepts), got {}: {e}",
-                obj.get_type()
-                    .name()
-                    .map_or_else(|_| "?".into(), |n| n.to_string())
-            ))
-        })?;
+            obj.get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ))
+    })?;
     let untyped = array.cast::<PyUntypedArray>()?;
     let shape = untyped.shape().to_vec();
     if !matches!(shape.as_slice(), [3] | [_, 3]) {

@@ -241,20 +241,14 @@ fn numbers(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if let Ok(ro) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
         return Ok(ro.as_array().iter().copied().collect());
     }
-    let py = obj.py();
-    let np = py.import("numpy")?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("dtype", np.getattr("float64")?)?;
-    let array = np
-        .call_method("asarray", (obj,), Some(&kwargs))
-        .map_err(|e| {
-            PyTypeError::new_err(format!(
-                "expected {what}: numbers np.asarray(..., dtype=np.float64) accepts, got {}: {e}",
-                obj.get_type()
-                    .name()
-                    .map_or_else(|_| "?".into(), |n| n.to_string())
-            ))
-        })?;
+    let array = crate::float64_array(obj).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "expected {what}: numbers np.asarray(..., dtype=np.float64) accepts, got {}: {e}",
+            obj.get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ))
+    })?;
     let ro: PyReadonlyArrayDyn<'_, f64> = array.extract()?;
     Ok(ro.as_array().iter().copied().collect())
 }
