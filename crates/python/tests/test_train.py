@@ -134,6 +134,9 @@ def test_the_gil_is_released_while_training(paper):
 @pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="no SIGINT")
 def test_ctrl_c_raises_keyboard_interrupt(paper):
     """SIGINT (Ctrl-C) during training: train stops within its next 1000 trials."""
+    # A process started in the background by a shell without job control ignores SIGINT, and
+    # Python then installs no handler of its own: give Ctrl-C its usual meaning for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     started = time.perf_counter()
     timer.start()
@@ -142,6 +145,7 @@ def test_ctrl_c_raises_keyboard_interrupt(paper):
             vs.train(paper, trials=2_000_000)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - started < 20
 
 
