@@ -8,6 +8,7 @@
 //! `report.md` ([`report`]). One run of the learner is the `runs` crate's; this crate only
 //! runs many of them.
 
+pub mod catalogue;
 pub mod claims;
 pub mod curves;
 pub mod diagnosis;

@@ -7,9 +7,9 @@ use std::fmt::Write;
 use serde::Serialize;
 use visuomotor::Rule;
 
+use crate::catalogue::landmarks::{LATE, REPORT};
 use crate::claims::Claim;
 use crate::study::Results;
-use crate::suites::redundancy::landmarks::{LATE, REPORT};
 use runs::config::Config;
 use runs::format::{level, num, pct, trials};
 use runs::measure::LEVEL;

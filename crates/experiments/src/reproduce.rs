@@ -10,10 +10,11 @@ use runs::files::write_bytes;
 use visuomotor::Remedies;
 
 use crate::Error;
+use crate::catalogue::{FIVE_JOINT_CONFIG, ROBUST_CONFIG};
 use crate::curves::{self, CurveFormat, write_learning_curves};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Results, Variant};
-use crate::suites::{Context, Figure, Parts, Suite, redundancy, robustness};
+use crate::suites::{Context, Figure, Parts, Suite};
 
 /// What to reproduce and where.
 #[derive(Clone)]
@@ -63,8 +64,8 @@ pub fn variants_of(suites: &[&dyn Suite], configs: &Path) -> Result<Vec<Variant>
 /// The robust recipe's remedies, from `configs/robust-5dof.toml`, which must be the paper's
 /// setup (`redundant-5dof.toml`) but for its name and `[learning.remedies]`.
 pub fn robust_remedies(configs: &Path) -> Result<Remedies, Error> {
-    let file = robustness::ROBUST_CONFIG;
-    let paper = Config::load(&configs.join(redundancy::FIVE_JOINT_CONFIG))?.config;
+    let file = ROBUST_CONFIG;
+    let paper = Config::load(&configs.join(FIVE_JOINT_CONFIG))?.config;
     let mut robust = Config::load(&configs.join(file))?.config;
     let remedies = robust.learning.remedies.take().ok_or(Error::MissingTable {
         file: file.into(),
@@ -74,7 +75,7 @@ pub fn robust_remedies(configs: &Path) -> Result<Remedies, Error> {
     if robust != paper {
         return Err(Error::Recipe {
             file: file.into(),
-            paper: redundancy::FIVE_JOINT_CONFIG,
+            paper: FIVE_JOINT_CONFIG,
         });
     }
     Ok(remedies)

@@ -10,13 +10,16 @@ use std::path::Path;
 
 use visuomotor::{Eq5Reading, LearningParams, Rule};
 
-use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_JOINT_CONFIG};
-use super::{Context, Figure, Parts, Suite, curve_panel, load};
+use super::{Context, Figure, Parts, Suite, curve_panel};
 use crate::Error;
+use crate::catalogue::{
+    self, BASE_DRIFT, BASE_DRIFT_FROZEN, BODIES, CAMERA_DRIFT, CAMERA_DRIFT_FROZEN, DRIFTS,
+    FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, ROBOTS, THREE_JOINT_CONFIG, edited, load,
+};
 use crate::claims::{Claim, Direction};
-use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
+use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel, SensitivityRow};
-use runs::config::{Config, Drift, Setup};
+use runs::config::Drift;
 use runs::format::{band_of, level, pct, thousands, trials};
 use runs::measure::{
     DRIFT_WINDOW, FINAL_WINDOW, LEVEL, drift_errors, drift_window, spread_ratio, trials_ratio,
@@ -94,122 +97,6 @@ pub fn knob_variant(knob: &Knob, factor: f64) -> VariantId {
     }
 }
 
-/// Other bodies: `(name, change, edit)`.
-type Body = (VariantId, &'static str, fn(&mut Config));
-
-/// Two other link-length ratios (the same 0.9 m in total), a 7-joint arm and a second camera
-/// placement.
-pub const BODIES: [Body; 4] = [
-    (
-        VariantId::fixed("new-5dof-links-equal"),
-        "arm.link_lengths = [0.225, 0.225, 0.225, 0.225]",
-        |c| c.arm.link_lengths = Some(vec![0.225; 4]),
-    ),
-    (
-        VariantId::fixed("new-5dof-links-reversed"),
-        "arm.link_lengths = [0.15, 0.20, 0.25, 0.30] (growing outward)",
-        |c| c.arm.link_lengths = Some(vec![0.15, 0.20, 0.25, 0.30]),
-    ),
-    (
-        VariantId::fixed("new-7dof"),
-        "arm.link_lengths = [0.24, 0.20, 0.16, 0.13, 0.10, 0.07] (7 joints, 4 redundant)",
-        |c| c.arm.link_lengths = Some(vec![0.24, 0.20, 0.16, 0.13, 0.10, 0.07]),
-    ),
-    (
-        VariantId::fixed("new-5dof-cameras-orthogonal"),
-        "cameras.left.position = [1.6, 0, 0.75] (in front), cameras.right.position = \
-         [0.525, 1.4, 0.75] (to the side): views 90 degrees apart",
-        |c| {
-            c.cameras.left.position = [1.6, 0.0, 0.75];
-            c.cameras.right.position = [0.525, 1.4, 0.75];
-        },
-    ),
-];
-
-/// The shipped robots (URDF arms of the UR5 and Franka Panda families under
-/// `configs/robots/`): `(name, config file, what it is)`, each with the paper's rule and the
-/// project's learning values.
-pub const ROBOTS: [(VariantId, &str, &str); 2] = [
-    (
-        VariantId::fixed("new-ur5"),
-        "ur5.toml",
-        "the UR5-family arm of robots/ur5.urdf (6 joints, 3 redundant), box 0.05 m higher",
-    ),
-    (
-        VariantId::fixed("new-panda"),
-        "panda.toml",
-        "the Panda-family arm of robots/panda.urdf (7 joints, 4 redundant), box 0.1 m higher",
-    ),
-];
-
-/// One camera pans (C10a).
-pub const CAMERA_DRIFT: VariantId = VariantId::fixed("new-5dof-camera-drift");
-/// The same, learning frozen (C10b).
-pub const CAMERA_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-camera-drift-frozen");
-/// The base rises (C10c).
-pub const BASE_DRIFT: VariantId = VariantId::fixed("new-5dof-base-drift");
-/// The same, learning frozen (C10d).
-pub const BASE_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-base-drift-frozen");
-
-/// The drift variants (C10): `(name, config file, frozen)`, learning on then frozen per drift.
-pub const DRIFTS: [(VariantId, &str, bool); 4] = [
-    (CAMERA_DRIFT, "camera-drift.toml", false),
-    (CAMERA_DRIFT_FROZEN, "camera-drift.toml", true),
-    (BASE_DRIFT, "base-drift.toml", false),
-    (BASE_DRIFT_FROZEN, "base-drift.toml", true),
-];
-
-/// `base` with `edit` applied and validated again, as a variant named `name`.
-pub fn edited(
-    base: &Setup,
-    id: VariantId,
-    change: String,
-    edit: impl FnOnce(&mut Config),
-) -> Result<Variant, Error> {
-    let mut config = base.config.clone();
-    edit(&mut config);
-    // The error names the variant and its change in place of a file.
-    let setup = config.validate(Path::new(&format!(
-        "{}.toml, variant {id} ({change})",
-        base.config.name
-    )))?;
-    Ok(Variant {
-        suites: vec![NAME],
-        id,
-        params: setup.config.learning.clone(),
-        setup,
-        posture_paths: false,
-        change,
-        seeds: SeedSet::Reported,
-        diagnose: false,
-        test_at: Vec::new(),
-        curves: true,
-    })
-}
-
-/// The shipped robots' variants, with the paper's rule: their configs' own
-/// `[learning.remedies]` (the robust recipe, the own-arm default) left out; the reproduction
-/// adds the robust recipe to them as to every variant.
-pub fn robot_variants(configs: &Path) -> Result<Vec<Variant>, Error> {
-    ROBOTS
-        .into_iter()
-        .map(|(id, file, what)| {
-            let mut robot =
-                Variant::with_rule(NAME, id, &load(configs, file)?, Rule::New).with_remedies(None);
-            robot.change = format!("`{file}`: {what}; the paper's rule (no remedies)");
-            Ok(robot)
-        })
-        .collect()
-}
-
-/// The other bodies' variants, from the 5-joint setup.
-pub fn body_variants(five: &Setup) -> Result<Vec<Variant>, Error> {
-    BODIES
-        .into_iter()
-        .map(|(id, change, edit)| edited(five, id, change.into(), edit))
-        .collect()
-}
-
 /// The suite's variants, from `redundant-5dof.toml`, `three-link.toml`, `ur5.toml`, `panda.toml`, `camera-drift.toml` and
 /// `base-drift.toml` in `configs`.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
@@ -220,6 +107,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         Variant::with_rule(NAME, OLD_5DOF, &five, Rule::Old),
         Variant::with_rule(NAME, OLD_3DOF, &three, Rule::Old),
         edited(
+            NAME,
             &five,
             WINNER_ONLY,
             "learning.share_a = false (eq. 4 off: A* goes to the winner alone)".into(),
@@ -231,6 +119,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         (EQ5_FULL, Eq5Reading::Full, "full"),
     ] {
         v.push(edited(
+            NAME,
             &five,
             id,
             format!("learning.eq5 = \"{label}\""),
@@ -239,7 +128,8 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     }
     let l = &five.config.learning;
     v.push(edited(
-        &five,
+                NAME,
+                &five,
         SHARED_RATES,
         format!(
             "learning.eps_out = eps = {} -> {}, learning.sigma_out = sigma = {} -> {} (one eps and h, as printed)",
@@ -255,6 +145,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
             let mut scaled = five.config.learning.clone();
             let value = knob.scale(&mut scaled, k);
             v.push(edited(
+                NAME,
                 &five,
                 knob_variant(knob, k),
                 format!("{} = {value} ({k}x the default)", knob.field),
@@ -262,8 +153,8 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
             )?);
         }
     }
-    v.extend(body_variants(&five)?);
-    v.extend(robot_variants(configs)?);
+    v.extend(catalogue::body_variants(NAME, &five)?);
+    v.extend(catalogue::robot_variants(NAME, configs)?);
     for (id, file, frozen) in DRIFTS {
         let setup = load(configs, file)?;
         if setup.config.drift.is_none() {
@@ -273,7 +164,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
             });
         }
         v.push(if frozen {
-            edited(&setup, id, "drift.freeze = true".into(), |c| {
+            edited(NAME, &setup, id, "drift.freeze = true".into(), |c| {
                 if let Some(d) = &mut c.drift {
                     d.freeze = true;
                 }

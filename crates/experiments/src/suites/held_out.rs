@@ -11,12 +11,12 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::ablations::{self, CAMERA_DRIFT, edited};
-use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF};
-use super::robustness::{LONG_FACTOR, LONG_SEEDS};
-use super::tool_pickup::{self, NEW_TOOL};
-use super::{Context, Figure, Parts, Suite, band, load};
+use super::{Context, Figure, Parts, Suite, band};
 use crate::Error;
+use crate::catalogue::{
+    self, BODY_AT, CAMERA_DRIFT, CURVE_AT, DRIFTS, END, FIVE_JOINT_CONFIG, LONG_FACTOR, LONG_SEEDS,
+    NEW_5DOF, NEW_TOOL, TOOL_CONFIG, edited, load, tool_at,
+};
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
@@ -34,40 +34,12 @@ pub const CLOSE_LONG: VariantId = VariantId::fixed("new-5dof-close-cameras-long"
 /// The close cameras' `y`: at `+-0.15` m, 0.3 m apart (the default pair is 0.9 m apart).
 const CLOSE_Y: f64 = 0.15;
 
-/// The learning curve's checkpoints on the 5-joint arm (C1-C3 read 50, 200 and 6000).
-const CURVE_AT: [u64; 10] = [0, 50, 100, 200, 500, 1000, 2000, 5000, 6000, 10_000];
-/// The other bodies' checkpoints.
-const BODY_AT: [u64; 6] = [200, 500, 1000, 2000, 5000, 10_000];
-/// The end of a normal run, where the targets are read.
-const END: u64 = 10_000;
-
 /// The other bodies of the targets: the ablation suite's 7-joint arm and link ratios, and the
 /// shipped robots.
 fn bodies() -> Vec<VariantId> {
-    let mut ids: Vec<VariantId> = ablations::BODIES[..3].iter().map(|b| b.0.clone()).collect();
-    ids.extend(ablations::ROBOTS.map(|r| r.0));
+    let mut ids: Vec<VariantId> = catalogue::BODIES[..3].iter().map(|b| b.0.clone()).collect();
+    ids.extend(catalogue::ROBOTS.map(|r| r.0));
     ids
-}
-
-/// The tool run's checkpoints (within its `trials`): the baseline just before the pickup at
-/// trial `at`, the first after it (one trial with the tool learnt; the map is tested with the
-/// tool), and the recovery.
-pub fn tool_at(at: u64, trials: u64) -> Vec<u64> {
-    let mut c: Vec<u64> = [
-        at.saturating_sub(1000),
-        at,
-        at + 1,
-        at + 20,
-        at + 100,
-        at + 500,
-        trials,
-    ]
-    .into_iter()
-    .filter(|&t| t <= trials)
-    .collect();
-    c.sort_unstable();
-    c.dedup();
-    c
 }
 
 /// The suite's variants: its own (the close cameras) and those of other suites it tests.
@@ -82,21 +54,21 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         &CURVE_AT,
     )];
     let ids = bodies();
-    for body in ablations::body_variants(&five)? {
+    for body in catalogue::body_variants(NAME, &five)? {
         if ids.contains(&body.id) {
             v.push(mine(body, &BODY_AT));
         }
     }
-    for robot in ablations::robot_variants(configs)? {
+    for robot in catalogue::robot_variants(NAME, configs)? {
         v.push(mine(robot, &BODY_AT));
     }
-    let tool = load(configs, tool_pickup::CONFIG)?;
+    let tool = load(configs, TOOL_CONFIG)?;
     let at = tool
         .config
         .tool
         .map(|t| t.at_trial)
         .ok_or(Error::MissingTable {
-            file: tool_pickup::CONFIG.into(),
+            file: TOOL_CONFIG.into(),
             table: "tool",
         })?;
     let trials = tool.config.trials;
@@ -104,7 +76,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         Variant::with_rule(NAME, NEW_TOOL, &tool, Rule::New),
         &tool_at(at, trials),
     ));
-    let (_, drift_file, _) = ablations::DRIFTS[0];
+    let (_, drift_file, _) = DRIFTS[0];
     let drift_setup = load(configs, drift_file)?;
     let drift = drift_setup.config.drift.ok_or(Error::MissingTable {
         file: drift_file.into(),
@@ -115,6 +87,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         &[drift.from_trial, drift.from_trial + drift.over_trials],
     ));
     let close = edited(
+        NAME,
         &five,
         CLOSE,
         format!(

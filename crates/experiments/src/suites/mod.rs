@@ -9,7 +9,6 @@ use crate::Error;
 use crate::claims::Claim;
 use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
-use runs::config::{Config, Setup};
 use runs::stats::Spread;
 use visuomotor::Remedies;
 
@@ -129,11 +128,6 @@ impl Parts {
             ..Parts::default()
         })
     }
-}
-
-/// Loads `configs/name`.
-fn load(configs: &Path, name: &str) -> Result<Setup, Error> {
-    Ok(Config::load(&configs.join(name))?)
 }
 
 /// A variant's learning curve from trial `from` on: the windowed error every 50 trials,

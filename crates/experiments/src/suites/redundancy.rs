@@ -6,8 +6,11 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::{Context, Figure, Parts, Suite, curve_panel, load};
+use super::{Context, Figure, Parts, Suite, curve_panel};
 use crate::Error;
+use crate::catalogue::{
+    FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_JOINT_CONFIG, landmarks, load,
+};
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel};
@@ -19,22 +22,6 @@ use runs::stats::median;
 
 /// The suite's name in output files.
 pub const NAME: &str = "redundancy";
-
-/// The paper's setup, 5 joints.
-pub const FIVE_JOINT_CONFIG: &str = "redundant-5dof.toml";
-/// The 3-joint arm of the comparison.
-pub const THREE_JOINT_CONFIG: &str = "three-link.toml";
-
-/// 5 joints, new rule (with posture paths: Fig. 3).
-pub const NEW_5DOF: VariantId = VariantId::fixed("new-5dof");
-/// 5 joints, the predecessors' (old) rule.
-pub const OLD_5DOF: VariantId = VariantId::fixed("old-5dof");
-/// 3 joints, new rule.
-pub const NEW_3DOF: VariantId = VariantId::fixed("new-3dof");
-/// 3 joints, old rule.
-pub const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
-
-pub use runs::measure::landmarks;
 
 /// The suite's variants.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {

@@ -11,10 +11,9 @@ use std::path::Path;
 
 use visuomotor::{Exploration, Probe, Remedies, Rule};
 
-use super::redundancy::{FIVE_JOINT_CONFIG, landmarks};
-use super::robustness::ROBUST_CONFIG;
-use super::{Context, Parts, Suite, load};
+use super::{Context, Parts, Suite};
 use crate::Error;
+use crate::catalogue::{FIVE_JOINT_CONFIG, ROBUST_CONFIG, landmarks, load};
 use crate::study::{FIRST_DEVELOPMENT_SEED, Results, SeedSet, Variant, VariantId};
 use runs::files::write_atomic;
 use runs::format::{level, pct};

@@ -13,9 +13,9 @@ use std::path::Path;
 use stereo_vision::Retina;
 use visuomotor::Rule;
 
-use super::redundancy::FIVE_JOINT_CONFIG;
-use super::{Context, Parts, Suite, ablations::edited, load};
+use super::{Context, Parts, Suite};
 use crate::Error;
+use crate::catalogue::{FIVE_JOINT_CONFIG, edited, load};
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use runs::diagnose::NOISE_MARGIN;
@@ -62,7 +62,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     let mut v = Vec::new();
     for noise in NOISE {
         let change = format!("cameras.retina = {PIXELS} px, noise {noise} px");
-        v.push(edited(&five, noise_id(noise), change, |c| {
+        v.push(edited(NAME, &five, noise_id(noise), change, |c| {
             c.cameras.retina = Some(retina(noise, None));
         })?);
     }
@@ -70,7 +70,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         "cameras.retina = {PIXELS} px, noise {OCCLUDED_NOISE} px, a {} cm marker the arm hides",
         200.0 * MARKER_RADIUS
     );
-    v.push(edited(&five, OCCLUDED, change, |c| {
+    v.push(edited(NAME, &five, OCCLUDED, change, |c| {
         c.cameras.retina = Some(retina(OCCLUDED_NOISE, Some(MARKER_RADIUS)));
     })?);
     Ok(v.into_iter()

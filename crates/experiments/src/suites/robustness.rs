@@ -12,9 +12,12 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::redundancy::{FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, THREE_JOINT_CONFIG};
-use super::{Context, Figure, Parts, Suite, ablations, band, load};
+use super::{Context, Figure, Parts, Suite, band};
 use crate::Error;
+use crate::catalogue::{
+    self, FIVE_JOINT_CONFIG, LONG_FACTOR, LONG_SEEDS, NEW_3DOF, NEW_5DOF, ROBUST_CONFIG,
+    THREE_JOINT_CONFIG, load,
+};
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
@@ -28,15 +31,8 @@ use runs::test_protocol::TARGETS;
 /// The suite's name in output files.
 pub const NAME: &str = "robustness";
 
-/// The robust recipe's config: `redundant-5dof.toml` with `[learning.remedies]`.
-pub const ROBUST_CONFIG: &str = "robust-5dof.toml";
-
 /// The 5-joint arm trained [`LONG_FACTOR`] times as long as the config says.
 pub const LONG: VariantId = VariantId::fixed("new-5dof-long");
-/// The length of the long runs, in multiples of the config's `trials` (10 000: 200 000).
-pub const LONG_FACTOR: u64 = 20;
-/// The long runs use the first seeds only (`0 .. 10`).
-pub const LONG_SEEDS: u64 = 10;
 /// The early window of a long run: the `LONG_WINDOW` trials before the end of a normal run
 /// (9 000..9 999). The late window is as long as a normal run: its last 10 000 trials
 /// (190 000..199 999), as the targets were fixed before the first run.
@@ -52,7 +48,7 @@ pub const SHARE_OTHER_BODIES: f64 = 0.94;
 /// The bodies of R1 and R3: the 5-joint arm, the 3-joint arm and the ablation suite's others.
 fn bodies() -> Vec<VariantId> {
     let mut ids = vec![NEW_5DOF, NEW_3DOF];
-    ids.extend(ablations::BODIES.map(|b| b.0));
+    ids.extend(catalogue::BODIES.map(|b| b.0));
     ids
 }
 
@@ -64,7 +60,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         Variant::with_rule(NAME, NEW_5DOF, &five, Rule::New),
         Variant::with_rule(NAME, NEW_3DOF, &three, Rule::New),
     ];
-    for mut body in ablations::body_variants(&five)? {
+    for mut body in catalogue::body_variants(NAME, &five)? {
         body.suites = vec![NAME];
         v.push(body);
     }
@@ -270,7 +266,7 @@ pub fn figures(paper: &Results, robust: &Results) -> Result<Vec<Figure>, Error> 
         label,
         ..band(r, 0)
     };
-    let seven = ablations::BODIES[2].0.clone();
+    let seven = catalogue::BODIES[2].0.clone();
     // Where the recipe's exploration noise (which is counted in the error) stops.
     let noise_ends: Vec<(f64, String)> = robust
         .get(&NEW_5DOF)?

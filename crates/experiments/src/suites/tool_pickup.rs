@@ -5,8 +5,9 @@ use std::path::Path;
 
 use visuomotor::Rule;
 
-use super::{Context, Parts, Suite, curve_panel, load};
+use super::{Context, Parts, Suite, curve_panel};
 use crate::Error;
+use crate::catalogue::{NEW_TOOL, OLD_TOOL, TOOL_CONFIG, load};
 use crate::claims::{Claim, Direction};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::CurvePanel;
@@ -15,20 +16,12 @@ use runs::measure::{Pickup, pickup, pickup_windows};
 /// The suite's name in output files.
 pub const NAME: &str = "tool_pickup";
 
-/// The setup with a `[tool]` table.
-pub const CONFIG: &str = "tool-pickup.toml";
-
-/// New rule, with the tool.
-pub const NEW_TOOL: VariantId = VariantId::fixed("new-5dof-tool");
-/// Old rule, with the tool.
-pub const OLD_TOOL: VariantId = VariantId::fixed("old-5dof-tool");
-
 /// The suite's variants.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
-    let tool = load(configs, CONFIG)?;
+    let tool = load(configs, TOOL_CONFIG)?;
     if tool.config.tool.is_none() {
         return Err(Error::MissingTable {
-            file: CONFIG.into(),
+            file: TOOL_CONFIG.into(),
             table: "tool",
         });
     }

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
+use experiments::catalogue;
 use experiments::suites::{baselines, remedies, robustness};
 use rand::{RngExt, SeedableRng};
 
@@ -79,7 +80,7 @@ fn assert_whole(name: &str, bytes: &[u8]) {
             assert_eq!(rows(text), VARIANTS * SEEDS * TRIALS, "{name}")
         }
         "long_runs.csv" => {
-            let blocks = robustness::LONG_FACTOR * TRIALS / robustness::LONG_BLOCK as u64;
+            let blocks = catalogue::LONG_FACTOR * TRIALS / robustness::LONG_BLOCK as u64;
             assert_eq!(rows(text), 2 * SEEDS * blocks, "{name}: both recipes")
         }
         "candidates.csv" => assert_eq!(

@@ -13,16 +13,14 @@ use runs::test_protocol::{CORRECTIONS, TARGETS, TestCurve};
 use super::babbling::{GbResults, GbSeed};
 use super::{GB_CONFIG, GbSetup, LEARNERS, MOVEMENTS_PER_TRIAL, NEW_TOOL, home_for, som_movements};
 use crate::Error;
+use crate::catalogue::{NEW_5DOF, RECOVERED};
 use crate::study::{Results, VariantId, VariantResult};
 use crate::suites::Figure;
-use crate::suites::redundancy::NEW_5DOF;
 
 /// The corrections the table compares the learners at.
 pub const AT_K: [usize; 3] = [0, 1, CORRECTIONS];
 /// The levels of "movements to": 5% and 1% of D.
 pub const LEVELS: [f64; 2] = [0.05, 0.01];
-/// Recovered from the pickup: the test error back within this factor of the baseline.
-pub const RECOVERED: f64 = 1.2;
 
 /// One learner on one body: its seeds' test curves, in movements.
 #[derive(Clone, Debug)]

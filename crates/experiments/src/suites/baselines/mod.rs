@@ -40,11 +40,9 @@ use std::path::Path;
 use goal_babbling::GoalBabblingParams;
 use visuomotor::{LearningParams, Remedies, Rule};
 
-use super::held_out::tool_at;
-use super::redundancy::{FIVE_JOINT_CONFIG, NEW_5DOF};
-use super::tool_pickup::{self, NEW_TOOL};
-use super::{Context, Parts, Suite, ablations, load};
+use super::{Context, Parts, Suite};
 use crate::Error;
+use crate::catalogue::{self, FIVE_JOINT_CONFIG, NEW_5DOF, NEW_TOOL, TOOL_CONFIG, load, tool_at};
 use crate::study::{Variant, VariantId};
 use runs::config::Setup;
 
@@ -78,11 +76,11 @@ fn grid(trials: u64) -> Vec<u64> {
 /// at its checkpoints.
 pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
     let five = load(configs, FIVE_JOINT_CONFIG)?;
-    let tool = load(configs, tool_pickup::CONFIG)?;
+    let tool = load(configs, TOOL_CONFIG)?;
     let at = grid(five.config.trials);
     let mut new5 = Variant::with_rule(NAME, NEW_5DOF, &five, Rule::New).tested_at(at.clone());
     new5.posture_paths = true;
-    let mut seven = ablations::body_variants(&five)?
+    let mut seven = catalogue::body_variants(NAME, &five)?
         .into_iter()
         .find(|v| v.id == SEVEN)
         .expect("the ablation suite has a 7-joint body")
@@ -94,7 +92,7 @@ pub fn variants(configs: &Path) -> Result<Vec<Variant>, Error> {
         .tool
         .map(|t| t.at_trial)
         .ok_or(Error::MissingTable {
-            file: tool_pickup::CONFIG.into(),
+            file: TOOL_CONFIG.into(),
             table: "tool",
         })?;
     let trials = tool.config.trials;
@@ -143,16 +141,16 @@ impl GbSetup {
     pub fn load(configs: &Path, robust: Option<&Remedies>) -> Result<Self, Error> {
         let params = config::load(&configs.join(GB_CONFIG))?;
         let five = load(configs, FIVE_JOINT_CONFIG)?;
-        let tool = load(configs, tool_pickup::CONFIG)?;
+        let tool = load(configs, TOOL_CONFIG)?;
         let at = tool
             .config
             .tool
             .ok_or(Error::MissingTable {
-                file: tool_pickup::CONFIG.into(),
+                file: TOOL_CONFIG.into(),
                 table: "tool",
             })?
             .at_trial;
-        let seven = ablations::body_variants(&five)?
+        let seven = catalogue::body_variants(NAME, &five)?
             .into_iter()
             .find(|v| v.id == SEVEN)
             .expect("the ablation suite has a 7-joint body")
