@@ -11,8 +11,8 @@ use visuomotor::Rule;
 use crate::Error;
 use crate::study::{SeedSet, Variant, VariantId};
 
-pub use runs::measure::landmarks;
-pub use runs::measure::pickup_windows::RECOVERED;
+pub use crate::measures::landmarks;
+pub use crate::measures::pickup_windows::RECOVERED;
 
 /// Loads `configs/name`.
 pub fn load(configs: &Path, name: &str) -> Result<Setup, Error> {

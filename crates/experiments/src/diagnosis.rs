@@ -1,10 +1,10 @@
 //! `vmc diagnose`: many seeds of a setup diagnosed against the model they learn, in parallel,
 //! with a verdict per seed (converged, or why not), a table and a figure.
 
+use crate::measures::landmarks::{EARLY, LATE};
 use rayon::prelude::*;
 use runs::config::Setup;
 use runs::diagnose::{COLLAPSED, Diagnosis, trace, write_csv};
-use runs::measure::landmarks::{EARLY, LATE};
 
 /// One seed of a diagnosis study: its trace, whether it converged and why not.
 #[derive(Clone, Debug)]
@@ -88,7 +88,7 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
             s,
             "| {} | {} | {} | {} | {:.0}% | {:.3} | {:.3} | {} |",
             v.seed,
-            runs::format::pct(d.error),
+            crate::format::pct(d.error),
             if v.converged { "yes" } else { "**no**" },
             v.acquired.map_or("never".into(), |t| t.to_string()),
             100.0 * d.collapsed,
@@ -111,9 +111,9 @@ pub fn verdict_table(verdicts: &[SeedVerdict]) -> String {
     let _ = writeln!(
         s,
         "Median final error {}; median error at t={EARLY} {} and at t={LATE} {} (the windowed error of method.md).\n",
-        runs::format::pct(runs::stats::median(&finals)),
-        runs::format::pct(at(0)),
-        runs::format::pct(at(1))
+        crate::format::pct(runs::stats::median(&finals)),
+        crate::format::pct(at(0)),
+        crate::format::pct(at(1))
     );
     for m in [
         "never gains a third direction",
@@ -185,7 +185,7 @@ pub fn figure(verdicts: &[SeedVerdict]) -> Option<Result<String, figures::Figure
             .concat(),
             references: vec![(
                 100.0 * runs::measure::LEVEL,
-                format!("{} of D", runs::format::level()),
+                format!("{} of D", crate::format::level()),
             )],
             kinds,
         },

@@ -13,6 +13,8 @@ pub mod claims;
 pub mod curves;
 pub mod diagnosis;
 mod error;
+mod format;
+mod measures;
 pub mod report;
 pub mod reproduce;
 pub mod study;

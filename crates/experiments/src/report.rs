@@ -9,9 +9,9 @@ use visuomotor::Rule;
 
 use crate::catalogue::landmarks::{LATE, REPORT};
 use crate::claims::Claim;
+use crate::format::{level, num, pct, trials};
 use crate::study::Results;
 use runs::config::Config;
-use runs::format::{level, num, pct, trials};
 use runs::measure::LEVEL;
 use runs::stats::{Spread, median};
 

@@ -279,22 +279,18 @@ pub fn run_seed(
         };
         Tester::new(setup, plan, seed)
     });
-    let run = training::train_observed(
-        setup,
-        variant.params.clone(),
-        seed,
-        trials,
-        progress,
-        |step, _, _| {
-            if let Some(t) = &mut tester {
-                t.observe(step);
-            }
-        },
-    )
+    let run = training::train_with(setup, variant.params.clone(), seed, trials, |step, _, _| {
+        if let Some(t) = &mut tester {
+            t.observe(step);
+        }
+        training::report_progress(step, trials, progress);
+        std::ops::ControlFlow::<std::convert::Infallible>::Continue(())
+    })
     .map_err(|source| Error::Learner {
         context: context(),
         source,
     })?;
+    let std::ops::ControlFlow::Continue(run) = run;
     let paths = if variant.posture_paths {
         Some(
             paths_of(setup, &run).map_err(|source| runs::Error::Reference {

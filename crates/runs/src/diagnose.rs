@@ -8,6 +8,9 @@
 //! singular value near 0 means the neuron has lost a direction of space, which no later eq. (3)
 //! step can bring back.
 
+use std::convert::Infallible;
+use std::ops::ControlFlow;
+
 use kinematics::Arm;
 use nalgebra::Matrix4;
 use rand::SeedableRng;
@@ -204,7 +207,7 @@ impl<'s> Tracer<'s> {
     }
 }
 
-/// Trains a fresh network with [`training::train_observed`] (the same map, targets and errors as
+/// Trains a fresh network with [`training::train_with`] (the same map, targets and errors as
 /// [`training::train`]), diagnosed by a [`Tracer`]. Returns the diagnoses and the run.
 pub fn trace(
     setup: &Setup,
@@ -214,9 +217,12 @@ pub fn trace(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<Diagnosis>, training::Run), visuomotor::VisuomotorError> {
     let mut tracer = Tracer::new(setup, seed, trials);
-    let run = training::train_observed(setup, params, seed, trials, progress, |step, e, g| {
-        tracer.observe(step, e, g)
+    let run = training::train_with(setup, params, seed, trials, |step, e, g| {
+        tracer.observe(step, e, g);
+        training::report_progress(step, trials, progress);
+        ControlFlow::<Infallible>::Continue(())
     })?;
+    let ControlFlow::Continue(run) = run;
     Ok((tracer.finish(), run))
 }
 

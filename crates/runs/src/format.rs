@@ -1,39 +1,6 @@
-//! How numbers read in `report.md` and in messages: percentages, lengths, trial counts, claim
-//! values and bands.
+//! How numbers read in a run's messages and files: claim values, lengths, trial counts, levels.
 
 use crate::measure::LEVEL;
-use crate::stats::Spread;
-
-/// A fraction in percent with three decimals, `n/a` if not finite.
-pub fn pct(x: f64) -> String {
-    if x.is_finite() {
-        format!("{:.3}%", 100.0 * x)
-    } else {
-        "n/a".into()
-    }
-}
-
-/// A fraction in percent to three significant digits (`0.000831%`, `4.36%`), `n/a` if not
-/// finite: for errors that span several decades, where [`pct`]'s three decimals would round
-/// the smallest to `0.001%`.
-pub fn pct_sig(x: f64) -> String {
-    if x.is_finite() {
-        format!("{}%", num(100.0 * x))
-    } else {
-        "n/a".into()
-    }
-}
-
-/// A trial count over seeds: `never` where infinite (a level never reached), `n/a` where NaN.
-pub fn trials(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.0}")
-    } else if x.is_nan() {
-        "n/a".into()
-    } else {
-        "never".into()
-    }
-}
 
 /// A claim's number: three decimals, none from 100 on; `inf` (a ratio over 0, a trial count
 /// never reached) and `n/a` (not measurable) where not finite.
@@ -78,11 +45,6 @@ pub fn metres(m: f64) -> String {
     format!("{m:.4} m")
 }
 
-/// `median [p10, p90]`, each number formatted by `f`.
-pub fn band_of(s: &Spread, f: impl Fn(f64) -> String) -> String {
-    format!("{} [{}, {}]", f(s.median), f(s.p10), f(s.p90))
-}
-
 /// The level of "trials to ...", in words: `1%`.
 pub fn level() -> String {
     format!("{}%", 100.0 * LEVEL)
@@ -125,9 +87,5 @@ mod tests {
         assert_eq!(thousands(10_000), "10 000");
         assert_eq!(thousands(999), "999");
         assert_eq!(thousands(1_234_567), "1 234 567");
-        assert_eq!(trials(f64::INFINITY), "never");
-        assert_eq!(pct(0.0123), "1.230%");
-        let s = Spread::of(&[1.0, 2.0, 3.0]);
-        assert_eq!(band_of(&s, |x| format!("{x:.1}")), "2.0 [1.2, 2.8]");
     }
 }

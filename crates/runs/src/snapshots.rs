@@ -7,7 +7,7 @@
 //! every neuron's `w` and the end point of its gross move `x(theta_s)`, and the gross and final
 //! postures the map (learning off) reaches for a few fixed targets ([`viewer_targets`]).
 //!
-//! Snapshots are taken through [`training::train_observed`]'s observer: the run's trials, targets
+//! Snapshots are taken through [`training::train_with`]'s observer: the run's trials, targets
 //! and maps are the same with and without them.
 
 use glam::DVec3;
@@ -184,7 +184,7 @@ pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3], seed: u
 }
 
 /// Takes the snapshots of a run as it goes: [`Recorder::observe`] after every trial (from
-/// [`training::train_observed`]'s observer), then [`Recorder::finish`] with the run.
+/// [`training::train_with`]'s observer), then [`Recorder::finish`] with the run.
 pub struct Recorder<'s> {
     setup: &'s Setup,
     seed: u64,
@@ -243,9 +243,12 @@ pub fn train(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Run, SnapshotFile), visuomotor::VisuomotorError> {
     let mut recorder = Recorder::new(setup, at, seed);
-    let run = training::train_observed(setup, params, seed, trials, progress, |step, _, _| {
-        recorder.observe(step)
+    let run = training::train_with(setup, params, seed, trials, |step, _, _| {
+        recorder.observe(step);
+        training::report_progress(step, trials, progress);
+        std::ops::ControlFlow::<std::convert::Infallible>::Continue(())
     })?;
+    let std::ops::ControlFlow::Continue(run) = run;
     let file = recorder.finish(&run);
     Ok((run, file))
 }
@@ -354,21 +357,19 @@ pub fn stage_title(trial: u64) -> String {
     }
 }
 
-/// The trial between [`EARLY`](crate::measure::landmarks::EARLY) and the end that fig. 9 shows.
+/// The early trial fig. 9 shows: the paper's "5% after 200 trials".
+pub const UNFOLDING_EARLY: u64 = 200;
+
+/// The trial between [`UNFOLDING_EARLY`] and the end that fig. 9 shows.
 pub const UNFOLDING_MIDDLE: u64 = 1000;
 
-/// The trials fig. 9 shows for a run of `trials` trials: the initial map,
-/// [`EARLY`](crate::measure::landmarks::EARLY), [`UNFOLDING_MIDDLE`] and the last trial (those within the run).
+/// The trials fig. 9 shows for a run of `trials` trials: the initial map, [`UNFOLDING_EARLY`],
+/// [`UNFOLDING_MIDDLE`] and the last trial (those within the run).
 pub fn unfolding_trials(trials: u64) -> Vec<u64> {
-    let mut at: Vec<u64> = [
-        0,
-        crate::measure::landmarks::EARLY as u64,
-        UNFOLDING_MIDDLE,
-        trials,
-    ]
-    .into_iter()
-    .filter(|&t| t <= trials)
-    .collect();
+    let mut at: Vec<u64> = [0, UNFOLDING_EARLY, UNFOLDING_MIDDLE, trials]
+        .into_iter()
+        .filter(|&t| t <= trials)
+        .collect();
     at.sort_unstable();
     at.dedup();
     at

@@ -98,27 +98,11 @@ pub struct Step<'a> {
 
 /// Runs `trials` trials of `net` in `setup`'s world, drawing targets from `targets` (the noise of
 /// cameras with retinas of pixels keyed by the run's `seed`), and calls `each` after every
-/// trial. The world changes as the config says (the tool picked up at its
-/// trial, the drift over its trials); a frozen drift run only reaches from the drift's start on.
-pub fn drive(
-    setup: &Setup,
-    net: &mut Network,
-    (targets, seed): (&mut ChaCha8Rng, u64),
-    trials: u64,
-    mut each: impl FnMut(Step<'_>),
-) {
-    let flow = drive_while(setup, net, (targets, seed), trials, |step| {
-        each(step);
-        ControlFlow::<Infallible>::Continue(())
-    });
-    match flow {
-        ControlFlow::Continue(()) => {}
-    }
-}
-
-/// [`drive`], stopping after the trial whose `each` returns `Break` (the rest of the trials
-/// do not run).
-pub fn drive_while<B>(
+/// trial; a `Break` stops the run after that trial. The world changes as the config says (the
+/// tool picked up at its trial, the drift over its trials); a frozen drift run only reaches from
+/// the drift's start on. This is the one trial loop: a fresh run ([`train_with`]) and `vmc soak`
+/// drive it.
+pub fn drive<B>(
     setup: &Setup,
     net: &mut Network,
     (targets, seed): (&mut ChaCha8Rng, u64),
@@ -200,59 +184,31 @@ pub fn train(
     trials: u64,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Run, visuomotor::VisuomotorError> {
-    train_observed(setup, params, seed, trials, progress, |_, _, _| {})
-}
-
-/// [`train`], calling `observe(step, errors, errors_gross)` after every trial with the per-trial
-/// errors so far (the diagnostics watch a run this way).
-pub fn train_observed(
-    setup: &Setup,
-    params: LearningParams,
-    seed: u64,
-    trials: u64,
-    progress: &(dyn Fn(u64) + Sync),
-    mut observe: impl FnMut(&Step<'_>, &[f64], &[f64]),
-) -> Result<Run, visuomotor::VisuomotorError> {
-    let run = train_with(setup, params, seed, trials, |step, errors, errors_gross| {
-        observe(step, errors, errors_gross);
-        if (step.t + 1).is_multiple_of(PROGRESS_EVERY) {
-            progress(PROGRESS_EVERY);
-        }
+    let run = train_with(setup, params, seed, trials, |step, _, _| {
+        report_progress(step, trials, progress);
         ControlFlow::<Infallible>::Continue(())
     })?;
-    if !trials.is_multiple_of(PROGRESS_EVERY) {
-        progress(trials % PROGRESS_EVERY);
-    }
     match run {
         ControlFlow::Continue(run) => Ok(run),
     }
 }
 
-/// [`train`] that its caller can stop (a front end honouring Ctrl-C, a callback that fails):
-/// `check(done)` is called with the trials done so far every `every` trials and after the last
-/// one; a `Break(b)` stops the run there and is returned. A run that is not stopped is
-/// [`train`]'s, to the bit.
-pub fn train_checked<B>(
-    setup: &Setup,
-    params: LearningParams,
-    seed: u64,
-    trials: u64,
-    every: u64,
-    mut check: impl FnMut(u64) -> ControlFlow<B>,
-) -> Result<ControlFlow<B, Run>, visuomotor::VisuomotorError> {
-    let every = every.max(1);
-    train_with(setup, params, seed, trials, |step, _, _| {
-        let done = step.t + 1;
-        if done.is_multiple_of(every) || done == trials {
-            check(done)
-        } else {
-            ControlFlow::Continue(())
-        }
-    })
+/// Calls `progress(k)` with the trials done since its last call after every [`PROGRESS_EVERY`]
+/// trials of a run of `trials` and after its last: what an observer of [`train_with`] calls to
+/// report a run's progress as [`train`] does.
+pub fn report_progress(step: &Step<'_>, trials: u64, progress: &(dyn Fn(u64) + Sync)) {
+    let done = step.t + 1;
+    if done.is_multiple_of(PROGRESS_EVERY) {
+        progress(PROGRESS_EVERY);
+    } else if done == trials {
+        progress(trials % PROGRESS_EVERY);
+    }
 }
 
-/// The one seeded run behind [`train`], [`train_observed`] and [`train_checked`]: `each(step,
-/// errors, errors_gross)` after every trial; a `Break` stops the run there.
+/// A fresh seeded run of `setup` (the initial map from stream 0, the targets from stream 1):
+/// `each(step, errors, errors_gross)` after every trial with the per-trial errors so far; a
+/// `Break` stops the run there. Every run goes through it ([`train`] with progress, the trainer
+/// with what it keeps, the suites with their testers).
 pub fn train_with<B>(
     setup: &Setup,
     params: LearningParams,
@@ -265,7 +221,7 @@ pub fn train_with<B>(
     let mut net = initial.clone();
     let mut errors = Vec::with_capacity(trials as usize);
     let mut errors_gross = Vec::with_capacity(trials as usize);
-    let flow = drive_while(setup, &mut net, (&mut target_rng, seed), trials, |step| {
+    let flow = drive(setup, &mut net, (&mut target_rng, seed), trials, |step| {
         errors.push(step.error);
         errors_gross.push(step.error_gross);
         each(&step, &errors, &errors_gross)

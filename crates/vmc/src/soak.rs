@@ -1,5 +1,7 @@
 //! `vmc soak`: one map trained for a long time, nothing kept per trial, checked at the end.
 
+use std::convert::Infallible;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -59,6 +61,7 @@ fn soak(config: &std::path::Path, trials: u64, seed: u64) -> anyhow::Result<Exit
                 "soak"
             );
         }
+        ControlFlow::<Infallible>::Continue(())
     });
     let elapsed = started.elapsed().as_secs_f64();
     let st = *net.stats();

@@ -17,13 +17,12 @@ use crate::catalogue::{
     FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, ROBOTS, THREE_JOINT_CONFIG, edited, load,
 };
 use crate::claims::{Claim, Direction};
+use crate::format::{band_of, level, pct, thousands, trials};
+use crate::measures::{DRIFT_WINDOW, drift_errors, drift_window, spread_ratio, trials_ratio};
 use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel, SensitivityRow};
 use runs::config::Drift;
-use runs::format::{band_of, level, pct, thousands, trials};
-use runs::measure::{
-    DRIFT_WINDOW, FINAL_WINDOW, LEVEL, drift_errors, drift_window, spread_ratio, trials_ratio,
-};
+use runs::measure::{FINAL_WINDOW, LEVEL};
 use runs::stats::Spread;
 
 /// The suite's name in output files.

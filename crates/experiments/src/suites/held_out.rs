@@ -18,9 +18,9 @@ use crate::catalogue::{
     NEW_5DOF, NEW_TOOL, TOOL_CONFIG, edited, load, tool_at,
 };
 use crate::claims::{Claim, Direction};
+use crate::format::{corrections, pct_sig as pct, thousands, trials};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
-use runs::format::{corrections, pct_sig as pct, thousands, trials};
 use runs::stats::{Spread, median};
 use runs::test_protocol::{CORRECTIONS, TARGETS};
 

@@ -12,10 +12,11 @@ use crate::catalogue::{
     FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_JOINT_CONFIG, landmarks, load,
 };
 use crate::claims::{Claim, Direction};
+use crate::measures::window_words;
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel};
 use runs::files::{write_atomic, write_bytes};
-use runs::measure::{PATH_POINTS, error_at, window_words};
+use runs::measure::{PATH_POINTS, error_at};
 use runs::plots::{postures_view, setup_view};
 use runs::snapshots::unfolding_trials;
 use runs::stats::median;
@@ -212,7 +213,7 @@ pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
              neurons' w with their lattice lines in both camera images, and the end points of \
              their gross moves in side and top view, at trials {}.",
             fig.iter()
-                .map(|&t| runs::format::thousands(t))
+                .map(|&t| crate::format::thousands(t))
                 .collect::<Vec<_>>()
                 .join(", ")
         ),

@@ -14,9 +14,9 @@ use visuomotor::{Exploration, Probe, Remedies, Rule};
 use super::{Context, Parts, Suite};
 use crate::Error;
 use crate::catalogue::{FIVE_JOINT_CONFIG, ROBUST_CONFIG, landmarks, load};
+use crate::format::{level, pct};
 use crate::study::{FIRST_DEVELOPMENT_SEED, Results, SeedSet, Variant, VariantId};
 use runs::files::write_atomic;
-use runs::format::{level, pct};
 use runs::measure::{FINAL_WINDOW, LEVEL, error_at, final_error};
 use runs::stats::Spread;
 

@@ -19,11 +19,11 @@ use crate::catalogue::{
     THREE_JOINT_CONFIG, load,
 };
 use crate::claims::{Claim, Direction};
+use crate::format::{band_of, level, pct, thousands};
 use crate::study::{Results, SeedResult, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
 use runs::diagnose;
 use runs::files::write_atomic;
-use runs::format::{band_of, level, pct, thousands};
 use runs::measure::{FINAL_WINDOW, LEVEL, mean_over};
 use runs::stats::Spread;
 use runs::test_protocol::TARGETS;

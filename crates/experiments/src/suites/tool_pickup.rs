@@ -9,9 +9,9 @@ use super::{Context, Parts, Suite, curve_panel};
 use crate::Error;
 use crate::catalogue::{NEW_TOOL, OLD_TOOL, TOOL_CONFIG, load};
 use crate::claims::{Claim, Direction};
+use crate::measures::{Pickup, pickup, pickup_windows};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::CurvePanel;
-use runs::measure::{Pickup, pickup, pickup_windows};
 
 /// The suite's name in output files.
 pub const NAME: &str = "tool_pickup";

@@ -2,6 +2,8 @@
 //! run that never changes the map after the drift starts.
 
 use super::common;
+use std::convert::Infallible;
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use runs::config::{Config, Drift, Eye, Setup};
@@ -94,6 +96,7 @@ fn a_frozen_map_never_changes_after_the_drift_starts() {
             if step.t == 149 {
                 at_start = Some(step.net.clone());
             }
+            ControlFlow::<Infallible>::Continue(())
         });
         let at_start = at_start.unwrap();
         let same = net

@@ -4,9 +4,9 @@
 use std::fmt::Write;
 use std::path::Path;
 
+use crate::format::{band_of, corrections, num, pct_sig as pct, trials as count};
 use figures::{Band, CurvePanel};
 use runs::files::write_atomic;
-use runs::format::{band_of, corrections, num, pct_sig as pct, trials as count};
 use runs::stats::Spread;
 use runs::test_protocol::{CORRECTIONS, TARGETS, TestCurve};
 
