@@ -246,7 +246,7 @@ impl PostureConfig {
                     ));
                 };
                 let sampler = PostureSampler::new(yaw, shoulder, bend)
-                    .map_err(|e| super::kinematics_field("postures", &e))?;
+                    .map_err(|e| super::validate::kinematics_field("postures", &e))?;
                 for (name, [lo, hi]) in [("yaw", yaw), ("shoulder", shoulder), ("bend", bend)] {
                     if lo.abs() > super::MAX_ANGLE || hi.abs() > super::MAX_ANGLE {
                         return Err(problem(
@@ -280,7 +280,7 @@ impl PostureConfig {
                 };
                 HomePostures::within(limits, &home, spread)
                     .map(PostureSampler::Home)
-                    .map_err(|e| super::kinematics_field("postures", &e))
+                    .map_err(|e| super::validate::kinematics_field("postures", &e))
             }
         }
     }
