@@ -116,6 +116,24 @@ pub fn render(
     sections: &[String],
 ) -> String {
     let mut s = String::new();
+    preamble(&mut s, summary);
+    claims_section(&mut s, summary);
+    let _ = writeln!(s, "\n## Figures\n");
+    for (f, caption) in figures {
+        let _ = writeln!(s, "![{caption}]({f})\n\n{caption}\n");
+    }
+    errors_section(&mut s, results, robust);
+    for section in sections {
+        let _ = writeln!(s);
+        s.push_str(section);
+    }
+    counters_section(&mut s, results, robust);
+    parameters_section(&mut s, summary);
+    s
+}
+
+/// The title, where the numbers come from and, in a smoke run, that its verdicts are not judged.
+fn preamble(s: &mut String, summary: &Summary) {
     let seeds = summary.seeds;
     let _ = writeln!(s, "# Reproduction report\n");
     let _ = writeln!(
@@ -136,6 +154,10 @@ pub fn render(
              analysis (`docs/reproduction/README.md`) is of the default 20-seed run, not of this one.\n"
         );
     }
+}
+
+/// The claims table for both recipes, the failing ids and where the learning curves are.
+fn claims_section(s: &mut String, summary: &Summary) {
     let _ = writeln!(s, "## Claims\n");
     let _ = writeln!(
         s,
@@ -204,20 +226,19 @@ pub fn render(
             c.errors
         );
     }
-    let _ = writeln!(s, "\n## Figures\n");
-    for (f, caption) in figures {
-        let _ = writeln!(s, "![{caption}]({f})\n\n{caption}\n");
-    }
+}
 
+/// The error of every variant at the landmarks (both recipes), and in metres.
+fn errors_section(s: &mut String, results: &Results, robust: &Results) {
     let _ = writeln!(s, "## Error by variant\n");
     let _ = writeln!(
         s,
         "Error at trial t: the mean of the per-trial error `|x - x_f| / D` over trials t-50 .. t+49 (`docs/method.md`, *Measures*), per seed; then median [10%, 90%] over seeds. `D` is the work space's longest edge.\n"
     );
-    error_table(&mut s, results);
+    error_table(s, results);
     if !robust.0.is_empty() {
         let _ = writeln!(s, "\n### The same variants, robust recipe\n");
-        error_table(&mut s, robust);
+        error_table(s, robust);
     }
     let _ = writeln!(
         s,
@@ -236,27 +257,28 @@ pub fn render(
             pct(m * d / l)
         );
     }
+}
 
-    for section in sections {
-        let _ = writeln!(s);
-        s.push_str(section);
-    }
-
+/// The learner's counters summed over seeds, for both recipes.
+fn counters_section(s: &mut String, results: &Results, robust: &Results) {
     let _ = writeln!(s, "\n## Counters (summed over seeds)\n");
     let _ = writeln!(
         s,
         "Trials of a frozen drift run after the drift's start only reach (`Network::reach`): they \
          are neither learning trials nor counted here.\n"
     );
-    counters(&mut s, results);
+    counters(s, results);
     if !robust.0.is_empty() {
         let _ = writeln!(
             s,
             "\nThe robust recipe (a probe move is a second arm movement):\n"
         );
-        counters(&mut s, robust);
+        counters(s, robust);
     }
+}
 
+/// Every config file used, as parsed.
+fn parameters_section(s: &mut String, summary: &Summary) {
     let _ = writeln!(s, "\n## Parameters\n");
     for (name, config) in &summary.config {
         let _ = writeln!(
@@ -269,7 +291,6 @@ pub fn render(
             toml::to_string(config).unwrap_or_default()
         );
     }
-    s
 }
 
 /// The error of every variant at the report's landmarks.

@@ -96,66 +96,14 @@ pub fn reproduce(
         return Err(Error::Options("--seeds must be at least 1".into()));
     }
     runs::files::create_dir(&opts.out)?;
-    let variants = variants_of(&opts.suites, &opts.configs)?;
-    let robust = if opts.suites.iter().any(|s| s.judged_twice()) {
-        Some(robust_remedies(&opts.configs)?)
-    } else {
-        None
-    };
-    let twice: Vec<Variant> = match &robust {
-        None => Vec::new(),
-        Some(r) => variants
-            .iter()
-            .filter(|v| {
-                opts.suites
-                    .iter()
-                    .any(|s| s.judged_twice() && v.suites.contains(&s.name()))
-            })
-            .map(|v| v.with_remedies(Some(r.clone())))
-            .collect(),
-    };
-    let all: Vec<Variant> = variants.iter().chain(&twice).cloned().collect();
-    for suite in &opts.suites {
-        suite.check(&opts.configs)?;
-    }
-    let trials = study::total_trials(&all, opts.seeds);
+    let plan = Plan::of(opts)?;
     let _span = tracing::info_span!("reproduce", seeds = opts.seeds).entered();
-    tracing::info!(
-        suites = ?opts.suites.iter().map(|s| s.cli_name()).collect::<Vec<_>>(),
-        variants = variants.len(),
-        robust_variants = twice.len(),
-        trials,
-        configs = %opts.configs.display(),
-        "planned"
-    );
-    more_work(trials);
+    let (results, robust_results) = plan.run(opts, more_work, progress)?;
     let started = std::time::Instant::now();
-    let Results(mut ran) = study::run_all(&all, opts.seeds, progress)?;
-    tracing::info!(
-        seconds = started.elapsed().as_secs_f64(),
-        "trained every variant"
-    );
-    let robust_results = Results(ran.split_off(variants.len()));
-    let results = Results(ran);
-    for (recipe, rs) in [("paper", &results), ("robust", &robust_results)] {
-        for r in rs.iter() {
-            let finals = r.final_errors();
-            tracing::debug!(
-                recipe,
-                variant = %r.variant.id,
-                seeds = r.seeds.len(),
-                median_final_error = runs::stats::median(&finals),
-                below_level = finals.iter().filter(|&&e| e < runs::measure::LEVEL).count(),
-                "variant done"
-            );
-        }
-    }
-    let started = std::time::Instant::now();
-
     let ctx = Context {
         paper: &results,
         robust: &robust_results,
-        robust_remedies: robust.as_ref(),
+        robust_remedies: plan.robust.as_ref(),
         seeds: opts.seeds,
         configs: &opts.configs,
         out: &opts.out,
@@ -164,29 +112,134 @@ pub fn reproduce(
     };
     // The curve files need only the runs: they are written while the suites measure (Goal
     // Babbling trains there), so that neither waits for the other.
-    let robust_run = robust.is_some();
+    let robust_run = plan.robust.is_some();
     let (measured, curve_files) = rayon::join(
         || measure_suites(&ctx, &opts.suites),
         || write_curve_files(opts, &results, robust_run.then_some(&robust_results)),
     );
-    let Measured {
-        claims,
-        claims_robust,
-        figures,
-        sections,
-    } = measured?;
+    let measured = measured?;
     let curve_files = curve_files?;
+    let captions: Vec<(&str, String)> = measured
+        .figures
+        .iter()
+        .map(|f| (f.file, f.caption.clone()))
+        .collect();
+    let sections = measured.sections.clone();
+    let summary = summary_of(opts, plan, measured, curve_files);
+    write_bytes(
+        &opts.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    write_bytes(
+        &opts.out.join("report.md"),
+        report::render(&summary, &results, &robust_results, &captions, &sections).as_bytes(),
+    )?;
+    tracing::info!(
+        seconds = started.elapsed().as_secs_f64(),
+        out = %opts.out.display(),
+        "measured and wrote every file"
+    );
+    Ok(summary)
+}
 
+/// The variants to run: every suite's, then the robust recipe's copies of those judged twice.
+struct Plan {
+    variants: Vec<Variant>,
+    twice: Vec<Variant>,
+    robust: Option<Remedies>,
+}
+
+impl Plan {
+    fn of(opts: &Options) -> Result<Plan, Error> {
+        let variants = variants_of(&opts.suites, &opts.configs)?;
+        let robust = if opts.suites.iter().any(|s| s.judged_twice()) {
+            Some(robust_remedies(&opts.configs)?)
+        } else {
+            None
+        };
+        let twice: Vec<Variant> = match &robust {
+            None => Vec::new(),
+            Some(r) => variants
+                .iter()
+                .filter(|v| {
+                    opts.suites
+                        .iter()
+                        .any(|s| s.judged_twice() && v.suites.contains(&s.name()))
+                })
+                .map(|v| v.with_remedies(Some(r.clone())))
+                .collect(),
+        };
+        for suite in &opts.suites {
+            suite.check(&opts.configs)?;
+        }
+        Ok(Plan {
+            variants,
+            twice,
+            robust,
+        })
+    }
+
+    /// Every run of the plan: the paper's rule's results, then the robust recipe's.
+    fn run(
+        &self,
+        opts: &Options,
+        more_work: &(dyn Fn(u64) + Sync),
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(Results, Results), Error> {
+        let all: Vec<Variant> = self.variants.iter().chain(&self.twice).cloned().collect();
+        let trials = study::total_trials(&all, opts.seeds);
+        tracing::info!(
+            suites = ?opts.suites.iter().map(|s| s.cli_name()).collect::<Vec<_>>(),
+            variants = self.variants.len(),
+            robust_variants = self.twice.len(),
+            trials,
+            configs = %opts.configs.display(),
+            "planned"
+        );
+        more_work(trials);
+        let started = std::time::Instant::now();
+        let Results(mut ran) = study::run_all(&all, opts.seeds, progress)?;
+        tracing::info!(
+            seconds = started.elapsed().as_secs_f64(),
+            "trained every variant"
+        );
+        let robust = Results(ran.split_off(self.variants.len()));
+        let paper = Results(ran);
+        for (recipe, rs) in [("paper", &paper), ("robust", &robust)] {
+            for r in rs.iter() {
+                let finals = r.final_errors();
+                tracing::debug!(
+                    recipe,
+                    variant = %r.variant.id,
+                    seeds = r.seeds.len(),
+                    median_final_error = runs::stats::median(&finals),
+                    below_level = finals.iter().filter(|&&e| e < runs::measure::LEVEL).count(),
+                    "variant done"
+                );
+            }
+        }
+        Ok((paper, robust))
+    }
+}
+
+/// `summary.json`: the claims, the variants and the configs they came from.
+fn summary_of(
+    opts: &Options,
+    plan: Plan,
+    measured: Measured,
+    curve_files: Vec<&'static str>,
+) -> Summary {
+    let variants = &plan.variants;
     let mut config = BTreeMap::new();
     for v in variants.iter().filter(|v| v.change.is_empty()) {
         config
             .entry(config_file(v))
             .or_insert(v.setup.config.clone());
     }
-    let summary = Summary {
-        claims,
-        claims_robust,
-        robust_remedies: robust,
+    Summary {
+        claims: measured.claims,
+        claims_robust: measured.claims_robust,
+        robust_remedies: plan.robust,
         variants: variants
             .iter()
             .map(|v| VariantInfo {
@@ -209,22 +262,7 @@ pub fn reproduce(
         seeds: opts.seeds,
         judged: opts.seeds >= report::JUDGED_FROM,
         commit: runs::maps::commit(),
-    };
-    write_bytes(
-        &opts.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
-    let captions: Vec<(&str, String)> = figures.into_iter().map(|f| (f.file, f.caption)).collect();
-    write_bytes(
-        &opts.out.join("report.md"),
-        report::render(&summary, &results, &robust_results, &captions, &sections).as_bytes(),
-    )?;
-    tracing::info!(
-        seconds = started.elapsed().as_secs_f64(),
-        out = %opts.out.display(),
-        "measured and wrote every file"
-    );
-    Ok(summary)
+    }
 }
 
 /// What the suites measured: the claims (sorted), the figures (written, in the report's order)

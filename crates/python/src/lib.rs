@@ -429,7 +429,7 @@ impl PyMap {
     }
 
     /// Where the map comes from: a dict {"seed": int, "trials": int, "trainer": str} (the
-    /// setup is `Map.setup`), or None for a map file written before maps described themselves.
+    /// setup is `Map.setup`), or None for a map whose trainer kept no origin.
     #[getter]
     fn origin<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(o) = &self.map.origin else {

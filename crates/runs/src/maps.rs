@@ -23,8 +23,7 @@ pub struct Map {
     pub setup: Setup,
     /// Warnings about the map itself (it did not converge).
     pub warnings: Vec<String>,
-    /// Where the map comes from, as its file says (absent in maps written before maps described
-    /// themselves).
+    /// Where the map comes from, as its file says (absent: its trainer kept none).
     pub origin: Option<Origin>,
     /// Its trainer's verdict, as its file says (absent: not judged).
     pub verdict: Option<Verdict>,
@@ -130,41 +129,7 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
         ));
     }
     let file = MapFile::from_json(text).map_err(|e| problem(e.to_string()))?;
-    let own = match &file.origin {
-        Some(o) => Some(
-            Config::parse(&o.setup, &map.join("origin.setup"))
-                .map_err(|e| problem(format!("its setup does not load: {e}")))?,
-        ),
-        None => None,
-    };
-    let setup = match (own, config) {
-        (Some(own), None) => own,
-        (None, Some((_, given))) => given,
-        (None, None) => {
-            return Err(problem(
-                "this map holds no setup (it was written before maps described themselves): \
-                 pass the config it was trained on with --config FILE, or train it again"
-                    .into(),
-            ));
-        }
-        (Some(own), Some((path, given))) => {
-            for (what, same) in [
-                ("arm", given.config.arm == own.config.arm),
-                ("cameras", given.config.cameras == own.config.cameras),
-            ] {
-                if !same {
-                    return Err(problem(format!(
-                        "--config {} has another {what} than the map was trained on ({}): a \
-                         map only reaches in its own world; leave --config out to use the \
-                         map's setup",
-                        path.display(),
-                        own.config.name
-                    )));
-                }
-            }
-            given
-        }
-    };
+    let setup = world_of(&file, map, config).map_err(problem)?;
     let (origin, verdict) = (file.origin.clone(), file.verdict.clone());
     let network = Network::from_map_file(file).map_err(|e| problem(e.to_string()))?;
     if network.joints() != setup.arm.joint_count() {
@@ -176,6 +141,44 @@ pub fn from_json(text: &str, map: &Path, config: Option<(&Path, Setup)>) -> Resu
         )));
     }
     Ok(Map::new(network, setup, origin, verdict))
+}
+
+/// The setup a map reaches in: its own (from its origin), or `config`, which must then have the
+/// same arm and cameras as the map's own.
+fn world_of(file: &MapFile, map: &Path, config: Option<(&Path, Setup)>) -> Result<Setup, String> {
+    let own = match &file.origin {
+        Some(o) => Some(
+            Config::parse(&o.setup, &map.join("origin.setup"))
+                .map_err(|e| format!("its setup does not load: {e}"))?,
+        ),
+        None => None,
+    };
+    match (own, config) {
+        (Some(own), None) => Ok(own),
+        (None, Some((_, given))) => Ok(given),
+        (None, None) => Err(
+            "this map holds no setup (its trainer kept none): pass the config it was trained \
+             on with --config FILE, or train it again with `vmc train`"
+                .into(),
+        ),
+        (Some(own), Some((path, given))) => {
+            for (what, same) in [
+                ("arm", given.config.arm == own.config.arm),
+                ("cameras", given.config.cameras == own.config.cameras),
+            ] {
+                if !same {
+                    return Err(format!(
+                        "--config {} has another {what} than the map was trained on ({}): a \
+                         map only reaches in its own world; leave --config out to use the \
+                         map's setup",
+                        path.display(),
+                        own.config.name
+                    ));
+                }
+            }
+            Ok(given)
+        }
+    }
 }
 
 /// The warnings about a map with this verdict: one if it did not converge (with the cause its

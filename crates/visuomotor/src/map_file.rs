@@ -46,8 +46,8 @@ pub struct MapFile {
     /// itself cannot know: the error is measured by whoever simulates the world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verdict: Option<Verdict>,
-    /// Where the map comes from, so that it can be used without its trainer's files (absent in
-    /// maps written before maps described themselves).
+    /// Where the map comes from, so that it can be used without its trainer's files (absent:
+    /// its trainer kept none, e.g. a map saved by a program of its own).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<Origin>,
 }
@@ -100,6 +100,73 @@ impl MapFile {
     }
 }
 
+impl MapFile {
+    /// The neurons and the numbers each holds agree with the lattice (`nodes` neurons) and the
+    /// joints: checked before anything is sized by them, so that a corrupted file cannot
+    /// make the reader allocate.
+    fn check_sizes(&self, nodes: usize) -> Result<(), String> {
+        for (field, len) in [
+            ("w", self.w.len()),
+            ("theta", self.theta.len()),
+            ("a", self.a.len()),
+        ] {
+            if len != nodes {
+                return Err(format!(
+                    "{field} has {len} neurons, expected {nodes} for lattice_shape {:?}",
+                    self.lattice_shape
+                ));
+            }
+        }
+        let n = self.joints;
+        if n < 2 {
+            return Err(format!("joints is {n}, expected at least 2"));
+        }
+        // theta first: once its rows hold n numbers each, 4 n cannot overflow.
+        for (field, rows, per_joint) in [("theta", &self.theta, 1), ("a", &self.a, 4)] {
+            let width = per_joint * n;
+            if let Some(i) = rows.iter().position(|r| r.len() != width) {
+                return Err(format!(
+                    "{field}[{i}] has {} numbers, expected {width} for {n} joints",
+                    rows[i].len()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Stats {
+    /// No counter exceeds the trials, and the trials still count as an `f64`.
+    fn check(&self) -> Result<(), String> {
+        let st = self;
+        // The schedules read `trials` as an f64: beyond 2^53 it would no longer count.
+        if st.trials > 1 << 53 {
+            return Err(format!(
+                "stats.trials is {}, expected at most 2^53",
+                st.trials
+            ));
+        }
+        let skipped = [st.unseen_target, st.unseen_gross, st.unseen_fine]
+            .iter()
+            .try_fold(0u64, |acc, &x| acc.checked_add(x));
+        for (field, count) in [
+            ("unseen_target + unseen_gross + unseen_fine", skipped),
+            ("a_updates_skipped", Some(st.a_updates_skipped)),
+            ("theta_updates_skipped", Some(st.theta_updates_skipped)),
+            ("probe_moves", Some(st.probe_moves)),
+            ("unseen_probe", Some(st.unseen_probe)),
+        ] {
+            if count.is_none_or(|c| c > st.trials) {
+                return Err(format!(
+                    "stats.{field} exceeds stats.trials = {}",
+                    st.trials
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Network<LatticeTopology> {
     /// The network in its on-disk form.
     pub fn to_map_file(&self) -> MapFile {
@@ -130,61 +197,10 @@ impl Network<LatticeTopology> {
         }
         let lattice = Lattice::new(&file.lattice_shape)
             .map_err(|e| VisuomotorError::MapFormat(format!("lattice_shape: {e}")))?;
-        // Counts before anything is sized by the lattice: a corrupted shape must not allocate.
-        let nodes = lattice.len();
-        for (field, len) in [
-            ("w", file.w.len()),
-            ("theta", file.theta.len()),
-            ("a", file.a.len()),
-        ] {
-            if len != nodes {
-                return Err(VisuomotorError::MapFormat(format!(
-                    "{field} has {len} neurons, expected {nodes} for lattice_shape {:?}",
-                    file.lattice_shape
-                )));
-            }
-        }
+        file.check_sizes(lattice.len())
+            .map_err(VisuomotorError::MapFormat)?;
+        file.stats.check().map_err(VisuomotorError::MapFormat)?;
         let n = file.joints;
-        if n < 2 {
-            return Err(VisuomotorError::MapFormat(format!(
-                "joints is {n}, expected at least 2"
-            )));
-        }
-        // theta first: once its rows hold n numbers each, 4 n cannot overflow.
-        for (field, rows, per_joint) in [("theta", &file.theta, 1), ("a", &file.a, 4)] {
-            let width = per_joint * n;
-            if let Some(i) = rows.iter().position(|r| r.len() != width) {
-                return Err(VisuomotorError::MapFormat(format!(
-                    "{field}[{i}] has {} numbers, expected {width} for {n} joints",
-                    rows[i].len()
-                )));
-            }
-        }
-        let st = &file.stats;
-        // The schedules read `trials` as an f64: beyond 2^53 it would no longer count.
-        if st.trials > 1 << 53 {
-            return Err(VisuomotorError::MapFormat(format!(
-                "stats.trials is {}, expected at most 2^53",
-                st.trials
-            )));
-        }
-        let skipped = [st.unseen_target, st.unseen_gross, st.unseen_fine]
-            .iter()
-            .try_fold(0u64, |acc, &x| acc.checked_add(x));
-        for (field, count) in [
-            ("unseen_target + unseen_gross + unseen_fine", skipped),
-            ("a_updates_skipped", Some(st.a_updates_skipped)),
-            ("theta_updates_skipped", Some(st.theta_updates_skipped)),
-            ("probe_moves", Some(st.probe_moves)),
-            ("unseen_probe", Some(st.unseen_probe)),
-        ] {
-            if count.is_none_or(|c| c > st.trials) {
-                return Err(VisuomotorError::MapFormat(format!(
-                    "stats.{field} exceeds stats.trials = {}",
-                    st.trials
-                )));
-            }
-        }
         let theta = file.theta.concat();
         let a = file.a.concat();
         let mut net = Network::assemble(

@@ -472,6 +472,14 @@ pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
 /// 1%, the sensitivity table and the drift measures.
 pub fn report(results: &Results) -> Result<String, Error> {
     let mut s = String::new();
+    variants_table(&mut s, results)?;
+    sensitivity_table(&mut s, results)?;
+    drift_table(&mut s, results)?;
+    Ok(s)
+}
+
+/// Each variant's change, final error and trials to the level.
+fn variants_table(s: &mut String, results: &Results) -> Result<(), Error> {
     let level = level();
     let _ = writeln!(s, "## Ablations\n");
     let _ = writeln!(
@@ -506,7 +514,12 @@ pub fn report(results: &Results) -> Result<String, Error> {
             to.len()
         );
     }
+    Ok(())
+}
 
+/// The final error with each parameter halved, as is and doubled.
+fn sensitivity_table(s: &mut String, results: &Results) -> Result<(), Error> {
+    let level = level();
     let _ = writeln!(s, "\n### Sensitivity\n");
     let _ = writeln!(
         s,
@@ -531,7 +544,11 @@ pub fn report(results: &Results) -> Result<String, Error> {
         }
         let _ = writeln!(s);
     }
+    Ok(())
+}
 
+/// The error before and at the end of each drift.
+fn drift_table(s: &mut String, results: &Results) -> Result<(), Error> {
     let _ = writeln!(s, "\n### Slow miscalibration (C10)\n");
     let _ = writeln!(
         s,
@@ -566,7 +583,7 @@ pub fn report(results: &Results) -> Result<String, Error> {
             band_of(&Spread::of(&ratios), |x| format!("{x:.2}"))
         );
     }
-    Ok(s)
+    Ok(())
 }
 
 /// The ablation suite.

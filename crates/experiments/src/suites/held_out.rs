@@ -410,40 +410,15 @@ pub fn report(paper: &Results, robust: &Results) -> Result<String, Error> {
     for id in &ids {
         for (recipe, results) in [("paper's rule", paper), ("robust recipe", robust)] {
             let Ok(r) = results.get(id) else { continue };
-            let d = r.variant.setup.config.work_space.linear_dimension();
-            let mut row = format!("| {id} | {recipe} |");
-            for k in 0..=CORRECTIONS {
-                let e = Spread::of(&r.test_errors_at(END, k));
-                let _ = write!(row, " {} [{}, {}] |", pct(e.median), pct(e.p10), pct(e.p90));
-            }
-            let worst_p90 = r
-                .at_checkpoint(END, |c| c.at(CORRECTIONS).p90_m / d)
-                .into_iter()
-                .fold(f64::NAN, f64::max);
-            let near = r
-                .at_checkpoint(END, |c| c.at(CORRECTIONS).within_1mm)
-                .iter()
-                .filter(|&&w| w >= 0.99)
-                .count();
-            let sum = |f: fn(&runs::test_protocol::Errors) -> usize| -> usize {
-                r.seeds
-                    .iter()
-                    .filter_map(|s| s.test.as_ref()?.at(END))
-                    .map(|c| f(c.at(CORRECTIONS)))
-                    .sum()
-            };
-            let targets = TARGETS * r.seeds.len();
-            let _ = writeln!(
-                row,
-                " {} | {near}/{} | {} | {} of {targets} |",
-                pct(worst_p90),
-                r.seeds.len(),
-                sum(|e| e.worse_than_gross),
-                sum(|e| e.worse_than_one),
-            );
-            s.push_str(&row);
+            s.push_str(&corrections_row(id, recipe, r));
         }
     }
+    trials_to_table(&mut s, paper, robust);
+    Ok(s)
+}
+
+/// The trials each learner takes to a level on the test protocol.
+fn trials_to_table(s: &mut String, paper: &Results, robust: &Results) {
     let _ = writeln!(
         s,
         "\n### Trials to a level on the test protocol (median seed)\n\n| variant | recipe | to 1%, k=1 | to 1%, k={CORRECTIONS} | to 0.1%, k=1 | to 0.1%, k={CORRECTIONS} |\n|---|---|---|---|---|---|"
@@ -472,7 +447,43 @@ pub fn report(paper: &Results, robust: &Results) -> Result<String, Error> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    Ok(s)
+}
+
+/// One row of the corrections table: a variant's test error after each correction, its worst
+/// seed and the targets a correction made worse.
+fn corrections_row(id: &VariantId, recipe: &str, r: &VariantResult) -> String {
+    let d = r.variant.setup.config.work_space.linear_dimension();
+    let mut row = format!("| {id} | {recipe} |");
+    for k in 0..=CORRECTIONS {
+        let e = Spread::of(&r.test_errors_at(END, k));
+        let _ = write!(row, " {} [{}, {}] |", pct(e.median), pct(e.p10), pct(e.p90));
+    }
+    let worst_p90 = r
+        .at_checkpoint(END, |c| c.at(CORRECTIONS).p90_m / d)
+        .into_iter()
+        .fold(f64::NAN, f64::max);
+    let near = r
+        .at_checkpoint(END, |c| c.at(CORRECTIONS).within_1mm)
+        .iter()
+        .filter(|&&w| w >= 0.99)
+        .count();
+    let sum = |f: fn(&runs::test_protocol::Errors) -> usize| -> usize {
+        r.seeds
+            .iter()
+            .filter_map(|s| s.test.as_ref()?.at(END))
+            .map(|c| f(c.at(CORRECTIONS)))
+            .sum()
+    };
+    let targets = TARGETS * r.seeds.len();
+    let _ = writeln!(
+        row,
+        " {} | {near}/{} | {} | {} of {targets} |",
+        pct(worst_p90),
+        r.seeds.len(),
+        sum(|e| e.worse_than_gross),
+        sum(|e| e.worse_than_one),
+    );
+    row
 }
 
 /// The held-out suite.

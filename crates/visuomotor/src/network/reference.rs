@@ -63,50 +63,8 @@ impl<T: Topology> Network<T> {
         let w_s = self.w[s];
         let dv = sub4(&rec.v_f, &rec.v_i);
 
-        // Eq. (3); with remedies, for the executed move (the probe's when it probed).
-        let mut a_star = vec![0.0; m];
-        let has_a_star = if let Some(act) = &active {
-            if !rec.probed {
-                equations::jacobian_update_executed(
-                    self.a(s),
-                    &dtheta,
-                    &dv,
-                    act.step,
-                    act.damping,
-                    p.dv_min,
-                    &mut a_star,
-                )
-            } else if let Some(v_p) = rec.v_probe {
-                let dv_p = sub4(&v_p, &rec.v_f);
-                equations::jacobian_update_executed(
-                    self.a(s),
-                    &dtheta_probe,
-                    &dv_p,
-                    act.step,
-                    act.damping,
-                    p.dv_min,
-                    &mut a_star,
-                )
-            } else {
-                false
-            }
-        } else if rec.clamped {
-            let executed: Vec<f64> = (0..n)
-                .map(|j| rec.theta_fine[j] - rec.theta_gross[j])
-                .collect();
-            equations::jacobian_update_executed(
-                self.a(s),
-                &executed,
-                &dv,
-                1.0,
-                0.0,
-                p.dv_min,
-                &mut a_star,
-            )
-        } else {
-            let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, &dv);
-            equations::jacobian_update(self.a(s), &residual, &dv, p.dv_min, &mut a_star)
-        };
+        let (a_star, has_a_star) =
+            self.jacobian_target_reference(rec, active.as_ref(), (&dtheta, &dtheta_probe), &dv);
         // Eq. (4): the winner alone, or (with sharing) every neuron below; `a_new` for eq. (5).
         let mut a_new = self.a(s).to_vec();
         if has_a_star {
@@ -132,18 +90,99 @@ impl<T: Topology> Network<T> {
             self.stats.theta_updates_skipped += 1;
         }
 
-        // Eqs. (4) and (6) and the Kohonen step, neuron by neuron.
+        self.share_reference(
+            rec,
+            (&h, &h_out),
+            (eps, eps_out),
+            (&a_star, has_a_star),
+            (&theta_star, has_theta_star),
+        );
+        self.scratch.winners = super::fused::Winners::new(&self.w);
+        Ok(())
+    }
+}
+
+impl<T: Topology> Network<T> {
+    /// Eq. (3)'s `A*` for the winner, and whether there is one: with remedies, for the executed
+    /// move (the probe's when it probed); for a clamped move, for the move executed.
+    fn jacobian_target_reference(
+        &self,
+        rec: &TrialRecord,
+        active: Option<&ActiveRemedies>,
+        (dtheta, dtheta_probe): (&[f64], &[f64]),
+        dv: &[f64; 4],
+    ) -> (Vec<f64>, bool) {
+        let (p, s, n, m) = (&self.params, rec.winner, self.joints, 4 * self.joints);
+        let w_s = self.w[s];
+        let mut a_star = vec![0.0; m];
+        let has_a_star = if let Some(act) = active {
+            if !rec.probed {
+                equations::jacobian_update_executed(
+                    self.a(s),
+                    dtheta,
+                    dv,
+                    act.step,
+                    act.damping,
+                    p.dv_min,
+                    &mut a_star,
+                )
+            } else if let Some(v_p) = rec.v_probe {
+                let dv_p = sub4(&v_p, &rec.v_f);
+                equations::jacobian_update_executed(
+                    self.a(s),
+                    dtheta_probe,
+                    &dv_p,
+                    act.step,
+                    act.damping,
+                    p.dv_min,
+                    &mut a_star,
+                )
+            } else {
+                false
+            }
+        } else if rec.clamped {
+            let executed: Vec<f64> = (0..n)
+                .map(|j| rec.theta_fine[j] - rec.theta_gross[j])
+                .collect();
+            equations::jacobian_update_executed(
+                self.a(s),
+                &executed,
+                dv,
+                1.0,
+                0.0,
+                p.dv_min,
+                &mut a_star,
+            )
+        } else {
+            let residual = equations::jacobian_residual(p.rule, &rec.u, &rec.v_f, &w_s, dv);
+            equations::jacobian_update(self.a(s), &residual, dv, p.dv_min, &mut a_star)
+        };
+        (a_star, has_a_star)
+    }
+
+    /// Eqs. (4) and (6) and the Kohonen step, neuron by neuron.
+    fn share_reference(
+        &mut self,
+        rec: &TrialRecord,
+        (h, h_out): (&[f64], &[f64]),
+        (eps, eps_out): (f64, f64),
+        (a_star, has_a_star): (&[f64], bool),
+        (theta_star, has_theta_star): (&[f64], bool),
+    ) {
+        let (n, m) = (self.joints, 4 * self.joints);
+        let p = &self.params;
         let cut = p.neighbourhood.cutoff();
-        for r in 0..nodes {
+        let share_a = p.share_a;
+        for r in 0..self.node_count() {
             if h_out[r] >= cut {
                 let h_r = [h_out[r]];
-                if has_a_star && p.share_a {
+                if has_a_star && share_a {
                     let a_r = &mut self.a[r * m..(r + 1) * m];
-                    equations::share_output(a_r, &a_star, eps_out, &h_r);
+                    equations::share_output(a_r, a_star, eps_out, &h_r);
                 }
                 if has_theta_star {
                     let theta_r = &mut self.theta[r * n..(r + 1) * n];
-                    equations::share_output(theta_r, &theta_star, eps_out, &h_r);
+                    equations::share_output(theta_r, theta_star, eps_out, &h_r);
                 }
             }
             if h[r] >= cut {
@@ -151,12 +190,8 @@ impl<T: Topology> Network<T> {
                 som_lattice::kohonen_step(w_r, &rec.u, eps, &[h[r]]);
             }
         }
-        self.scratch.winners = super::fused::Winners::new(&self.w);
-        Ok(())
     }
-}
 
-impl<T: Topology> Network<T> {
     /// The moves of a trial, plainly: the gross move (clamped into the joint limits), eq. (1)'s
     /// fine move, with remedies in force its `dtheta` clamped by the trust region plus
     /// exploration noise, clamped into the limits; then the probe (likewise). The executed moves
