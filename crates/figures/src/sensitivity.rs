@@ -1,13 +1,16 @@
 //! The ablation suite's sensitivity study: a summary over seeds against multiples of each
 //! parameter's default.
 
+use std::ops::Range;
+
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 
 use crate::axes::{fmt_number, log_ticks, positive_runs};
 use crate::error::{FigureError, check_curve, empty};
 use crate::legend::{Glyph, draw_legend, legend_height};
-use crate::render;
 use crate::style::{FONT, NOTE_GREY, TITLE_SIZE, colour, house_mesh};
+use crate::{Area, DrawError, render};
 
 /// One parameter of a sensitivity study: a summary over seeds (e.g. the final error) at each
 /// multiple of the parameter's default.
@@ -40,6 +43,34 @@ pub fn sensitivity(
     y_desc: &str,
     rows: &[SensitivityRow],
 ) -> Result<String, FigureError> {
+    let (x, y) = checked_ranges(rows)?;
+    let (y_lo, y_hi) = (100.0 * y.start / 1.3, 100.0 * y.end * 1.3);
+    let (x_lo, x_hi) = (x.start / 1.25, x.end * 1.25);
+    let colours: Vec<RGBColor> = (0..rows.len()).map(colour).collect();
+    let legend = legend_entries(rows, &colours);
+    let size = (900u32, 560u32);
+    let strip = legend_height(&legend, size.0);
+    let mut factors: Vec<f64> = rows.iter().flat_map(|r| r.factors.clone()).collect();
+    factors.sort_by(f64::total_cmp);
+    factors.dedup();
+    render("the sensitivity study", size, |root| {
+        let (plot, legend_area) = root.split_vertically(size.1 - strip);
+        let mut chart = log_chart(&plot, (title, y_desc), x_lo..x_hi, y_lo..y_hi, factors)?;
+        draw_rows(&mut chart, rows, &colours)?;
+        draw_legend(&legend_area, &legend)
+    })
+}
+
+/// The study's chart: both axes logarithmic, every factor a tick, the quantity in percent.
+type LogChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<WithKeyPoints<LogCoord<f64>>, WithKeyPoints<LogCoord<f64>>>,
+>;
+
+/// Checks the rows (the errors of [`sensitivity`]) and returns the ranges `(x, y)` of their
+/// factors and positive values.
+fn checked_ranges(rows: &[SensitivityRow]) -> Result<(Range<f64>, Range<f64>), FigureError> {
     if rows.is_empty() {
         return Err(empty("rows"));
     }
@@ -69,7 +100,57 @@ pub fn sensitivity(
             what: "rows".into(),
         });
     }
-    let (y_lo, y_hi) = (100.0 * y_lo / 1.3, 100.0 * y_hi * 1.3);
+    Ok((x_lo..x_hi, y_lo..y_hi))
+}
+
+/// The legend: each row's colour, then how to read a marker and a bar.
+fn legend_entries<'r>(rows: &'r [SensitivityRow], colours: &[RGBColor]) -> Vec<(Glyph, &'r str)> {
+    rows.iter()
+        .zip(colours)
+        .map(|(r, &c)| (Glyph::Line(c), r.label.as_str()))
+        .chain(std::iter::once((
+            Glyph::Line(NOTE_GREY),
+            "marker: median, bar: 10-90% of seeds",
+        )))
+        .collect()
+}
+
+/// The chart with its caption `title`, its mesh and its axes' names, over `x` by `y` (percent).
+fn log_chart<'a, 'b>(
+    plot: &'a Area<'b>,
+    (title, y_desc): (&str, &str),
+    x: Range<f64>,
+    y: Range<f64>,
+    factors: Vec<f64>,
+) -> Result<LogChart<'a, 'b>, DrawError> {
+    let (bold, light) = log_ticks(y.start, y.end);
+    let y_spec = y.log_scale().with_key_points(bold).with_light_points(light);
+    let x_spec = x.log_scale().with_key_points(factors);
+    let mut chart = ChartBuilder::on(plot)
+        .caption(title, (FONT, TITLE_SIZE))
+        .margin(12)
+        .margin_right(30)
+        .x_label_area_size(56)
+        .y_label_area_size(88)
+        .build_cartesian_2d(x_spec, y_spec)?;
+    house_mesh(
+        chart
+            .configure_mesh()
+            .x_desc("multiple of the default value")
+            .y_desc(y_desc)
+            .x_label_formatter(&|v| format!("{}x", fmt_number(*v)))
+            .y_label_formatter(&|v| format!("{}%", fmt_number(*v))),
+    )
+    .draw()?;
+    Ok(chart)
+}
+
+/// Each row's 10-90% bars and its medians, set a little sideways from the others.
+fn draw_rows(
+    chart: &mut LogChart<'_, '_>,
+    rows: &[SensitivityRow],
+    colours: &[RGBColor],
+) -> Result<(), DrawError> {
     // Rows spread over a factor of 2^0.2 around each factor.
     let spread = 2f64.powf(0.2);
     let shift = |i: usize| -> f64 {
@@ -79,64 +160,23 @@ pub fn sensitivity(
             spread.powf(i as f64 / (rows.len() - 1) as f64 - 0.5)
         }
     };
-    let (x_lo, x_hi) = (x_lo / 1.25, x_hi * 1.25);
-    let colours: Vec<RGBColor> = (0..rows.len()).map(colour).collect();
-    let legend: Vec<(Glyph, &str)> = rows
-        .iter()
-        .zip(&colours)
-        .map(|(r, &c)| (Glyph::Line(c), r.label.as_str()))
-        .chain(std::iter::once((
-            Glyph::Line(NOTE_GREY),
-            "marker: median, bar: 10-90% of seeds",
-        )))
-        .collect();
-    let size = (900u32, 560u32);
-    let strip = legend_height(&legend, size.0);
-    let mut factors: Vec<f64> = rows.iter().flat_map(|r| r.factors.clone()).collect();
-    factors.sort_by(f64::total_cmp);
-    factors.dedup();
-    render("the sensitivity study", size, |root| {
-        let (plot, legend_area) = root.split_vertically(size.1 - strip);
-        let (bold, light) = log_ticks(y_lo, y_hi);
-        let y_spec = (y_lo..y_hi)
-            .log_scale()
-            .with_key_points(bold)
-            .with_light_points(light);
-        let x_spec = (x_lo..x_hi).log_scale().with_key_points(factors);
-        let mut chart = ChartBuilder::on(&plot)
-            .caption(title, (FONT, TITLE_SIZE))
-            .margin(12)
-            .margin_right(30)
-            .x_label_area_size(56)
-            .y_label_area_size(88)
-            .build_cartesian_2d(x_spec, y_spec)?;
-        house_mesh(
-            chart
-                .configure_mesh()
-                .x_desc("multiple of the default value")
-                .y_desc(y_desc)
-                .x_label_formatter(&|v| format!("{}x", fmt_number(*v)))
-                .y_label_formatter(&|v| format!("{}%", fmt_number(*v))),
-        )
-        .draw()?;
-        for (i, (row, &c)) in rows.iter().zip(&colours).enumerate() {
-            let x = |k: usize| row.factors[k] * shift(i);
-            for k in 0..row.factors.len() {
-                if row.p10[k] > 0.0 && row.p90[k] > 0.0 {
-                    chart.draw_series(std::iter::once(PathElement::new(
-                        [(x(k), 100.0 * row.p10[k]), (x(k), 100.0 * row.p90[k])],
-                        c.mix(0.6).stroke_width(3),
-                    )))?;
-                }
-            }
-            for run in positive_runs(row.factors.len(), |k| row.median[k] > 0.0) {
-                let line: Vec<(f64, f64)> = run.map(|k| (x(k), 100.0 * row.median[k])).collect();
-                chart.draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))?;
-                chart.draw_series(line.into_iter().map(|p| Circle::new(p, 5, c.filled())))?;
+    for (i, (row, &c)) in rows.iter().zip(colours).enumerate() {
+        let x = |k: usize| row.factors[k] * shift(i);
+        for k in 0..row.factors.len() {
+            if row.p10[k] > 0.0 && row.p90[k] > 0.0 {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    [(x(k), 100.0 * row.p10[k]), (x(k), 100.0 * row.p90[k])],
+                    c.mix(0.6).stroke_width(3),
+                )))?;
             }
         }
-        draw_legend(&legend_area, &legend)
-    })
+        for run in positive_runs(row.factors.len(), |k| row.median[k] > 0.0) {
+            let line: Vec<(f64, f64)> = run.map(|k| (x(k), 100.0 * row.median[k])).collect();
+            chart.draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))?;
+            chart.draw_series(line.into_iter().map(|p| Circle::new(p, 5, c.filled())))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use crate::error::{FigureError, check_value, empty};
 use crate::legend::{Glyph, draw_legend, legend_height};
 use crate::render;
 use crate::style::{BOX_COLOUR, FONT, GRID_LIGHT, PALETTE, TICK_SIZE, TITLE_SIZE};
-use crate::views::{draw_box, equal_aspect, geo_chart, geo_layout, plot_size};
+use crate::views::{Bounds, draw_box, equal_aspect, geo_chart, geo_layout, plot_size};
 use crate::{Area, DrawError};
 
 /// One moment of a run for [`unfolding`].
@@ -74,6 +74,26 @@ fn axis_colour(axis: usize) -> RGBColor {
 /// [`FigureError::InvertedBox`] when `work_space` is not (min, max); [`FigureError::Draw`]
 /// when plotters fails.
 pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
+    let (space, images) = checked_extents(u)?;
+    let n = u.stages.len() as u32;
+    let width = CELL.0 * n;
+    let legend = legend_entries(u);
+    let strip = legend_height(&legend, width);
+    let size = (width, 4 * CELL.1 + strip);
+    render("the lattice unfolding", size, |root| {
+        let (body, strip) = root.split_vertically(4 * CELL.1);
+        let areas = panels(u, &body)?;
+        let [x, z, y] = equal_aspect(&space, &areas[2][0], &areas[3][0])?;
+        draw_cameras(u, &areas, &images)?;
+        draw_views(u, (&areas[2], &areas[3]), [&x, &z, &y])?;
+        draw_legend(&strip, &legend)
+    })
+}
+
+/// Checks the data (the errors of [`unfolding`]) and returns what the panels must hold,
+/// padded: the work space with the gross moves' end points, and each camera's image of the
+/// lattice and the outline.
+fn checked_extents(u: &Unfolding) -> Result<(Bounds, [Bounds2; 2]), FigureError> {
     let first = u.stages.first().ok_or_else(|| empty("stages"))?;
     let neurons = first.w.len();
     if neurons == 0 {
@@ -82,23 +102,7 @@ pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
     let mut space = crate::geometry::check_box("work_space", u.work_space)?;
     let mut images = [Bounds2::EMPTY; 2];
     for (s, stage) in u.stages.iter().enumerate() {
-        for (field, found) in [("w", stage.w.len()), ("gross_end", stage.gross_end.len())] {
-            if found != neurons {
-                return Err(FigureError::WrongCount {
-                    what: format!("stages[{s}].{field}"),
-                    expected: neurons,
-                    found,
-                    per: "neuron",
-                });
-            }
-        }
-        for (k, w) in stage.w.iter().enumerate() {
-            for (i, v) in w.iter().enumerate() {
-                check_value(|| format!("stages[{s}].w[{k}][{i}]"), *v)?;
-            }
-            images[0].add((w[0], w[1]));
-            images[1].add((w[2], w[3]));
-        }
+        check_stage(s, stage, neurons, &mut images)?;
         for (k, p) in stage.gross_end.iter().enumerate() {
             let what = format!("stages[{s}].gross_end[{k}]");
             let point = crate::geometry::check_points(&what, &[*p])?;
@@ -109,7 +113,45 @@ pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
             }
         }
     }
-    for (c, outline) in u.outlines.iter().enumerate() {
+    check_outlines(&u.outlines, &mut images)?;
+    check_lines(u, neurons)?;
+    Ok((space.padded(0.05), images.map(|b| b.padded(0.05))))
+}
+
+/// Checks stage `s`: one `w` and one gross move per neuron, every `w` finite. Its `w` widen
+/// the camera images.
+fn check_stage(
+    s: usize,
+    stage: &UnfoldingStage,
+    neurons: usize,
+    images: &mut [Bounds2; 2],
+) -> Result<(), FigureError> {
+    for (field, found) in [("w", stage.w.len()), ("gross_end", stage.gross_end.len())] {
+        if found != neurons {
+            return Err(FigureError::WrongCount {
+                what: format!("stages[{s}].{field}"),
+                expected: neurons,
+                found,
+                per: "neuron",
+            });
+        }
+    }
+    for (k, w) in stage.w.iter().enumerate() {
+        for (i, v) in w.iter().enumerate() {
+            check_value(|| format!("stages[{s}].w[{k}][{i}]"), *v)?;
+        }
+        images[0].add((w[0], w[1]));
+        images[1].add((w[2], w[3]));
+    }
+    Ok(())
+}
+
+/// Checks the work space's outline in each camera; it widens that camera's image.
+fn check_outlines(
+    outlines: &[Vec<[(f64, f64); 2]>; 2],
+    images: &mut [Bounds2; 2],
+) -> Result<(), FigureError> {
+    for (c, outline) in outlines.iter().enumerate() {
         for (k, seg) in outline.iter().enumerate() {
             for (e, (a, b)) in seg.iter().enumerate() {
                 check_value(|| format!("outlines[{c}][{k}][{e}].0"), *a)?;
@@ -118,6 +160,12 @@ pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
             }
         }
     }
+    Ok(())
+}
+
+/// Checks the lattice's lines: at least one, each with neurons that exist and an axis that
+/// has a label.
+fn check_lines(u: &Unfolding, neurons: usize) -> Result<(), FigureError> {
     if u.lines.is_empty() {
         return Err(empty("lines"));
     }
@@ -140,11 +188,11 @@ pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
             });
         }
     }
-    let space = space.padded(0.05);
-    let images = images.map(|b| b.padded(0.05));
+    Ok(())
+}
 
-    let n = u.stages.len() as u32;
-    let width = CELL.0 * n;
+/// The legend: each lattice axis's colour, then the work space.
+fn legend_entries(u: &Unfolding) -> Vec<(Glyph, &str)> {
     let mut legend: Vec<(Glyph, &str)> = u
         .axis_labels
         .iter()
@@ -155,53 +203,67 @@ pub fn unfolding(u: &Unfolding) -> Result<String, FigureError> {
         Glyph::Box(BOX_COLOUR),
         "work space (its outline in the camera images)",
     ));
-    let strip = legend_height(&legend, width);
-    let size = (width, 4 * CELL.1 + strip);
-    render("the lattice unfolding", size, |root| {
-        let (body, strip) = root.split_vertically(4 * CELL.1);
-        let cells = body.split_evenly((4, n as usize));
-        let n = n as usize;
-        let titled = |row: usize, s: usize, what: &str| {
-            cells[row * n + s].titled(
-                &format!("{}: {what}", u.stages[s].title),
-                (FONT, TITLE_SIZE),
-            )
-        };
-        let mut areas: [Vec<Area<'_>>; 4] = Default::default();
-        for s in 0..n {
-            areas[0].push(titled(0, s, "camera 1")?);
-            areas[1].push(titled(1, s, "camera 2")?);
-            areas[2].push(titled(2, s, "side (x-z)")?);
-            areas[3].push(titled(3, s, "top (x-y)")?);
+    legend
+}
+
+/// The panels, titled: one row per view (camera 1, camera 2, side, top), one column per stage.
+fn panels<'b>(u: &Unfolding, body: &Area<'b>) -> Result<[Vec<Area<'b>>; 4], DrawError> {
+    const VIEWS: [&str; 4] = ["camera 1", "camera 2", "side (x-z)", "top (x-y)"];
+    let n = u.stages.len();
+    let cells = body.split_evenly((4, n));
+    let mut areas: [Vec<Area<'b>>; 4] = Default::default();
+    for (s, stage) in u.stages.iter().enumerate() {
+        for (row, what) in VIEWS.into_iter().enumerate() {
+            let title = format!("{}: {what}", stage.title);
+            areas[row].push(cells[row * n + s].titled(&title, (FONT, TITLE_SIZE))?);
         }
-        let [x, z, y] = equal_aspect(&space, &areas[2][0], &areas[3][0])?;
-        for c in 0..2 {
-            let (ur, vr) = images[c].equal_aspect(plot_size(&areas[c][0])?);
-            for (s, stage) in u.stages.iter().enumerate() {
-                let mut chart = image_chart(&areas[c][s], ur.clone(), vr.clone(), c + 1)?;
-                chart.draw_series(
-                    u.outlines[c]
-                        .iter()
-                        .map(|seg| PathElement::new(seg.to_vec(), BOX_COLOUR.stroke_width(2))),
-                )?;
-                draw_lines(&mut chart, &u.lines, |k| {
-                    let w = stage.w[k];
-                    (w[2 * c], w[2 * c + 1])
-                })?;
-            }
-        }
+    }
+    Ok(areas)
+}
+
+/// The two camera rows: the work space's outline and the lattice where the neurons' `w`
+/// point, every column at its row's ranges.
+fn draw_cameras(
+    u: &Unfolding,
+    areas: &[Vec<Area<'_>>; 4],
+    images: &[Bounds2; 2],
+) -> Result<(), DrawError> {
+    for c in 0..2 {
+        let (ur, vr) = images[c].equal_aspect(plot_size(&areas[c][0])?);
         for (s, stage) in u.stages.iter().enumerate() {
-            let mut chart = geo_chart(&areas[2][s], x.clone(), z.clone(), "z (m)")?;
-            draw_box(&mut chart, u.work_space, |p| (p.x, p.z))?;
-            let at = |k: usize| (stage.gross_end[k].x, stage.gross_end[k].z);
-            draw_clipped(&mut chart, &u.lines, at, (&x, &z))?;
-            let mut chart = geo_chart(&areas[3][s], x.clone(), y.clone(), "y (m)")?;
-            draw_box(&mut chart, u.work_space, |p| (p.x, p.y))?;
-            let at = |k: usize| (stage.gross_end[k].x, stage.gross_end[k].y);
-            draw_clipped(&mut chart, &u.lines, at, (&x, &y))?;
+            let mut chart = image_chart(&areas[c][s], ur.clone(), vr.clone(), c + 1)?;
+            chart.draw_series(
+                u.outlines[c]
+                    .iter()
+                    .map(|seg| PathElement::new(seg.to_vec(), BOX_COLOUR.stroke_width(2))),
+            )?;
+            draw_lines(&mut chart, &u.lines, |k| {
+                let w = stage.w[k];
+                (w[2 * c], w[2 * c + 1])
+            })?;
         }
-        draw_legend(&strip, &legend)
-    })
+    }
+    Ok(())
+}
+
+/// The side and top rows: the work-space box and the lattice at the gross moves' end points,
+/// cut at the panels' edges (the ranges `[x, z, y]`).
+fn draw_views(
+    u: &Unfolding,
+    (side, top): (&[Area<'_>], &[Area<'_>]),
+    [x, z, y]: [&Range<f64>; 3],
+) -> Result<(), DrawError> {
+    for (s, stage) in u.stages.iter().enumerate() {
+        let mut chart = geo_chart(&side[s], x.clone(), z.clone(), "z (m)")?;
+        draw_box(&mut chart, u.work_space, |p| (p.x, p.z))?;
+        let at = |k: usize| (stage.gross_end[k].x, stage.gross_end[k].z);
+        draw_clipped(&mut chart, &u.lines, at, (x, z))?;
+        let mut chart = geo_chart(&top[s], x.clone(), y.clone(), "y (m)")?;
+        draw_box(&mut chart, u.work_space, |p| (p.x, p.y))?;
+        let at = |k: usize| (stage.gross_end[k].x, stage.gross_end[k].y);
+        draw_clipped(&mut chart, &u.lines, at, (x, y))?;
+    }
+    Ok(())
 }
 
 type Chart2d<'a, 'b> = ChartContext<

@@ -30,6 +30,37 @@ pub fn chain_from_urdf(
     tip_link: &str,
 ) -> Result<ChainDescription, KinematicsError> {
     let robot = parse(text)?;
+    check_links(&robot, base_link, tip_link)?;
+    let path = path_down(&robot, base_link, tip_link)?;
+    let (joints, below_last) = fold_fixed_joints(&path)?;
+    if joints.is_empty() {
+        return Err(KinematicsError::UrdfJoint {
+            joint: format!("{base_link} .. {tip_link}"),
+            problem: "the chain between the two links has no revolute joint".into(),
+        });
+    }
+    let tip = match below_last {
+        None => Frame::default(),
+        Some((r, p)) => Frame::from_parts(r, p),
+    };
+    let chain = ChainDescription {
+        base: Frame::default(),
+        joints,
+        tip,
+    };
+    chain.validate().map_err(|e| KinematicsError::UrdfJoint {
+        joint: invalid_joint_name(&chain, &e),
+        problem: format!("gives an invalid chain: {e}"),
+    })?;
+    Ok(chain)
+}
+
+/// Fixed joints composed: the rotation and the translation they give together.
+type Folded = (DMat3, DVec3);
+
+/// Checks that `base_link` and `tip_link` are links of the robot: declared, or named by a
+/// joint.
+fn check_links(robot: &Robot, base_link: &str, tip_link: &str) -> Result<(), KinematicsError> {
     let is_link = |name: &str| {
         robot.links.iter().any(|l| l == name)
             || robot
@@ -46,6 +77,15 @@ pub fn chain_from_urdf(
             });
         }
     }
+    Ok(())
+}
+
+/// The joints from `base_link` down to `tip_link`, in that order; at least one.
+fn path_down<'r>(
+    robot: &'r Robot,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<Vec<&'r Joint>, KinematicsError> {
     let not_below = || KinematicsError::NotBelow {
         base_link: base_link.to_owned(),
         tip_link: tip_link.to_owned(),
@@ -70,47 +110,28 @@ pub fn chain_from_urdf(
         return Err(not_below());
     }
     path.reverse();
+    Ok(path)
+}
 
-    let bad = |joint: &Joint, problem: String| KinematicsError::UrdfJoint {
-        joint: joint.name.clone(),
-        problem,
-    };
+/// The chain's joints: each revolute joint of `path`, the fixed joints above it folded into its
+/// origin; and the fixed joints below the last one, folded (for the tip), if any.
+fn fold_fixed_joints(
+    path: &[&Joint],
+) -> Result<(Vec<JointDescription>, Option<Folded>), KinematicsError> {
     let mut joints = Vec::new();
     // Fixed joints seen since the last revolute one, composed; `None` while there are none,
     // so that a revolute joint's origin is copied exactly rather than recomposed.
-    let mut pending: Option<(DMat3, DVec3)> = None;
-    for joint in path {
-        let origin = joint.origin;
+    let mut pending: Option<Folded> = None;
+    for &joint in path {
         match joint.kind.as_str() {
             "fixed" => {
                 let (r, p) = pending.unwrap_or((DMat3::IDENTITY, DVec3::ZERO));
+                let origin = joint.origin;
                 pending = Some((r * origin.rotation(), p + r * origin.translation()));
             }
-            "revolute" => {
-                // The spec's defaults for a <limit> without lower or upper are 0.
-                let [lower, upper] = joint.limit.unwrap_or([0.0, 0.0]);
-                if lower == 0.0 && upper == 0.0 {
-                    return Err(bad(
-                        joint,
-                        "has no usable limits: a revolute joint needs <limit lower=\"..\" upper=\"..\"> with lower < upper"
-                            .into(),
-                    ));
-                }
-                let origin = match pending.take() {
-                    None => origin,
-                    Some((r, p)) => {
-                        Frame::from_parts(r * origin.rotation(), p + r * origin.translation())
-                    }
-                };
-                joints.push(JointDescription {
-                    name: joint.name.clone(),
-                    origin,
-                    axis: joint.axis,
-                    limits: [lower, upper],
-                });
-            }
+            "revolute" => joints.push(revolute(joint, pending.take())?),
             "continuous" => {
-                return Err(bad(
+                return Err(joint_error(
                     joint,
                     "is continuous (unlimited), but the learner needs joint limits; make it \
                      a revolute joint with <limit lower=\"..\" upper=\"..\">"
@@ -118,33 +139,48 @@ pub fn chain_from_urdf(
                 ));
             }
             other => {
-                return Err(bad(
+                return Err(joint_error(
                     joint,
                     format!("is {other}, but only revolute and fixed joints are supported"),
                 ));
             }
         }
     }
-    if joints.is_empty() {
-        return Err(KinematicsError::UrdfJoint {
-            joint: format!("{base_link} .. {tip_link}"),
-            problem: "the chain between the two links has no revolute joint".into(),
-        });
+    Ok((joints, pending))
+}
+
+/// A revolute joint as a chain joint, with the fixed joints `above` it folded into its origin.
+fn revolute(joint: &Joint, above: Option<Folded>) -> Result<JointDescription, KinematicsError> {
+    // The spec's defaults for a <limit> without lower or upper are 0.
+    let [lower, upper] = joint.limit.unwrap_or([0.0, 0.0]);
+    if lower == 0.0 && upper == 0.0 {
+        return Err(joint_error(
+            joint,
+            "has no usable limits: a revolute joint needs <limit lower=\"..\" upper=\"..\"> with lower < upper"
+                .into(),
+        ));
     }
-    let tip = match pending {
-        None => Frame::default(),
-        Some((r, p)) => Frame::from_parts(r, p),
+    let origin = match above {
+        None => joint.origin,
+        Some((r, p)) => Frame::from_parts(
+            r * joint.origin.rotation(),
+            p + r * joint.origin.translation(),
+        ),
     };
-    let chain = ChainDescription {
-        base: Frame::default(),
-        joints,
-        tip,
-    };
-    chain.validate().map_err(|e| KinematicsError::UrdfJoint {
-        joint: invalid_joint_name(&chain, &e),
-        problem: format!("gives an invalid chain: {e}"),
-    })?;
-    Ok(chain)
+    Ok(JointDescription {
+        name: joint.name.clone(),
+        origin,
+        axis: joint.axis,
+        limits: [lower, upper],
+    })
+}
+
+/// A problem of URDF joint `joint`.
+fn joint_error(joint: &Joint, problem: String) -> KinematicsError {
+    KinematicsError::UrdfJoint {
+        joint: joint.name.clone(),
+        problem,
+    }
 }
 
 /// The kinematic part of a URDF, as written: its links' names and its joints.

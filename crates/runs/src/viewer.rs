@@ -16,7 +16,7 @@ use serde::Serialize;
 use crate::Error;
 use crate::config::Setup;
 use crate::measure::error_at;
-use crate::snapshots::{self, SnapshotFile};
+use crate::snapshots::{self, Snapshot, SnapshotFile};
 
 /// The page's template; `/*DATA*/null` is replaced by the data.
 const TEMPLATE: &str = include_str!("viewer.html");
@@ -110,64 +110,12 @@ pub fn html(
     errors: &[f64],
     errors_gross: &[f64],
 ) -> Result<String, Error> {
-    if file.snapshots.is_empty() {
-        return Err(Error::Options("the run has no snapshots to show".into()));
-    }
-    if file.shape != setup.lattice.shape() {
-        return Err(Error::Options(format!(
-            "the snapshots' lattice {:?} is not the setup's {:?}",
-            file.shape,
-            setup.lattice.shape()
-        )));
-    }
-    let joints = setup.arm.joint_count();
-    let mut snapshots = Vec::with_capacity(file.snapshots.len());
-    for s in &file.snapshots {
-        let arm = setup.arm_at(s.trial);
-        let points = |theta: &[f64]| -> Result<Vec<[f64; 3]>, Error> {
-            if theta.len() != joints {
-                return Err(Error::Options(format!(
-                    "a posture of the snapshot of trial {} has {} angles; the arm has {joints} joints",
-                    s.trial,
-                    theta.len()
-                )));
-            }
-            Ok(arm
-                .joint_positions(theta)
-                .iter()
-                .map(|p| r_all(p.to_array()))
-                .collect())
-        };
-        let reaches = s
-            .reaches
-            .iter()
-            .map(|reach| {
-                reach
-                    .as_ref()
-                    .map(|x| {
-                        Ok(ViewReach {
-                            gross: points(&x.gross)?,
-                            fine: points(&x.fine)?,
-                            error: sig(x.error),
-                        })
-                    })
-                    .transpose()
-            })
-            .collect::<Result<_, Error>>()?;
-        snapshots.push(ViewSnapshot {
-            trial: s.trial,
-            w: s.w.iter().map(|w| r_all(*w)).collect(),
-            gross_end: s.gross_end.iter().map(|p| r_all(*p)).collect(),
-            reaches,
-        });
-    }
-    let (trials, error) = curve_points(errors);
-    let (_, gross) = curve_points(errors_gross);
-    let finite = |v: Vec<f64>| -> Vec<Option<f64>> {
-        v.into_iter()
-            .map(|x| x.is_finite().then(|| sig(x)))
-            .collect()
-    };
+    check_fits(setup, file)?;
+    let snapshots = file
+        .snapshots
+        .iter()
+        .map(|s| view_snapshot(setup, s))
+        .collect::<Result<Vec<_>, Error>>()?;
     let (lo, hi) = setup.work_space_corners();
     let data = Data {
         title: format!(
@@ -190,16 +138,87 @@ pub fn html(
                 .collect()
         }),
         targets: file.targets.iter().map(|t| r_all(*t)).collect(),
-        curve: Curve {
-            trials,
-            error: finite(error),
-            gross: finite(gross),
-        },
+        curve: curve(errors, errors_gross),
         snapshots,
     };
     // Inside <script>, "</" could close the element: JSON allows "<\/" for it.
     let json = serde_json::to_string(&data)?.replace("</", "<\\/");
     Ok(TEMPLATE.replacen(SLOT, &json, 1))
+}
+
+/// Checks that the run has snapshots and that they are of the setup's lattice.
+fn check_fits(setup: &Setup, file: &SnapshotFile) -> Result<(), Error> {
+    if file.snapshots.is_empty() {
+        return Err(Error::Options("the run has no snapshots to show".into()));
+    }
+    if file.shape != setup.lattice.shape() {
+        return Err(Error::Options(format!(
+            "the snapshots' lattice {:?} is not the setup's {:?}",
+            file.shape,
+            setup.lattice.shape()
+        )));
+    }
+    Ok(())
+}
+
+/// A snapshot as the page draws it: rounded, and its reaches' postures as joint positions of
+/// the arm at the snapshot's trial.
+fn view_snapshot(setup: &Setup, s: &Snapshot) -> Result<ViewSnapshot, Error> {
+    let joints = setup.arm.joint_count();
+    let arm = setup.arm_at(s.trial);
+    let points = |theta: &[f64]| -> Result<Vec<[f64; 3]>, Error> {
+        if theta.len() != joints {
+            return Err(Error::Options(format!(
+                "a posture of the snapshot of trial {} has {} angles; the arm has {joints} joints",
+                s.trial,
+                theta.len()
+            )));
+        }
+        Ok(arm
+            .joint_positions(theta)
+            .iter()
+            .map(|p| r_all(p.to_array()))
+            .collect())
+    };
+    let reaches = s
+        .reaches
+        .iter()
+        .map(|reach| {
+            reach
+                .as_ref()
+                .map(|x| {
+                    Ok(ViewReach {
+                        gross: points(&x.gross)?,
+                        fine: points(&x.fine)?,
+                        error: sig(x.error),
+                    })
+                })
+                .transpose()
+        })
+        .collect::<Result<_, Error>>()?;
+    Ok(ViewSnapshot {
+        trial: s.trial,
+        w: s.w.iter().map(|w| r_all(*w)).collect(),
+        gross_end: s.gross_end.iter().map(|p| r_all(*p)).collect(),
+        reaches,
+    })
+}
+
+/// The page's learning curve: both errors at [`curve_points`], four significant digits,
+/// `None` where not a number.
+fn curve(errors: &[f64], errors_gross: &[f64]) -> Curve {
+    let (trials, error) = curve_points(errors);
+    let (_, gross) = curve_points(errors_gross);
+    let finite = |v: Vec<f64>| -> Vec<Option<f64>> {
+        v.into_iter()
+            .map(|x| x.is_finite().then(|| sig(x)))
+            .collect()
+    };
+    Curve {
+        trials,
+        error: finite(error),
+        gross: finite(gross),
+    }
 }
 
 /// The page for the run in `dir` (as `vmc train` writes it): `map.json` for the setup,

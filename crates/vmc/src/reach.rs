@@ -1,6 +1,6 @@
 //! `vmc reach`: targets reached with a trained map, learning off.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use runs::format;
@@ -18,8 +18,8 @@ pub struct Args {
     /// A map written by `vmc train` (it holds the setup it was trained on).
     #[arg(long)]
     pub map: PathBuf,
-    /// Use this setup instead of the map's own; its arm and cameras must be the map's. Maps
-    /// written before maps described themselves need it.
+    /// Use this setup instead of the map's own; its arm and cameras must be the map's. A map
+    /// whose trainer kept no setup needs it.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// The target, metres: X,Y,Z.
@@ -68,42 +68,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     options.validate()?;
     let _span = tracing::info_span!("reach").entered();
-    let loaded = runs::maps::load(&map, config.as_deref())?;
-    tracing::info!(
-        map = %map.display(),
-        setup = %loaded.setup.config.name,
-        joints = loaded.network.joints(),
-        from = if config.is_some() { "--config" } else { "the map" },
-        "map loaded"
-    );
-    for w in &loaded.warnings {
-        tracing::warn!("{}: {w}", map.display());
-    }
+    let loaded = load_map(&map, config.as_deref())?;
     let points = match (&targets, target) {
         (Some(file), _) => runs::maps::read_targets(file)?,
         (None, Some(t)) => vec![t],
         (None, None) => unreachable!("clap requires --target or --targets"),
     };
     let d = loaded.setup.config.work_space.linear_dimension();
+    let joints = loaded.network.joints();
     let mut csv = (targets.is_some() && !json).then(|| csv::Writer::from_writer(std::io::stdout()));
     if let Some(w) = &mut csv {
-        let mut header: Vec<String> = [
-            "x",
-            "y",
-            "z",
-            "status",
-            "winner",
-            "error_m",
-            "error_fraction_of_d",
-            "gross_error_m",
-            "corrections",
-        ]
-        .map(String::from)
-        .to_vec();
-        header.extend(["final_x", "final_y", "final_z"].map(String::from));
-        header.extend((0..loaded.network.joints()).map(|j| format!("theta_{j}")));
-        header.push("warnings".into());
-        w.write_record(&header)?;
+        w.write_record(csv_header(joints))?;
     }
     let mut reacher = reaching::Reacher::new(&loaded);
     let mut missed = 0;
@@ -113,22 +88,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if json {
             println!("{}", serde_json::to_string(&r)?);
         } else if let Some(w) = &mut csv {
-            let cell = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
-            let mut row: Vec<String> = r.target.iter().map(f64::to_string).collect();
-            row.push(r.status.word().into());
-            row.push(r.winner.map_or_else(String::new, |s| s.to_string()));
-            row.extend([r.error_m, r.error_fraction_of_d, r.gross_error_m].map(cell));
-            row.push(r.corrections.to_string());
-            match r.final_position {
-                Some(x) => row.extend(x.iter().map(f64::to_string)),
-                None => row.extend([String::new(), String::new(), String::new()]),
-            }
-            match r.final_posture.len() {
-                0 => row.extend((0..loaded.network.joints()).map(|_| String::new())),
-                _ => row.extend(r.final_posture.iter().map(f64::to_string)),
-            }
-            row.push(r.warnings.join("; "));
-            w.write_record(&row)?;
+            w.write_record(csv_row(&r, joints))?;
         } else {
             // The map's own warnings were given once, above.
             for w in r.warnings.iter().skip(loaded.warnings.len()) {
@@ -146,6 +106,63 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         tracing::warn!("{missed} target(s) not reached (see their status)");
         ExitCode::from(SOME_NOT_REACHED)
     })
+}
+
+/// The map (with `config` as its setup, if given), logged, with its warnings given once.
+fn load_map(map: &Path, config: Option<&Path>) -> anyhow::Result<runs::maps::Map> {
+    let loaded = runs::maps::load(map, config)?;
+    tracing::info!(
+        map = %map.display(),
+        setup = %loaded.setup.config.name,
+        joints = loaded.network.joints(),
+        from = if config.is_some() { "--config" } else { "the map" },
+        "map loaded"
+    );
+    for w in &loaded.warnings {
+        tracing::warn!("{}: {w}", map.display());
+    }
+    Ok(loaded)
+}
+
+/// The CSV output's header, for an arm of `joints` joints.
+fn csv_header(joints: usize) -> Vec<String> {
+    let mut header: Vec<String> = [
+        "x",
+        "y",
+        "z",
+        "status",
+        "winner",
+        "error_m",
+        "error_fraction_of_d",
+        "gross_error_m",
+        "corrections",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(["final_x", "final_y", "final_z"].map(String::from));
+    header.extend((0..joints).map(|j| format!("theta_{j}")));
+    header.push("warnings".into());
+    header
+}
+
+/// One reach as a CSV row: an empty cell where a number does not exist.
+fn csv_row(r: &reaching::Reach, joints: usize) -> Vec<String> {
+    let cell = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
+    let mut row: Vec<String> = r.target.iter().map(f64::to_string).collect();
+    row.push(r.status.word().into());
+    row.push(r.winner.map_or_else(String::new, |s| s.to_string()));
+    row.extend([r.error_m, r.error_fraction_of_d, r.gross_error_m].map(cell));
+    row.push(r.corrections.to_string());
+    match r.final_position {
+        Some(x) => row.extend(x.iter().map(f64::to_string)),
+        None => row.extend([String::new(), String::new(), String::new()]),
+    }
+    match r.final_posture.len() {
+        0 => row.extend((0..joints).map(|_| String::new())),
+        _ => row.extend(r.final_posture.iter().map(f64::to_string)),
+    }
+    row.push(r.warnings.join("; "));
+    row
 }
 
 /// One reach for a person.

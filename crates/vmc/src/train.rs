@@ -2,11 +2,11 @@
 
 use std::convert::Infallible;
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use runs::config::Config;
-use runs::trainer::{self, Extras, Keep};
+use runs::config::{Config, Setup};
+use runs::trainer::{self, Extras, Keep, Trained};
 use runs::{format, measure, snapshots, test_protocol};
 
 /// `vmc train`'s arguments.
@@ -58,6 +58,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (seed, out) = (args.seed, &args.out);
     let trials = args.trials.unwrap_or(setup.config.trials);
     let _span = tracing::info_span!("train", seed).entered();
+    log_config(&args, &setup, trials);
+    let started = std::time::Instant::now();
+    // The config's own bound: train keeps two numbers per trial in memory.
+    let max = runs::config::MAX_TRIALS;
+    anyhow::ensure!(
+        (1..=max).contains(&trials),
+        "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
+    );
+    let keep = what_to_keep(&args, trials)?;
+    let trained = train_with_progress(&setup, seed, trials, &keep)?;
+    tracing::info!(seconds = started.elapsed().as_secs_f64(), "trained");
+    let extras = Extras {
+        plot: args.plot.clone(),
+        view: args.view,
+    };
+    let written = trainer::write(out, &setup, &trained, &extras)?;
+    print_errors(&setup, &trained, (seed, trials), out);
+    report_verdict(trained.map.verdict.as_ref());
+    print_written(out, &trained, &written);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Logs the setup the config resolved to, before the run starts.
+fn log_config(args: &Args, setup: &Setup, trials: u64) {
     tracing::info!(
         config = %args.config.display(),
         name = %setup.config.name,
@@ -67,29 +91,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         remedies = setup.config.learning.remedies.is_some(),
         "config resolved"
     );
-    let started = std::time::Instant::now();
-    // The config's own bound: train keeps two numbers per trial in memory.
-    let max = runs::config::MAX_TRIALS;
-    anyhow::ensure!(
-        (1..=max).contains(&trials),
-        "--trials must be 1 ..= {max}, got {trials} (longer runs: vmc soak)"
-    );
-    let keep = Keep {
+}
+
+/// What the run keeps besides the map: diagnostics, snapshots (those `--view` needs when none
+/// are asked for) and, unless `--no-test`, the test curve.
+fn what_to_keep(args: &Args, trials: u64) -> anyhow::Result<Keep> {
+    Ok(Keep {
         diagnostics: args.diagnostics,
         snapshots: match &args.snapshots {
             Some(list) => Some(snapshots::parse(list, trials)?),
             None => args.view.then(|| snapshots::default_trials(trials)),
         },
         test: (!args.no_test).then(|| test_protocol::Plan::default_for(trials)),
-    };
+    })
+}
+
+/// The run, trained with a progress bar that is cleared at the end.
+fn train_with_progress(
+    setup: &Setup,
+    seed: u64,
+    trials: u64,
+    keep: &Keep,
+) -> anyhow::Result<Trained> {
     let pb = crate::progress::trials(trials);
     let trainer = runs::maps::vmc_trainer(&runs::maps::commit());
     let mut last = 0;
     let flow = trainer::train(
-        &setup,
+        setup,
         seed,
         trials,
-        &keep,
+        keep,
         &trainer,
         runs::training::PROGRESS_EVERY,
         |done| {
@@ -100,12 +131,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     let ControlFlow::Continue(trained) = flow;
     pb.finish_and_clear();
-    tracing::info!(seconds = started.elapsed().as_secs_f64(), "trained");
-    let extras = Extras {
-        plot: args.plot.clone(),
-        view: args.view,
-    };
-    let written = trainer::write(out, &setup, &trained, &extras)?;
+    Ok(trained)
+}
+
+/// Prints where the run went, its training error and, if tested, its last test error.
+fn print_errors(setup: &Setup, trained: &Trained, (seed, trials): (u64, u64), out: &Path) {
     let d = setup.config.work_space.linear_dimension();
     let final_error = measure::final_error(&trained.run.errors);
     println!(
@@ -130,19 +160,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             format::mm_and_d(c.at(k).median_m, d),
         );
     }
+}
+
+/// Says whether the map converged: printed if it did, a warning if not.
+fn report_verdict(verdict: Option<&visuomotor::Verdict>) {
     // The verdict travels with the map, so that `vmc reach` can warn its users.
-    // The level is 1% of D, or for cameras of pixels 1.5 x their limit where that is higher.
-    let level = |v: &visuomotor::Verdict| {
-        if v.level > runs::measure::LEVEL {
-            format!(
-                "{}% of D (1.5 x the cameras' limit after one step)",
-                format::num(100.0 * v.level)
-            )
-        } else {
-            format!("{} of D", format::level())
-        }
-    };
-    match &trained.map.verdict {
+    match verdict {
         Some(v) if v.converged => println!(
             "converged: the {} is at most {}",
             v.measured_as.as_deref().unwrap_or("final error"),
@@ -159,7 +182,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             tracing::warn!("not converged: the error is not a number (no target seen at the end)")
         }
     }
-    // The curve and the map are in the line above; then what was kept and asked for.
+}
+
+/// The level a verdict judged against, in words: 1% of D, or for cameras of pixels 1.5 x their
+/// limit where that is higher.
+fn level(v: &visuomotor::Verdict) -> String {
+    if v.level > runs::measure::LEVEL {
+        format!(
+            "{}% of D (1.5 x the cameras' limit after one step)",
+            format::num(100.0 * v.level)
+        )
+    } else {
+        format!("{} of D", format::level())
+    }
+}
+
+/// Prints what was kept and asked for (the curve and the map are in the first line).
+fn print_written(out: &Path, trained: &Trained, written: &[PathBuf]) {
     for path in &written[2..] {
         match &trained.snapshots {
             Some(file) if path == &out.join(snapshots::FILE) => println!(
@@ -170,5 +209,4 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             _ => println!("wrote {}", path.display()),
         }
     }
-    Ok(ExitCode::SUCCESS)
 }

@@ -119,7 +119,7 @@ fn maps_describe_themselves_and_reach_speaks_json() {
     assert_eq!(rows.headers().unwrap().len(), 3 + 6 + 3 + 5 + 1);
     assert_eq!(rows.records().count(), 2);
 
-    // A map from before maps described themselves needs --config, and says so.
+    // A map that holds no setup needs --config, and says so.
     let mut old = map.clone();
     old.as_object_mut().unwrap().remove("origin");
     let old_path = dir.join("old.json");
