@@ -1,6 +1,7 @@
 //! A row of the claims table (method.md, "The claims"): a claim of the paper, a per-seed measure, a threshold
-//! fixed before the run that tests it, and the verdict on the median over seeds. The
-//! claims themselves are made by the suites that measure them.
+//! fixed before the run that tests it, and the verdict on the median over seeds. Each suite
+//! declares its rows ([`Row`]: id, threshold, direction, how the seeds are judged) as data, and
+//! makes its claims by measuring each row.
 
 use serde::Serialize;
 
@@ -36,6 +37,153 @@ impl Direction {
             Direction::AtLeast => ">=",
             Direction::Below => "<",
         }
+    }
+}
+
+/// How a row's per-seed values become its verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Judged {
+    /// On the median over seeds ([`Claim::new`]).
+    Median,
+    /// Every seed must pass; the worst seed is shown ([`Claim::every_seed`]).
+    EverySeed,
+    /// The share of seeds below `level`, at least the row's threshold ([`Claim::share_below`]).
+    ShareBelow(f64),
+    /// One value over all seeds at once ([`Claim::across_seeds`]).
+    Once,
+}
+
+/// A row of a suite's claims table, declared before anything is measured: the claim's id, its
+/// pass threshold, the side that passes and how seeds are judged.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// The claim's id (`C1`, `T4k3`).
+    pub id: &'static str,
+    /// The pass threshold (for [`Judged::ShareBelow`], the share of seeds).
+    pub threshold: f64,
+    /// The side of the threshold that passes.
+    pub direction: Direction,
+    /// How the seeds are judged.
+    pub judged: Judged,
+}
+
+impl Row {
+    /// A row judged on the median over seeds.
+    pub const fn median(id: &'static str, threshold: f64, direction: Direction) -> Row {
+        Row {
+            id,
+            threshold,
+            direction,
+            judged: Judged::Median,
+        }
+    }
+
+    /// A row every seed must pass.
+    pub const fn every_seed(id: &'static str, threshold: f64, direction: Direction) -> Row {
+        Row {
+            id,
+            threshold,
+            direction,
+            judged: Judged::EverySeed,
+        }
+    }
+
+    /// A row on the share of seeds below `level`, passing at `share` or more.
+    pub const fn share_below(id: &'static str, level: f64, share: f64) -> Row {
+        Row {
+            id,
+            threshold: share,
+            direction: Direction::AtLeast,
+            judged: Judged::ShareBelow(level),
+        }
+    }
+
+    /// A row measured once over all seeds.
+    pub const fn once(id: &'static str, threshold: f64, direction: Direction) -> Row {
+        Row {
+            id,
+            threshold,
+            direction,
+            judged: Judged::Once,
+        }
+    }
+
+    /// The row `id` of `rows`.
+    pub fn of(rows: &[Row], id: &str) -> Result<Row, crate::Error> {
+        rows.iter()
+            .find(|r| r.id == id)
+            .copied()
+            .ok_or_else(|| crate::Error::NoRow(id.to_owned()))
+    }
+
+    /// The claim of this row on per-seed values (a [`Judged::Once`] row, whose value is measured
+    /// over all seeds at once, takes the first entry as that value: see [`Row::claim_once`]).
+    pub fn claim(&self, statement: &str, metric: &str, per_seed: Vec<f64>) -> Claim {
+        let (id, t, d) = (self.id, self.threshold, self.direction);
+        match self.judged {
+            Judged::Median => Claim::new(id, statement, metric, t, d, per_seed),
+            Judged::EverySeed => Claim::every_seed(id, statement, metric, t, d, per_seed),
+            Judged::ShareBelow(level) => {
+                Claim::share_below(id, statement, metric, level, t, per_seed)
+            }
+            Judged::Once => {
+                let measured = per_seed.first().copied().unwrap_or(f64::NAN);
+                Claim::across_seeds(id, statement, metric, t, d, measured, per_seed.len())
+            }
+        }
+    }
+
+    /// The claim of a [`Judged::Once`] row: one value measured over `seeds` seeds.
+    pub fn claim_once(&self, statement: &str, metric: &str, measured: f64, seeds: usize) -> Claim {
+        Claim::across_seeds(
+            self.id,
+            statement,
+            metric,
+            self.threshold,
+            self.direction,
+            measured,
+            seeds,
+        )
+    }
+}
+
+/// The claim of the row `id` of `rows` on per-seed values ([`Row::claim`]).
+pub fn claim(
+    rows: &[Row],
+    id: &str,
+    statement: &str,
+    metric: &str,
+    per_seed: Vec<f64>,
+) -> Result<Claim, crate::Error> {
+    Ok(Row::of(rows, id)?.claim(statement, metric, per_seed))
+}
+
+/// The claim of the row `id` of `rows` on one value over `seeds` seeds ([`Row::claim_once`]).
+pub fn claim_once(
+    rows: &[Row],
+    id: &str,
+    statement: &str,
+    metric: &str,
+    measured: f64,
+    seeds: usize,
+) -> Result<Claim, crate::Error> {
+    Ok(Row::of(rows, id)?.claim_once(statement, metric, measured, seeds))
+}
+
+/// Whether a suite made exactly the claims of its rows, in their order.
+pub fn check_rows(suite: &'static str, rows: &[Row], made: &[Claim]) -> Result<(), crate::Error> {
+    if made
+        .iter()
+        .map(|c| c.id.as_str())
+        .eq(rows.iter().map(|r| r.id))
+    {
+        Ok(())
+    } else {
+        Err(crate::Error::ClaimRows {
+            suite,
+            made: made.iter().map(|c| c.id.clone()).collect(),
+            rows: rows.iter().map(|r| r.id).collect(),
+        })
     }
 }
 

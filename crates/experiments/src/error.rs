@@ -66,6 +66,20 @@ pub enum Error {
         /// The paper's config file.
         paper: &'static str,
     },
+    /// A suite made a claim its table of rows does not hold, or left a row unmade (a
+    /// programming error).
+    #[error("the {suite} suite's claims {made:?} are not its rows {rows:?}")]
+    ClaimRows {
+        /// The suite.
+        suite: &'static str,
+        /// The ids of the claims it made.
+        made: Vec<String>,
+        /// The ids of its rows.
+        rows: Vec<&'static str>,
+    },
+    /// A suite measured a claim that is not among its rows (a programming error).
+    #[error("no claims row is named {0}")]
+    NoRow(String),
     /// The study's options are out of range.
     #[error("{0}")]
     Options(String),

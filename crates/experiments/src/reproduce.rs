@@ -11,6 +11,7 @@ use visuomotor::Remedies;
 
 use crate::Error;
 use crate::catalogue::{FIVE_JOINT_CONFIG, ROBUST_CONFIG};
+use crate::claims::check_rows;
 use crate::curves::{self, CurveFormat, write_learning_curves};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Results, Variant};
@@ -281,6 +282,10 @@ fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Me
     for suite in suites {
         let started = std::time::Instant::now();
         let parts: Parts = suite.parts(ctx)?;
+        check_rows(suite.name(), suite.claim_rows(), &parts.claims)?;
+        if suite.judged_twice() {
+            check_rows(suite.name(), suite.claim_rows(), &parts.claims_robust)?;
+        }
         tracing::info!(
             suite = suite.cli_name(),
             seconds = format_args!("{:.2}", started.elapsed().as_secs_f64()),

@@ -283,7 +283,9 @@ mod tests {
         }
         assert!(svg.contains(r#"width="1200""#) && svg.contains(r#"height="500""#));
         // Errors are shown in percent: 0.3 + 0.003 at trial 0 lies between the 20% and 50% ticks.
-        assert!(svg.contains("50%") && svg.contains("1%"));
+        // A tick label is its own text element (plotters writes it on a line of its own).
+        let tick = |label: &str| svg.lines().any(|l| l.trim() == label);
+        assert!(tick("50%") && tick("1%"), "the 1% and 50% ticks");
     }
 
     #[test]

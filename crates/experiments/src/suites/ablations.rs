@@ -16,7 +16,7 @@ use crate::catalogue::{
     self, BASE_DRIFT, BASE_DRIFT_FROZEN, BODIES, CAMERA_DRIFT, CAMERA_DRIFT_FROZEN, DRIFTS,
     FIVE_JOINT_CONFIG, NEW_5DOF, OLD_3DOF, OLD_5DOF, ROBOTS, THREE_JOINT_CONFIG, edited, load,
 };
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim, claim_once};
 use crate::format::{band_of, level, pct, thousands, trials};
 use crate::measures::{DRIFT_WINDOW, drift_errors, drift_window, spread_ratio, trials_ratio};
 use crate::study::{Results, Variant, VariantId, VariantResult};
@@ -219,6 +219,19 @@ fn drift_ratios(v: &VariantResult) -> Vec<f64> {
         .collect()
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::median("C8a", 1.0, Direction::Below),
+    Row::median("C8b", 1.0, Direction::Below),
+    Row::median("C9a", 0.5, Direction::AtMost),
+    Row::once("C9b", 1.0, Direction::AtMost),
+    Row::median("C10a", 2.0, Direction::AtMost),
+    Row::median("C10b", 3.0, Direction::AtLeast),
+    Row::median("C10c", 2.0, Direction::AtMost),
+    Row::median("C10d", 3.0, Direction::AtLeast),
+];
+
 /// The suite's claims: C8 (new vs old rule), C9 (sharing A), C10 (slow miscalibration).
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let to = |id: &VariantId| results.get(id).map(VariantResult::trials_to_level);
@@ -236,85 +249,80 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     };
     let level = level();
     Ok(vec![
-        Claim::new(
+        claim(
+            CLAIMS,
             "C8a",
             "the new rule learns faster than the old one",
             &format!(
                 "trials to {level} error (the windowed error, method.md; never = infinite, both never = 1): new rule / old rule, 5 joints (paired by seed)"
             ),
-            1.0,
-            Direction::Below,
             paired_ratio(&new5, &old5),
-        )
+        )?
         .read_as(
             "on the median seed the new rule reaches the level and the old never does",
             "on the median seed the new rule never reaches the level and the old does",
             "not measurable",
         ),
-        Claim::new(
+        claim(
+            CLAIMS,
             "C8b",
             "the new rule learns faster even with 5 links vs 3",
             &format!(
                 "trials to {level} error: new rule with 5 joints / old rule with 3 joints (paired by seed)"
             ),
-            1.0,
-            Direction::Below,
             paired_ratio(&new5, &old3),
-        )
+        )?
         .read_as(
             "on the median seed the new rule with 5 joints reaches the level and the old with 3 never does",
             "on the median seed the new rule with 5 joints never reaches the level and the old with 3 does",
             "not measurable",
         ),
-        Claim::new(
+        claim(
+            CLAIMS,
             "C9a",
             "sharing A over the neighbourhood (eq. 4) speeds up learning",
             &format!(
                 "trials to {level} error: A shared (eq. 4) / A* to the winner alone (paired by seed)"
             ),
-            0.5,
-            Direction::AtMost,
             paired_ratio(&new5, &winner_only),
-        )
+        )?
         .read_as(
             "on the median seed the shared A reaches the level and the winner-alone variant never does",
             "on the median seed the shared A never reaches the level and the winner-alone variant does",
             "not measurable",
         ),
-        Claim::across_seeds(
+        claim_once(
+            CLAIMS,
             "C9b",
             "sharing A over the neighbourhood (eq. 4) stabilises learning",
             &format!("10-90% spread over seeds of the trials to {level}: A shared / winner alone"),
-            1.0,
-            Direction::AtMost,
             spread_ratio(Spread::of(&new5).width(), Spread::of(&winner_only).width()),
             seeds,
-        )
+        )?
         .read_as(
             "the shared A's seeds all reach the level within a finite spread, the winner-alone variant's 10-90% spread is infinite",
             "the shared A's 10-90% spread is infinite (some seeds never reach the level), the winner-alone variant's is finite",
             "not measurable: both 10-90% spreads are infinite (on both variants some seeds never reach the level)",
         ),
-        Claim::new(
+        claim(
+            CLAIMS,
             "C10a",
             &format!(
                 "adapts to slowly occurring miscalibrations (one camera turns {} degrees about its vertical axis over {} trials)",
                 camera.camera_turn_deg, camera.over_trials
             ),
             &format!("{}, learning on", window(&camera)),
-            2.0,
-            Direction::AtMost,
             drift(&CAMERA_DRIFT)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C10b",
             "... which a frozen map does not (camera turn)",
             "the same ratio with learning frozen at the drift's start",
-            3.0,
-            Direction::AtLeast,
             drift(&CAMERA_DRIFT_FROZEN)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C10c",
             &format!(
                 "adapts to slowly occurring miscalibrations (the base moves by {}% of the arm's length over {} trials)",
@@ -322,18 +330,15 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
                 base.over_trials
             ),
             &format!("{}, learning on", window(&base)),
-            2.0,
-            Direction::AtMost,
             drift(&BASE_DRIFT)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C10d",
             "... which a frozen map does not (base drift)",
             "the same ratio with learning frozen at the drift's start",
-            3.0,
-            Direction::AtLeast,
             drift(&BASE_DRIFT_FROZEN)?,
-        ),
+        )?,
     ])
 }
 
@@ -601,6 +606,9 @@ impl Suite for Ablations {
     }
     fn needs(&self) -> Vec<VariantId> {
         needs()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;

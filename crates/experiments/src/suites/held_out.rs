@@ -17,7 +17,7 @@ use crate::catalogue::{
     self, BODY_AT, CAMERA_DRIFT, CURVE_AT, DRIFTS, END, FIVE_JOINT_CONFIG, LONG_FACTOR, LONG_SEEDS,
     NEW_5DOF, NEW_TOOL, TOOL_CONFIG, edited, load, tool_at,
 };
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim};
 use crate::format::{corrections, pct_sig as pct, thousands, trials};
 use crate::study::{Results, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
@@ -141,6 +141,36 @@ fn drift_checkpoints(r: &VariantResult) -> (u64, u64) {
     (d.from_trial, d.from_trial + d.over_trials)
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::median("T1k1", 0.065, Direction::AtMost),
+    Row::median("T2k1", 0.0039, Direction::AtMost),
+    Row::median("T3k1", 0.01, Direction::AtMost),
+    Row::median("T4k1", 3.0, Direction::AtMost),
+    Row::median("T10k1", 2.0, Direction::AtMost),
+    Row::median("T1k3", 0.065, Direction::AtMost),
+    Row::median("T2k3", 0.0039, Direction::AtMost),
+    Row::median("T3k3", 0.01, Direction::AtMost),
+    Row::median("T4k3", 2.0, Direction::AtMost),
+    Row::median("T10k3", 2.0, Direction::AtMost),
+    Row::median("T20", 0.00002, Direction::AtMost),
+    Row::every_seed("T21", 0.0001, Direction::Below),
+    Row::share_below("T22", 0.01, 0.98),
+    Row::median("T23", 200.0, Direction::AtMost),
+    Row::median("T24", 500.0, Direction::AtMost),
+    Row::every_seed("T25", 0.0, Direction::AtMost),
+    Row::every_seed("T26", 0.001, Direction::AtMost),
+    Row::median("T27a", 0.00004, Direction::AtMost),
+    Row::median("T27b", 0.00004, Direction::AtMost),
+    Row::median("T27c", 0.00004, Direction::AtMost),
+    Row::median("T27d", 0.00004, Direction::AtMost),
+    Row::median("T27e", 0.00004, Direction::AtMost),
+    Row::median("T28", 0.0001, Direction::AtMost),
+    Row::share_below("T29", 0.0005, 0.94),
+    Row::every_seed("T30", 1.0, Direction::AtMost),
+];
+
 /// The paper's claims on the test protocol at `k = 1` and `k = 3`, and the targets of a learned
 /// reacher (the thresholds fixed before the first run of this suite).
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
@@ -154,163 +184,147 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
                 "median test error on {TARGETS} held-out targets after {ks}, learning off, at t={t} (fraction of D)"
             )
         };
-        c.push(Claim::new(
+        c.push(claim(
+            CLAIMS,
             &format!("T1k{k}"),
             "C1 on the test protocol: about 5% after 200 trials",
             &how(200),
-            0.065,
-            Direction::AtMost,
             new5.test_errors_at(200, k),
-        ));
-        c.push(Claim::new(
+        )?);
+        c.push(claim(
+            CLAIMS,
             &format!("T2k{k}"),
             "C2 on the test protocol: about 0.3% after 6000 trials",
             &how(6000),
-            0.0039,
-            Direction::AtMost,
             new5.test_errors_at(6000, k),
-        ));
-        c.push(Claim::new(
+        )?);
+        c.push(claim(
+            CLAIMS,
             &format!("T3k{k}"),
             "C3 on the test protocol: the error falls below 1% of its initial value",
             &format!("test error after {ks} at t=6000 / at t=50"),
-            0.01,
-            Direction::AtMost,
             ratio(new5.test_errors_at(6000, k), new5.test_errors_at(50, k)),
-        ));
+        )?);
         let tool = results.get(&NEW_TOOL)?;
         let (before, after) = pickup_checkpoints(tool);
-        c.push(Claim::new(
+        c.push(claim(
+            CLAIMS,
             &format!("T4k{k}"),
             "C4 on the test protocol: picking up a tool raises the error only a little",
             &format!(
                 "test error after {ks} one trial after the pickup (t={after}, the \
-                 tool in place) / just before it (t={before})"
+                tool in place) / just before it (t={before})"
             ),
-            if k == 1 { 3.0 } else { 2.0 },
-            Direction::AtMost,
             ratio(
                 tool.test_errors_at(after, k),
                 tool.test_errors_at(before, k),
             ),
-        ));
+        )?);
         let drift = results.get(&CAMERA_DRIFT)?;
         let (from, to) = drift_checkpoints(drift);
-        c.push(Claim::new(
+        c.push(claim(
+            CLAIMS,
             &format!("T10k{k}"),
             "C10a on the test protocol: a slowly panning camera is followed",
             &format!(
                 "test error after {ks} at the pan's end (t={to}) / at its start \
-                 (t={from}), learning on"
+                (t={from}), learning on"
             ),
-            2.0,
-            Direction::AtMost,
             ratio(drift.test_errors_at(to, k), drift.test_errors_at(from, k)),
-        ));
+        )?);
     }
     let end = |r: &VariantResult| r.test_errors_at(END, k3);
     let at_end = format!("at t={END}, after {k3} corrections");
-    c.push(Claim::new(
+    c.push(claim(
+        CLAIMS,
         "T20",
         "a learned reacher: three corrections reach the held-out targets within 0.002% of D",
         &format!("median test error {at_end} (fraction of D)"),
-        0.00002,
-        Direction::AtMost,
         end(new5),
-    ));
-    c.push(Claim::every_seed(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T21",
         "... on every seed below 0.01% of D",
         &format!("each seed's median test error {at_end}; the worst seed"),
-        0.0001,
-        Direction::Below,
         end(new5),
-    ));
-    c.push(Claim::share_below(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T22",
         "... and 99% of the targets within 1 mm on 49 of 50 seeds",
         &format!("the share of seeds with at most 1% of targets farther than 1 mm, {at_end}"),
-        0.01,
-        0.98,
         new5.at_checkpoint(END, |c| 1.0 - c.at(k3).within_1mm),
-    ));
-    c.push(Claim::new(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T23",
         "... 1% of D reached by trial 200",
         &format!("the first checkpoint with a median test error at most 1% after {k3} corrections"),
-        200.0,
-        Direction::AtMost,
         new5.test_trials_to(k3, 0.01),
-    ));
-    c.push(Claim::new(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T24",
         "... and 0.1% by trial 500",
         &format!(
             "the first checkpoint with a median test error at most 0.1% after {k3} corrections"
         ),
-        500.0,
-        Direction::AtMost,
         new5.test_trials_to(k3, 0.001),
-    ));
-    c.push(Claim::every_seed(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T25",
         "corrections never leave a target worse than its gross move",
         &format!("targets ending farther than after the gross move, {at_end}; the worst seed"),
-        0.0,
-        Direction::AtMost,
         new5.at_checkpoint(END, |c| c.at(k3).worse_than_gross as f64),
-    ));
-    c.push(Claim::every_seed(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T26",
         "... and at most 0.1% of targets worse than after one",
         &format!("the share of targets ending farther than after one correction, {at_end}; the worst seed"),
-        0.001,
-        Direction::AtMost,
         new5.at_checkpoint(END, |c| c.at(k3).worse_than_one as f64 / TARGETS as f64),
-    ));
+    )?);
     for (i, id) in bodies().iter().enumerate() {
         let letter = char::from(b'a' + i as u8);
-        c.push(Claim::new(
+        c.push(claim(
+            CLAIMS,
             &format!("T27{letter}"),
             &format!("the same on another body, {id}, within 2x (0.004% of D)"),
             &format!("median test error {at_end} (fraction of D)"),
-            0.00004,
-            Direction::AtMost,
             end(results.get(id)?),
-        ));
+        )?);
     }
     let close = results.get(&CLOSE)?;
-    c.push(Claim::new(
+    c.push(claim(
+        CLAIMS,
         "T28",
         "cameras that see depth poorly (a third as far apart) learn as the default does",
         &format!("median test error {at_end}, {CLOSE} (fraction of D)"),
-        0.0001,
-        Direction::AtMost,
         end(close),
-    ));
-    c.push(Claim::share_below(
+    )?);
+    c.push(claim(
+        CLAIMS,
         "T29",
         "... on 47 of 50 seeds below 0.05% of D",
         &format!("the share of seeds with a median test error below 0.05% {at_end}, {CLOSE}"),
-        0.0005,
-        0.94,
         end(close),
-    ));
+    )?);
     let long = results.get(&CLOSE_LONG)?;
     let long_end = long.variant.setup.config.trials;
-    c.push(Claim::every_seed(
+    c.push(claim(
+        CLAIMS,
         "T30",
         "... and stay learnt once exploration ends: no rise over 200 000 trials",
         &format!(
             "median test error after {k3} corrections at t={long_end} / at t={END}, {CLOSE_LONG}; the worst seed"
         ),
-        1.0,
-        Direction::AtMost,
         ratio(
             long.test_errors_at(long_end, k3),
             long.test_errors_at(END, k3),
         ),
-    ));
+    )?);
     Ok(c)
 }
 
@@ -501,6 +515,9 @@ impl Suite for HeldOut {
     }
     fn needs(&self) -> Vec<VariantId> {
         needs()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::Error;
-use crate::claims::Claim;
+use crate::claims::{Claim, Row};
 use crate::study::{Results, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
 use runs::stats::Spread;
@@ -63,6 +63,12 @@ pub trait Suite: Sync {
     /// file fails fast.
     fn check(&self, _configs: &Path) -> Result<(), Error> {
         Ok(())
+    }
+
+    /// The suite's rows of the claims table, in the order its parts make the claims (none for a
+    /// suite that only reports).
+    fn claim_rows(&self) -> &'static [Row] {
+        &[]
     }
 
     /// The suite's parts, from every variant's results; its files go into `ctx.out`.

@@ -11,7 +11,7 @@ use crate::Error;
 use crate::catalogue::{
     FIVE_JOINT_CONFIG, NEW_3DOF, NEW_5DOF, OLD_3DOF, OLD_5DOF, THREE_JOINT_CONFIG, landmarks, load,
 };
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim};
 use crate::measures::window_words;
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::{self, CurvePanel};
@@ -47,80 +47,85 @@ fn path(s: &SeedResult) -> &runs::measure::Paths {
     s.paths.as_ref().expect("new-5dof measures posture paths")
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::median("C1", 0.065, Direction::AtMost),
+    Row::median("C2", 0.0039, Direction::AtMost),
+    Row::median("C3", 0.01, Direction::AtMost),
+    Row::median("C6a", 0.3, Direction::AtMost),
+    Row::median("C6b", 4.0, Direction::AtMost),
+    Row::median("C7", 0.5, Direction::AtMost),
+    Row::median("C11", 2.0, Direction::AtMost),
+];
+
 /// C1, C2, C3, C6, C7, C11, from `new-5dof` (with posture paths) and `new-3dof`.
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     use landmarks::{EARLY, LATE, START};
     let (new5, new3) = (results.get(&NEW_5DOF)?, results.get(&NEW_3DOF)?);
     let at = |t: usize| format!("error at t={t} ({}, fraction of D)", window_words(t));
     Ok(vec![
-        Claim::new(
+        claim(
+            CLAIMS,
             "C1",
             &format!("about 5% error after {EARLY} trials"),
             &format!("{}, new rule, 5 joints", at(EARLY)),
-            0.065,
-            Direction::AtMost,
             new5.errors_at(EARLY),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C2",
             &format!("about 0.3% error after {LATE} trials"),
             &format!("{}, new rule, 5 joints", at(LATE)),
-            0.0039,
-            Direction::AtMost,
             new5.errors_at(LATE),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C3",
             "the error decays to below 1% of its initial value",
             &format!("error at t={LATE} / error at t={START}, new rule, 5 joints"),
-            0.01,
-            Direction::AtMost,
             new5.per_seed(|s| error_at(&s.errors, LATE) / error_at(&s.errors, START)),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C6a",
             "smooth postures along a diagonal after learning (Fig. 3)",
             &format!(
                 "posture path J = sum |theta_k+1 - theta_k| over {PATH_POINTS} diagonal targets: trained / initial"
             ),
-            0.3,
-            Direction::AtMost,
             new5.per_seed(|s| {
                 let p = path(s);
                 p.trained.total_variation() / p.initial.total_variation()
             }),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C6b",
             "smooth postures along a diagonal after learning (Fig. 3): no jumps",
             "trained posture path: largest step / mean step",
-            4.0,
-            Direction::AtMost,
             new5.per_seed(|s| {
                 let p = path(s);
                 p.trained.largest_step() / p.trained.mean_step()
             }),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C7",
             "the map minimises joint-angle variation over the work space",
             "lattice smoothness (mean |theta_r - theta_r'| over lattice neighbours): end / start",
-            0.5,
-            Direction::AtMost,
             new5.per_seed(|s| s.smoothness_end / s.smoothness_start),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C11",
             "redundancy does not hurt learning",
             &format!("error at t={LATE}, new rule: 5 joints / 3 joints (paired by seed)"),
-            2.0,
-            Direction::AtMost,
             new5.errors_at(LATE)
                 .iter()
                 .zip(new3.errors_at(LATE))
                 .map(|(a, b)| a / b)
                 .collect(),
-        ),
+        )?,
     ])
 }
 
@@ -238,6 +243,9 @@ impl Suite for Redundancy {
     }
     fn needs(&self) -> Vec<VariantId> {
         needs()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;

@@ -16,7 +16,7 @@ use visuomotor::Rule;
 use super::{Context, Parts, Suite};
 use crate::Error;
 use crate::catalogue::{FIVE_JOINT_CONFIG, edited, load};
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use runs::diagnose::NOISE_MARGIN;
 use runs::measure::LEVEL;
@@ -165,77 +165,82 @@ fn worst(
     Ok(out.unwrap_or_default())
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::median("N1", 1.1, Direction::AtMost),
+    Row::median("N2", 1.2, Direction::AtMost),
+    Row::median("N3", 1.3, Direction::AtMost),
+    Row::median("N4", 1.0, Direction::AtLeast),
+    Row::median("N5", 0.0, Direction::AtMost),
+    Row::median("N6", 1.2, Direction::AtMost),
+    Row::median("N7", 2.0, Direction::AtMost),
+];
+
 /// The suite's claims (the project's targets for real images; the paper says nothing of them).
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let noisy: Vec<VariantId> = NOISE.iter().map(|&n| noise_id(n)).collect();
     let occluded = OCCLUDED;
     let levels = format!("{PIXELS} px retinas, noise {NOISE:?} px (each seed's worst level)");
     Ok(vec![
-        Claim::new(
+        claim(
+            CLAIMS,
             "N1",
             "under pixel noise the map ends near the cameras' limit",
             &format!("median test error after 3 corrections at {END} / the limit's, {levels}"),
-            1.1,
-            Direction::AtMost,
             worst(results, &noisy, |r| ratio(r, END, 3, false), f64::max)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N2",
             "... and gets there early",
             &format!("the same at trial {EARLY}"),
-            1.2,
-            Direction::AtMost,
             worst(results, &noisy, |r| ratio(r, EARLY, 3, false), f64::max)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N3",
             "the paper's reach (one correction) near the limit's one step",
             &format!(
                 "median test error after 1 correction at {END} / the limit's after 1, {levels}"
             ),
-            1.3,
-            Direction::AtMost,
             worst(results, &noisy, |r| ratio(r, END, 1, false), f64::max)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N4",
             "every seed converges by a verdict that knows the noise",
             &format!(
                 "seeds whose median error after 1 correction at {END} is <= max(1% of D, {NOISE_MARGIN} x the limit's), at every level (1 = yes)"
             ),
-            1.0,
-            Direction::AtLeast,
             worst(results, &noisy, converged, f64::min)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N5",
             "more corrections never hurt: the guard earns its place under noise",
             &format!(
                 "seeds whose median or 90th percentile after 3 corrections at {END} is above after 1, at any level (0 = none)"
             ),
-            0.0,
-            Direction::AtMost,
             worst(results, &noisy, three_worse_than_one, f64::max)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N6",
             "with a marker the arm hides, still near the limit",
             &format!(
                 "median test error after 3 corrections at {END} / the limit's, noise {OCCLUDED_NOISE} px, a {} cm marker",
                 200.0 * MARKER_RADIUS
             ),
-            1.2,
-            Direction::AtMost,
             ratio(results.get(&occluded)?, END, 3, false),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "N7",
             "... and no region of the work space is starved",
             &format!("90th percentile after 3 corrections at {END} / the limit's, the same"),
-            2.0,
-            Direction::AtMost,
             ratio(results.get(&occluded)?, END, 3, true),
-        ),
+        )?,
     ])
 }
 
@@ -319,6 +324,9 @@ impl Suite for Retinas {
     }
     fn needs(&self) -> Vec<VariantId> {
         ids()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;

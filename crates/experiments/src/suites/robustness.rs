@@ -18,7 +18,7 @@ use crate::catalogue::{
     self, FIVE_JOINT_CONFIG, LONG_FACTOR, LONG_SEEDS, NEW_3DOF, NEW_5DOF, ROBUST_CONFIG,
     THREE_JOINT_CONFIG, load,
 };
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim};
 use crate::format::{band_of, level, pct, thousands};
 use crate::study::{Results, SeedResult, SeedSet, Variant, VariantId, VariantResult};
 use figures::{Band, CurvePanel};
@@ -104,6 +104,28 @@ fn long_windows(s: &SeedResult, early_end: usize) -> (f64, f64) {
     )
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::share_below("R1a", LEVEL, SHARE_PAPER_BODY),
+    Row::median("R1b", 0.0030, Direction::AtMost),
+    Row::share_below("R3a", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3b", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3c", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3d", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3e", LEVEL, SHARE_OTHER_BODIES),
+    Row::every_seed("R4a", 1.5, Direction::AtMost),
+    Row::every_seed("R4b", LEVEL, Direction::Below),
+    Row::share_below("R1a-t", LEVEL, SHARE_PAPER_BODY),
+    Row::share_below("R3a-t", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3b-t", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3c-t", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3d-t", LEVEL, SHARE_OTHER_BODIES),
+    Row::share_below("R3e-t", LEVEL, SHARE_OTHER_BODIES),
+    Row::every_seed("R4a-t", 1.5, Direction::AtMost),
+    Row::every_seed("R4b-t", LEVEL, Direction::Below),
+];
+
 /// R1, R3 and R4. C1 and C10a, the other targets, are the claims of those numbers.
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let level = level();
@@ -117,33 +139,30 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
         )
     };
     let mut claims = vec![
-        Claim::share_below(
+        claim(
+            CLAIMS,
             "R1a",
             "every seed learns (target: 49 of 50 seeds)",
             &below("5 joints"),
-            LEVEL,
-            SHARE_PAPER_BODY,
             finals(&NEW_5DOF)?,
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "R1b",
             "... and as accurately as the paper (target: median at most 0.30%)",
             "error at t=6000 (mean of trials 5950..6049, fraction of D), 5 joints",
-            0.0030,
-            Direction::AtMost,
             new5.errors_at(6000),
-        ),
+        )?,
     ];
     let letters = ["a", "b", "c", "d", "e", "f"];
     for (id, letter) in bodies().iter().skip(1).zip(letters) {
-        claims.push(Claim::share_below(
+        claims.push(claim(
+            CLAIMS,
             &format!("R3{letter}"),
             &format!("every seed learns on another body: {id} (target: 47 of 50)"),
             &below(&id.to_string()),
-            LEVEL,
-            SHARE_OTHER_BODIES,
             finals(id)?,
-        ));
+        )?);
     }
     let long = results.get(&LONG)?;
     let end_early = early_end(long);
@@ -154,7 +173,8 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
         .unzip();
     let end = long.variant.setup.config.trials as usize;
     let late_words = format!("trials {}..{}", end.saturating_sub(end_early), end - 1);
-    claims.push(Claim::every_seed(
+    claims.push(claim(
+        CLAIMS,
         "R4a",
         "a learnt map stays learnt (target: at most 1.5x on every seed of 0..9)",
         &format!(
@@ -162,18 +182,15 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
             end_early.saturating_sub(LONG_WINDOW),
             end_early - 1
         ),
-        1.5,
-        Direction::AtMost,
         late.iter().zip(&early).map(|(l, e)| l / e).collect(),
-    ));
-    claims.push(Claim::every_seed(
+    )?);
+    claims.push(claim(
+        CLAIMS,
         "R4b",
         "... and below 1% on every seed",
         &format!("mean error over {late_words} (fraction of D), worst seed"),
-        LEVEL,
-        Direction::Below,
         late,
-    ));
+    )?);
     claims.extend(test_claims(results)?);
     Ok(claims)
 }
@@ -190,44 +207,40 @@ fn test_claims(results: &Results) -> Result<Vec<Claim>, Error> {
             level()
         )
     };
-    let mut claims = vec![Claim::share_below(
+    let mut claims = vec![claim(
+        CLAIMS,
         "R1a-t",
         "every seed learns, on the test protocol (target: 49 of 50 seeds)",
         &how("5 joints"),
-        LEVEL,
-        SHARE_PAPER_BODY,
         end(results.get(&NEW_5DOF)?),
-    )];
+    )?];
     let letters = ["a", "b", "c", "d", "e", "f"];
     for (id, letter) in bodies().iter().skip(1).zip(letters) {
-        claims.push(Claim::share_below(
+        claims.push(claim(
+            CLAIMS,
             &format!("R3{letter}-t"),
             &format!("every seed learns on {id}, on the test protocol (target: 47 of 50)"),
             &how(&id.to_string()),
-            LEVEL,
-            SHARE_OTHER_BODIES,
             end(results.get(id)?),
-        ));
+        )?);
     }
     let long = results.get(&LONG)?;
     let (early, last) = (early_end(long) as u64, long.variant.setup.config.trials);
     let (at_early, at_last) = (long.test_errors_at(early, k), long.test_errors_at(last, k));
-    claims.push(Claim::every_seed(
+    claims.push(claim(
+        CLAIMS,
         "R4a-t",
         "a learnt map stays learnt, on the test protocol (target: at most 1.5x on every seed of 0..9)",
         &format!("median test error after one correction at t={last} / at t={early}, worst seed"),
-        1.5,
-        Direction::AtMost,
         at_last.iter().zip(&at_early).map(|(l, e)| l / e).collect(),
-    ));
-    claims.push(Claim::every_seed(
+    )?);
+    claims.push(claim(
+        CLAIMS,
         "R4b-t",
         "... and below 1% on every seed, on the test protocol",
         &format!("median test error after one correction at t={last} (fraction of D), worst seed"),
-        LEVEL,
-        Direction::Below,
         at_last,
-    ));
+    )?);
     Ok(claims)
 }
 
@@ -452,6 +465,9 @@ impl Suite for Robustness {
     }
     fn needs(&self) -> Vec<VariantId> {
         needs()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;

@@ -8,7 +8,7 @@ use visuomotor::Rule;
 use super::{Context, Parts, Suite, curve_panel};
 use crate::Error;
 use crate::catalogue::{NEW_TOOL, OLD_TOOL, TOOL_CONFIG, load};
-use crate::claims::{Claim, Direction};
+use crate::claims::{Claim, Direction, Row, claim};
 use crate::measures::{Pickup, pickup, pickup_windows};
 use crate::study::{Results, SeedResult, Variant, VariantId, VariantResult};
 use figures::CurvePanel;
@@ -41,6 +41,14 @@ fn tool_of(v: &VariantResult) -> runs::config::ToolPickup {
     v.variant.setup.config.tool.expect("checked by variants()")
 }
 
+/// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
+/// before the first run that tested them.
+pub const CLAIMS: &[Row] = &[
+    Row::median("C4a", 3.0, Direction::AtMost),
+    Row::median("C4b", 1000.0, Direction::AtMost),
+    Row::median("C5", 2.0, Direction::AtLeast),
+];
+
 /// C4 (jump, recovery) and C5, from the new and the old rule.
 pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     use pickup_windows::{BASELINE, JUMP, RECOVERED, RECOVERY};
@@ -49,7 +57,8 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
     let at = tool.at_trial as usize;
     let p = |s: &SeedResult| -> Pickup { pickup(&s.errors, at) };
     Ok(vec![
-        Claim::new(
+        claim(
+            CLAIMS,
             "C4a",
             &format!(
                 "tool pickup at trial {at} (+{}% of the arm's length): only a small increase in error",
@@ -61,29 +70,25 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
                 at.saturating_sub(BASELINE),
                 at - 1
             ),
-            3.0,
-            Direction::AtMost,
             new.per_seed(|s| {
                 let q = p(s);
                 q.jump / q.baseline
             }),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C4b",
             "tool pickup: the error rapidly returns to its baseline",
             &format!(
                 "trials from {at} until the {RECOVERY}-trial mean starting there is <= {RECOVERED} x baseline, new rule"
             ),
-            1000.0,
-            Direction::AtMost,
             new.per_seed(|s| p(s).recovery),
-        ),
-        Claim::new(
+        )?,
+        claim(
+            CLAIMS,
             "C5",
             "the new rule compensates the pickup, the old one cannot",
             "(jump - baseline) of the old rule / (jump - baseline) of the new rule (paired by seed)",
-            2.0,
-            Direction::AtLeast,
             old.seeds
                 .iter()
                 .zip(&new.seeds)
@@ -97,7 +102,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
                     }
                 })
                 .collect(),
-        ),
+        )?,
     ])
 }
 
@@ -128,6 +133,9 @@ impl Suite for ToolPickup {
     }
     fn needs(&self) -> Vec<VariantId> {
         needs()
+    }
+    fn claim_rows(&self) -> &'static [Row] {
+        CLAIMS
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
         let mut parts = Parts::with_claims(ctx, claims)?;
