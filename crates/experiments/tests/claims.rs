@@ -49,7 +49,11 @@ fn rows_are_declared_whole() {
     for (suite, row) in &rows {
         assert!(row.threshold.is_finite(), "{suite} {}: threshold", row.id);
         if let Judged::ShareBelow(level) = row.judged {
-            assert!(level.is_finite() && level > 0.0, "{suite} {}: level", row.id);
+            assert!(
+                level.is_finite() && level > 0.0,
+                "{suite} {}: level",
+                row.id
+            );
             assert!(
                 row.threshold > 0.0 && row.threshold <= 1.0,
                 "{suite} {}: a share of seeds",
@@ -158,9 +162,7 @@ fn the_median_judges_a_mixed_run_and_every_seed_rows_do_not_forgive() {
 
 /// The thresholds table of `docs/method.md`, as the rows declare it.
 fn thresholds_table() -> String {
-    let mut s = String::from(
-        "| id | suite | passes when | seeds judged by |\n|---|---|---|---|\n",
-    );
+    let mut s = String::from("| id | suite | passes when | seeds judged by |\n|---|---|---|---|\n");
     for (suite, row) in every_row() {
         let (passes, judged) = match row.judged {
             Judged::ShareBelow(level) => (
