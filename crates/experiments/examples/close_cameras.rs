@@ -43,7 +43,7 @@ use runs::config::{Config, Setup};
 use runs::traced::Traced;
 use runs::training as run;
 use simulated_world::Eyes;
-use visuomotor::{Corrections, Exploration, Network, Reaching, TrialRecord, Whitening};
+use visuomotor::{Corrections, Exploration, Network, ReachTrace, TrialRecord, Whitening};
 
 /// The number of test targets.
 const TEST_TARGETS: usize = 500;
@@ -294,7 +294,7 @@ fn test(
 ) {
     let d = setup.config.work_space.linear_dimension();
     let corrections = Corrections::up_to(K);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     // errors[k][i]: target i after k corrections, fraction of D.
     let mut errors: Vec<Vec<f64>> = (0..=K).map(|_| Vec::with_capacity(targets.len())).collect();
     let mut world = Traced::new(setup.world_at(0, ChaCha8Rng::seed_from_u64(0), 0));

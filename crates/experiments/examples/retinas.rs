@@ -15,8 +15,8 @@ use std::path::PathBuf;
 
 use rayon::prelude::*;
 use runs::config::Config;
+use runs::job::{self, Keep};
 use runs::test_protocol::Plan;
-use runs::trainer::{self, Keep};
 
 struct Args {
     config: PathBuf,
@@ -96,11 +96,10 @@ fn main() {
                 test: Some(Plan::default_for(a.trials)),
                 ..Keep::default()
             };
-            let trained =
-                trainer::train(&setup, seed, a.trials, &keep, "retinas", a.trials, |_| {
-                    std::ops::ControlFlow::<()>::Continue(())
-                })
-                .expect("a run");
+            let trained = job::train(&setup, seed, a.trials, &keep, "retinas", a.trials, |_| {
+                std::ops::ControlFlow::<()>::Continue(())
+            })
+            .expect("a run");
             let std::ops::ControlFlow::Continue(t) = trained else {
                 unreachable!("never stopped")
             };

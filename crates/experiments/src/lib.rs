@@ -10,8 +10,8 @@
 
 pub mod catalogue;
 pub mod claims;
+pub mod convergence;
 pub mod curves;
-pub mod diagnosis;
 mod error;
 mod format;
 mod measures;

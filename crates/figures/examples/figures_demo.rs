@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use figures::{Band, CurvePanel, PostureStage, SetupDrawing};
+use figures::{Band, CurvePanel, PostureStage, Scene};
 use glam::DVec3;
 
 /// Height of the shoulder above the base, and the four link lengths (metres).
@@ -30,7 +30,7 @@ fn main() -> anyhow::Result<()> {
     let path = dir.join("fig1_setup.svg");
     let arm = forward_angles(solve(DVec3::new(0.6, 0.1, 0.15), [0.2, 0.8, 0.5, 0.4, 0.3]));
     let centre = 0.5 * (work_space.0 + work_space.1);
-    let svg = figures::setup(&SetupDrawing {
+    let svg = figures::scene(&Scene {
         arm,
         cameras: vec![
             ("left camera".into(), DVec3::new(0.1, 0.9, 1.0), centre),

@@ -9,7 +9,7 @@ use crate::style::{
     BOX_COLOUR, CAMERA_COLOUR, FONT, POSTURE_FIRST, POSTURE_LAST, TITLE_SIZE, TRAIL_COLOUR,
 };
 use crate::views::{
-    Bounds, SetupDrawing, draw_box, draw_postures, draw_setup_view, equal_aspect, geo_chart,
+    Bounds, Scene, draw_box, draw_postures, draw_scene_view, equal_aspect, geo_chart,
 };
 
 /// One stage of a stroboscopic posture path.
@@ -89,17 +89,17 @@ pub fn posture_paths(
 /// [`FigureError::Empty`] for an arm without points or no cameras; [`FigureError::NonFinite`]
 /// for a NaN or infinite coordinate; [`FigureError::InvertedBox`] when `work_space` is not
 /// (min, max); [`FigureError::Draw`] when plotters fails.
-pub fn setup(setup: &SetupDrawing) -> Result<String, FigureError> {
-    let mut bounds = check_points("setup.arm", &setup.arm)?;
-    if setup.cameras.is_empty() {
-        return Err(empty("setup.cameras"));
+pub fn scene(scene: &Scene) -> Result<String, FigureError> {
+    let mut bounds = check_points("scene.arm", &scene.arm)?;
+    if scene.cameras.is_empty() {
+        return Err(empty("scene.cameras"));
     }
-    for (c, (_, position, look_at)) in setup.cameras.iter().enumerate() {
-        check_point(&format!("setup.cameras[{c}].position"), *position)?;
-        check_point(&format!("setup.cameras[{c}].look_at"), *look_at)?;
+    for (c, (_, position, look_at)) in scene.cameras.iter().enumerate() {
+        check_point(&format!("scene.cameras[{c}].position"), *position)?;
+        check_point(&format!("scene.cameras[{c}].look_at"), *look_at)?;
         bounds = bounds.union(&Bounds::point(*position).union(&Bounds::point(*look_at)));
     }
-    bounds = bounds.union(&check_box("setup.work_space", setup.work_space)?);
+    bounds = bounds.union(&check_box("scene.work_space", scene.work_space)?);
     let bounds = bounds.padded(0.06);
     let size = (1000, 450);
     let legend = [
@@ -112,7 +112,7 @@ pub fn setup(setup: &SetupDrawing) -> Result<String, FigureError> {
         (Glyph::Box(BOX_COLOUR), "work space"),
     ];
     let strip = legend_height(&legend, size.0);
-    render("the setup", size, |root| {
+    render("the scene", size, |root| {
         let (body, strip) = root.split_vertically(size.1 - strip);
         let cells = body.split_evenly((1, 2));
         let side = cells[0].titled("side view (x-z)", (FONT, TITLE_SIZE))?;
@@ -120,9 +120,9 @@ pub fn setup(setup: &SetupDrawing) -> Result<String, FigureError> {
         let [x, z, y] = equal_aspect(&bounds, &side, &top)?;
 
         let mut chart = geo_chart(&side, x.clone(), z, "z (m)")?;
-        draw_setup_view(&mut chart, setup, |p| (p.x, p.z))?;
+        draw_scene_view(&mut chart, scene, |p| (p.x, p.z))?;
         let mut chart = geo_chart(&top, x, y, "y (m)")?;
-        draw_setup_view(&mut chart, setup, |p| (p.x, p.y))?;
+        draw_scene_view(&mut chart, scene, |p| (p.x, p.y))?;
 
         draw_legend(&strip, &legend)
     })
@@ -168,7 +168,7 @@ pub(crate) fn check_box(what: &str, (min, max): (DVec3, DVec3)) -> Result<Bounds
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_data::{check_svg, stages, the_setup, work_space};
+    use crate::test_data::{check_svg, stages, the_scene, work_space};
 
     #[test]
     fn posture_paths_draw_an_svg_with_a_column_per_stage() {
@@ -225,7 +225,7 @@ mod tests {
 
     #[test]
     fn setup_draws_an_svg_with_cameras_and_views() {
-        let svg = setup(&the_setup()).unwrap();
+        let svg = scene(&the_scene()).unwrap();
         check_svg(&svg);
         for text in [
             "side view (x-z)",
@@ -241,29 +241,29 @@ mod tests {
 
     #[test]
     fn setup_rejects_bad_input() {
-        let with = |edit: &dyn Fn(&mut SetupDrawing)| {
-            let mut s = the_setup();
+        let with = |edit: &dyn Fn(&mut Scene)| {
+            let mut s = the_scene();
             edit(&mut s);
-            setup(&s).unwrap_err()
+            scene(&s).unwrap_err()
         };
         let e = with(&|s| s.arm[1].z = f64::NAN);
         assert!(
-            matches!(&e, FigureError::NonFinite { what, .. } if what == "setup.arm[1].z"),
+            matches!(&e, FigureError::NonFinite { what, .. } if what == "scene.arm[1].z"),
             "{e}"
         );
         let e = with(&|s| s.arm.clear());
         assert!(
-            matches!(&e, FigureError::Empty { what } if what == "setup.arm"),
+            matches!(&e, FigureError::Empty { what } if what == "scene.arm"),
             "{e}"
         );
         let e = with(&|s| s.cameras.clear());
         assert!(
-            matches!(&e, FigureError::Empty { what } if what == "setup.cameras"),
+            matches!(&e, FigureError::Empty { what } if what == "scene.cameras"),
             "{e}"
         );
         let e = with(&|s| s.cameras[1].2.x = f64::NEG_INFINITY);
         assert!(
-            matches!(&e, FigureError::NonFinite { what, .. } if what == "setup.cameras[1].look_at.x"),
+            matches!(&e, FigureError::NonFinite { what, .. } if what == "scene.cameras[1].look_at.x"),
             "{e}"
         );
     }

@@ -60,11 +60,11 @@ mod views;
 
 pub use curves::{Band, CurvePanel, learning_curves, learning_curves_against};
 pub use error::FigureError;
-pub use geometry::{PostureStage, posture_paths, setup};
+pub use geometry::{PostureStage, posture_paths, scene};
 pub use sensitivity::{SensitivityRow, sensitivity};
 pub use traces::{Line, Scale, TracePanel, traces};
 pub use unfolding::{LatticeLine, Unfolding, UnfoldingStage, unfolding};
-pub use views::SetupDrawing;
+pub use views::Scene;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

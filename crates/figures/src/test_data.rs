@@ -3,7 +3,7 @@
 use glam::DVec3;
 use plotters::style::RGBColor;
 
-use crate::{Band, CurvePanel, PostureStage, SetupDrawing};
+use crate::{Band, CurvePanel, PostureStage, Scene};
 
 /// A whole SVG document.
 pub(crate) fn check_svg(svg: &str) {
@@ -77,8 +77,8 @@ pub(crate) fn stages() -> Vec<PostureStage> {
     ]
 }
 
-pub(crate) fn the_setup() -> SetupDrawing {
-    SetupDrawing {
+pub(crate) fn the_scene() -> Scene {
+    Scene {
         arm: posture(0.5),
         cameras: vec![
             (

@@ -15,9 +15,9 @@ use crate::style::{
 };
 use crate::{Area, DrawError};
 
-/// What Fig. 1 shows: a setup as drawn.
+/// What Fig. 1 shows: the arm, its cameras and the work space, as drawn.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SetupDrawing {
+pub struct Scene {
     /// One posture's points `[base, shoulder, joints..., end effector]` in metres.
     pub arm: Vec<DVec3>,
     /// Cameras: name, position and the point the optical axis goes through (metres).
@@ -169,13 +169,13 @@ fn base_square() -> Rectangle<(i32, i32)> {
     Rectangle::new([(-5, -5), (5, 5)], BLACK.filled())
 }
 
-pub(crate) fn draw_setup_view(
+pub(crate) fn draw_scene_view(
     chart: &mut GeoChart<'_, '_>,
-    setup: &SetupDrawing,
+    scene: &Scene,
     project: impl Fn(DVec3) -> (f64, f64),
 ) -> Result<(), DrawError> {
-    draw_box(chart, setup.work_space, &project)?;
-    for (_, position, look_at) in &setup.cameras {
+    draw_box(chart, scene.work_space, &project)?;
+    for (_, position, look_at) in &scene.cameras {
         chart.draw_series(DashedLineSeries::new(
             [project(*position), project(*look_at)],
             8,
@@ -188,7 +188,7 @@ pub(crate) fn draw_setup_view(
             CAMERA_COLOUR.stroke_width(2),
         )))?;
     }
-    let arm: Vec<_> = setup.arm.iter().map(|p| project(*p)).collect();
+    let arm: Vec<_> = scene.arm.iter().map(|p| project(*p)).collect();
     chart.draw_series(std::iter::once(PathElement::new(
         arm.clone(),
         ARM_COLOUR.stroke_width(4),
@@ -205,7 +205,7 @@ pub(crate) fn draw_setup_view(
 
     // Camera markers with their names; a name that would land on an earlier one moves down.
     let mut placed: Vec<(i32, i32)> = Vec::new();
-    for (name, position, _) in &setup.cameras {
+    for (name, position, _) in &scene.cameras {
         let at = project(*position);
         let (px, mut py) = chart.backend_coord(&at);
         let mut dy = 0;

@@ -51,7 +51,7 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 /// The world the learner babbles in: an arm seen by the paper's cameras.
 type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -136,7 +136,7 @@ fn late_movements(l: &mut Learner, w: &mut World) -> u64 {
 /// The suite's error measure: the mean distance to the targets, without and with the fine move.
 fn test_error(l: &Learner, w: &mut World, targets: &[(glam::DVec3, [f64; 4])]) -> f64 {
     let mut sum = 0.0;
-    let mut r = Reaching::default();
+    let mut r = ReachTrace::default();
     for (x, goal) in targets {
         l.reach_corrected(w, goal, &Corrections::PAPER, &mut r)
             .expect("reach");

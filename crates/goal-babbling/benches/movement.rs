@@ -22,7 +22,7 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 /// The world the learner babbles in: an arm seen by the paper's cameras.
 type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -131,7 +131,7 @@ fn reaches(c: &mut Criterion) {
             max: 0,
             ..Corrections::PAPER
         };
-        let mut r = Reaching::default();
+        let mut r = ReachTrace::default();
         for (name, l, corrections) in [
             ("gross", &l, gross),
             ("corrected", &l, Corrections::PAPER),

@@ -42,7 +42,7 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 /// A body seen by the paper's cameras.
 type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -100,7 +100,7 @@ struct Curve {
 impl Curve {
     fn push(&mut self, l: &Learner, world: &mut World, d: f64, t: &[(DVec3, [f64; 4])]) {
         let (mut g, mut f) = (0.0, 0.0);
-        let mut r = Reaching::default();
+        let mut r = ReachTrace::default();
         for (x, goal) in t {
             l.reach_corrected(world, goal, &Corrections::PAPER, &mut r)
                 .expect("reach");

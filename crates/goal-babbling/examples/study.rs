@@ -49,7 +49,7 @@ use goal_babbling::{GoalBabblingParams, Learner, PrototypeSite};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, PaperWorld, SimWorld};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 /// The paper's setup as a world.
 type World = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -127,7 +127,7 @@ fn parse_args() -> Options {
 fn errors(learner: &Learner, world: &mut World, targets: &[glam::DVec3]) -> (f64, f64) {
     let d = world.work_space().linear_dimension();
     let (mut plain, mut fine) = (0.0, 0.0);
-    let mut reach = Reaching::default();
+    let mut reach = ReachTrace::default();
     for &p in targets {
         let goal = world.eyes().see(p).expect("work-space targets are seen");
         learner

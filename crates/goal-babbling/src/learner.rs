@@ -4,7 +4,7 @@
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use world::{
-    Call, Corrections, Image, Reaching, Target, World, WorldError, clamp_into, observe_move,
+    Call, Corrections, Image, ReachTrace, Target, World, WorldError, clamp_into, observe_move,
     observe_target,
 };
 
@@ -260,7 +260,7 @@ impl Learner {
     /// move `g(goal)`, then up to `corrections.max` visual corrections through the map's own slope
     /// at the goal, `theta_k = theta_{k-1} + J_g (goal - seen_{k-1})`, each clamped into the joint
     /// limits and (as `corrections` says) undone when it does not bring what the cameras see
-    /// closer to the goal, as the Kohonen-map controller's are ([`Reaching::run`]). Learns nothing
+    /// closer to the goal, as the Kohonen-map controller's are ([`ReachTrace::run`]). Learns nothing
     /// and counts nothing.
     ///
     /// # Errors
@@ -271,7 +271,7 @@ impl Learner {
         world: &mut W,
         goal: &Image,
         corrections: &Corrections,
-        out: &mut Reaching,
+        out: &mut ReachTrace,
     ) -> Result<(), GoalBabblingError> {
         check_joints(&self.params, world)?;
         let goal = scaled(goal, self.image_scale);
@@ -627,7 +627,7 @@ impl world::Learner for Learner {
         world: &mut W,
         target: Image,
         corrections: &Corrections,
-        out: &mut Reaching,
+        out: &mut ReachTrace,
     ) -> Result<(), WorldError> {
         self.reach_corrected(world, &target, corrections, out)
             .map_err(|e| self.as_world_error(e, Call::Gross))

@@ -28,7 +28,7 @@
 //! own Jacobian ([`world::Corrections`]: the paper's one fine move,
 //! [`world::Corrections::PAPER`], or up to `k`, [`world::Corrections::up_to`]), each
 //! `theta <- theta + J_g (x* - x_observed)` with `J_g = sum_k psi_k(x*) M_k` (the inverse map's
-//! `d theta / d x*` is its slope: no pseudo-inverse), every step into a [`world::Reaching`]. The
+//! `d theta / d x*` is its slope: no pseudo-inverse), every step into a [`world::ReachTrace`]. The
 //! world is an argument of every call, so a tool pickup or a camera drift is a changed world from
 //! some movement on.
 //!
@@ -37,7 +37,7 @@
 //! use rand::SeedableRng;
 //! use rand_chacha::ChaCha8Rng;
 //! use simulated_world::{Eyes, PaperWorld, SimWorld};
-//! use world::{Corrections, GroundTruth, Reaching};
+//! use world::{Corrections, GroundTruth, ReachTrace};
 //!
 //! let PaperWorld { arm, eyes, work_space } = PaperWorld::new();
 //! // The world shows training targets from its own stream; the learner keeps its own.
@@ -52,7 +52,7 @@
 //!
 //! let target = glam::DVec3::new(0.6, 0.1, 0.05);
 //! let goal = world.eyes().see(target).unwrap();
-//! let mut reach = Reaching::default();
+//! let mut reach = ReachTrace::default();
 //! learner
 //!     .reach_corrected(&mut world, &goal, &Corrections::PAPER, &mut reach)
 //!     .unwrap();

@@ -10,7 +10,7 @@ use goal_babbling::{GoalBabblingError, GoalBabblingParams, Learner, MoveKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Body, Eyes, SimWorld, WorkSpace};
-use world::{Corrections, GroundTruth, Reaching};
+use world::{Corrections, GroundTruth, ReachTrace};
 
 #[derive(Clone)]
 struct LinearArm {
@@ -202,7 +202,7 @@ fn the_fine_move_corrects_with_the_maps_own_slope() {
     let fine = learner.fine_move(goal, &gross, seen);
     assert!((arm.end_effector(&fine) - p).length() < 1e-6);
     // The paper's reach: the gross move and one fine move, kept.
-    let mut reach = Reaching::default();
+    let mut reach = ReachTrace::default();
     learner
         .reach_corrected(&mut world, &goal, &Corrections::PAPER, &mut reach)
         .unwrap();
@@ -300,7 +300,7 @@ fn an_arm_of_the_wrong_size_is_an_error() {
         learner.step(&mut two),
         Err(GoalBabblingError::JointCount { want: 3, got: 2 })
     ));
-    let mut reach = Reaching::default();
+    let mut reach = ReachTrace::default();
     assert!(
         learner
             .reach_corrected(&mut two, &[0.0; 4], &Corrections::PAPER, &mut reach)
@@ -393,9 +393,9 @@ fn iterated_corrections_continue_the_fine_move() {
     // The test targets, from a stream of their own (the learner and the world keep theirs).
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let (mut it, mut single, mut fewer) = (
-        Reaching::default(),
-        Reaching::default(),
-        Reaching::default(),
+        ReachTrace::default(),
+        ReachTrace::default(),
+        ReachTrace::default(),
     );
     let (mut one, mut three) = (Vec::new(), Vec::new());
     for _ in 0..50 {

@@ -14,7 +14,7 @@ use goal_babbling::{GoalBabblingParams, Learner};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::Eyes;
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 const MOVEMENTS: u64 = 5000;
 const SEEDS: [u64; 3] = [200, 201, 202];
@@ -24,7 +24,7 @@ const TEST_TARGETS: usize = 100;
 fn errors(learner: &Learner, world: &mut support::Paper, targets: &[glam::DVec3]) -> (f64, f64) {
     let d = world.work_space().linear_dimension();
     let (mut plain, mut corrected) = (0.0, 0.0);
-    let mut reach = Reaching::default();
+    let mut reach = ReachTrace::default();
     for &p in targets {
         let goal = world.eyes().see(p).expect("test targets are seen");
         learner

@@ -17,7 +17,7 @@ use goal_babbling::{GoalBabblingParams, Learner, PrototypeSite, StepRecord};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::Eyes;
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 /// FNV-1a over 64-bit words.
 struct Hash(u64);
@@ -114,7 +114,7 @@ fn run(
         max: 0,
         ..Corrections::PAPER
     };
-    let mut r = Reaching::default();
+    let mut r = ReachTrace::default();
     let mut h = Hash::new();
     for m in 0..=movements {
         if m % check_every == 0 {

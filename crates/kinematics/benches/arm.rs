@@ -108,14 +108,14 @@ fn kinematics(c: &mut Criterion) {
 /// (the UR5's tool flange, the Panda's hand).
 fn reach(c: &mut Criterion) {
     let arms = arms();
-    let mut group = c.benchmark_group("reach_sphere");
+    let mut group = c.benchmark_group("reachable_sphere");
     for (name, arm) in &arms {
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter(|| black_box(black_box(arm).reach_sphere()))
+            b.iter(|| black_box(black_box(arm).reachable_sphere()))
         });
     }
     group.finish();
-    let mut group = c.benchmark_group("posture_reaching");
+    let mut group = c.benchmark_group("posture_at");
     group.sample_size(20);
     for (name, arm, centre) in [
         (
@@ -130,7 +130,7 @@ fn reach(c: &mut Criterion) {
         ),
     ] {
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter(|| black_box(arm.posture_reaching(black_box(centre), 1e-6)))
+            b.iter(|| black_box(arm.posture_at(black_box(centre), 1e-6)))
         });
     }
     group.finish();

@@ -10,7 +10,7 @@ use crate::chain::{Chain, ChainDescription, Frame, JointDescription};
 use crate::reference::{self, DlsParams};
 use crate::starts::Starts;
 use crate::yaw_pitch::YawPitch;
-use crate::{KinematicsError, ReachSphere};
+use crate::{KinematicsError, ReachableSphere};
 
 /// The paper's kind of arm: a yaw joint at the base followed by pitch joints in a vertical
 /// plane. Turn it into an [`Arm`] with [`Arm::new`], which validates it.
@@ -140,7 +140,7 @@ const BOX_SAMPLES_PER_AXIS: usize = 3;
 /// Deterministic starts per target for a chain's reach check: the limits' midpoint and this
 /// many Halton points minus one.
 const REACH_STARTS: usize = 8;
-/// Deterministic starts tried by [`Arm::posture_reaching`]: more than the reach check's, since
+/// Deterministic starts tried by [`Arm::posture_at`]: more than the reach check's, since
 /// it looks for the solution farthest from the limits rather than any solution.
 const POSTURE_STARTS: usize = 16;
 
@@ -235,7 +235,7 @@ impl Arm {
     /// For a yaw-pitch arm it is also the exact reach from the shoulder. For a chain it is only
     /// a loose bound on the distance from the shoulder to the tip: it counts every offset in
     /// full, even one along joint 0's own axis or one that the joints can never line up with
-    /// the rest. [`Arm::reach_sphere`] is the proven, tighter bound to test a point against.
+    /// the rest. [`Arm::reachable_sphere`] is the proven, tighter bound to test a point against.
     ///
     /// ```
     /// use kinematics::Arm;
@@ -414,11 +414,11 @@ impl Arm {
     /// `(r_min, r_max)`: a shell of distances from the shoulder that holds every reachable
     /// end-effector position. Yaw-pitch arm (exact when joints are unlimited): `r_max` is the
     /// sum of the links, `r_min` is `max(0, longest link - sum of the others)`. Chain: only a
-    /// loose upper bound, `(0, total_length)`; [`Arm::reach_sphere`] is a tighter proven bound
-    /// (about another centre), [`Arm::box_in_reach`] a sampled check that honours the limits.
-    pub fn reach_shell(&self) -> (f64, f64) {
+    /// loose upper bound, `(0, total_length)`; [`Arm::reachable_sphere`] is a tighter proven bound
+    /// (about another centre), [`Arm::box_reachable`] a sampled check that honours the limits.
+    pub fn reachable_shell(&self) -> (f64, f64) {
         match &self.kind {
-            Kind::YawPitch(a) => a.reach_shell(),
+            Kind::YawPitch(a) => a.reachable_shell(),
             Kind::Chain(c) => (0.0, c.total_length()),
         }
     }
@@ -426,12 +426,12 @@ impl Arm {
     /// A sphere that holds the end effector at every posture within the joint limits: proven,
     /// not sampled, so a point outside it is out of reach for certain.
     ///
-    /// Yaw-pitch arm: the shoulder and the outer radius of [`Arm::reach_shell`] (the sum of
+    /// Yaw-pitch arm: the shoulder and the outer radius of [`Arm::reachable_shell`] (the sum of
     /// the links; exact without limits, and limits only shrink the reach). Chain: a point on
     /// the first moving joint's axis and a bound by the triangle inequality over points chosen
     /// on the joint axes, each pair of neighbours a fixed distance apart, consecutive terms
     /// combined through a joint where its limits or geometry provably shorten them (the proof
-    /// is in [`ReachSphere`]'s docs). Both radii are widened by a rounding-level slack (1e-12
+    /// is in [`ReachableSphere`]'s docs). Both radii are widened by a rounding-level slack (1e-12
     /// of the arm's size). Computed on each call (tens of microseconds for a 6- or 7-joint
     /// chain): keep it to test many points against.
     ///
@@ -452,28 +452,28 @@ impl Arm {
     /// </robot>"#;
     /// let arm = Arm::new(chain_from_urdf(urdf, "base", "hand").unwrap()).unwrap();
     /// assert!((arm.total_length() - 0.7).abs() < 1e-12);
-    /// let sphere = arm.reach_sphere();
+    /// let sphere = arm.reachable_sphere();
     /// assert!(sphere.centre.distance(DVec3::new(0.0, 0.0, 0.3)) < 1e-9);
     /// assert!((sphere.radius - 0.4).abs() < 1e-9);
     /// ```
-    pub fn reach_sphere(&self) -> ReachSphere {
+    pub fn reachable_sphere(&self) -> ReachableSphere {
         match &self.kind {
-            Kind::YawPitch(a) => ReachSphere {
+            Kind::YawPitch(a) => ReachableSphere {
                 centre: a.shoulder(),
                 radius: self.slack_shell().1,
             },
-            Kind::Chain(c) => crate::reach::chain_reach_sphere(c),
+            Kind::Chain(c) => crate::reachable::chain_reachable_sphere(c),
         }
     }
 
     /// Whether no posture within the joint limits puts the end effector at `p`, for certain:
     /// true only when that is proven. False means "not ruled out", not "reachable" (see
-    /// [`Arm::can_reach`] for a search). True for a non-finite `p` (every posture's tip is
+    /// [`Arm::is_reachable`] for a search). True for a non-finite `p` (every posture's tip is
     /// finite).
     ///
-    /// Yaw-pitch arm: `p` lies outside the reach shell ([`Arm::reach_shell`], with its
+    /// Yaw-pitch arm: `p` lies outside the reach shell ([`Arm::reachable_shell`], with its
     /// rounding slack), beyond the links' sum or inside the hole that a long link leaves around
-    /// the shoulder. Chain: `p` lies outside [`Arm::reach_sphere`], or farther from the
+    /// the shoulder. Chain: `p` lies outside [`Arm::reachable_sphere`], or farther from the
     /// shoulder than [`Arm::total_length`] (with the same slack): both bounds are proven, and
     /// for an odd chain the second can cut where the first does not.
     ///
@@ -481,23 +481,23 @@ impl Arm {
     /// use kinematics::{Arm, DVec3};
     ///
     /// let arm = Arm::paper_five_joint(); // 0.90 m of links from the shoulder at z = 0.30
-    /// assert!(arm.certainly_out_of_reach(DVec3::new(0.95, 0.0, 0.30)));
-    /// assert!(!arm.certainly_out_of_reach(DVec3::new(0.85, 0.0, 0.30)));
+    /// assert!(arm.certainly_unreachable(DVec3::new(0.95, 0.0, 0.30)));
+    /// assert!(!arm.certainly_unreachable(DVec3::new(0.85, 0.0, 0.30)));
     /// ```
-    pub fn certainly_out_of_reach(&self, p: DVec3) -> bool {
-        !p.is_finite() || self.excluded(&self.reach_sphere(), p)
+    pub fn certainly_unreachable(&self, p: DVec3) -> bool {
+        !p.is_finite() || self.excluded(&self.reachable_sphere(), p)
     }
 
     /// Whether the finite point `p` is proven out of reach (see [`Arm::exclusion`]).
-    fn excluded(&self, sphere: &ReachSphere, p: DVec3) -> bool {
+    fn excluded(&self, sphere: &ReachableSphere, p: DVec3) -> bool {
         self.exclusion(sphere, p).is_some()
     }
 
     /// The proven bound that the finite point `p` lies outside, as `(centre, r_min, r_max)`:
-    /// for a chain `sphere` (its [`Arm::reach_sphere`], the tighter bound, so named first),
+    /// for a chain `sphere` (its [`Arm::reachable_sphere`], the tighter bound, so named first),
     /// then for both kinds the slack shell about the shoulder. Both bounds are proven, and
     /// neither holds the other for every chain, so a chain checks both.
-    fn exclusion(&self, sphere: &ReachSphere, p: DVec3) -> Option<(DVec3, f64, f64)> {
+    fn exclusion(&self, sphere: &ReachableSphere, p: DVec3) -> Option<(DVec3, f64, f64)> {
         if self.is_chain() && !sphere.contains(p) {
             return Some((sphere.centre, 0.0, sphere.radius));
         }
@@ -510,8 +510,8 @@ impl Arm {
     /// The shell widened by a rounding-level slack (1e-12 of the total length), so that points
     /// computed by [`Arm::end_effector`] on the shell's boundary still count as reachable.
     fn slack_shell(&self) -> (f64, f64) {
-        let (r_min, r_max) = self.reach_shell();
-        let slack = crate::reach::SLACK * self.total_length();
+        let (r_min, r_max) = self.reachable_shell();
+        let slack = crate::reachable::SLACK * self.total_length();
         (r_min - slack, r_max + slack)
     }
 
@@ -519,12 +519,12 @@ impl Arm {
     ///
     /// Yaw-pitch arm: whether `p` lies in the reach shell around the shoulder (boundaries
     /// included, with a rounding-level slack of 1e-12 of the total length); **joint limits are
-    /// not considered.** Chain: whether `p` is not [`Arm::certainly_out_of_reach`] and the
+    /// not considered.** Chain: whether `p` is not [`Arm::certainly_unreachable`] and the
     /// reference solver reaches it within the limits from one of a few deterministic starts (as
-    /// [`Arm::box_in_reach`] does for each of its points); a false answer may be a miss of the
+    /// [`Arm::box_reachable`] does for each of its points); a false answer may be a miss of the
     /// solver near the workspace's boundary.
-    pub fn can_reach(&self, p: DVec3) -> bool {
-        if self.certainly_out_of_reach(p) {
+    pub fn is_reachable(&self, p: DVec3) -> bool {
+        if self.certainly_unreachable(p) {
             return false;
         }
         match &self.kind {
@@ -539,7 +539,7 @@ impl Arm {
     /// Yaw-pitch arm: whether the box lies in the reach shell. Exact when the joints are
     /// unlimited: the distance to the shoulder takes every value between that of the box's
     /// nearest and farthest points, so it checks those two (with the slack of
-    /// [`Arm::can_reach`]). **Joint limits are not considered.**
+    /// [`Arm::is_reachable`]). **Joint limits are not considered.**
     ///
     /// Chain: a sampled check that honours the limits. Every point of a 3 x 3 x 3 grid over
     /// the box (its corners, centre and the midpoints of its edges and faces) must be reached
@@ -547,17 +547,17 @@ impl Arm {
     /// from at least one of a few deterministic starts within the limits: the limits' midpoint
     /// and a Halton sequence. A point between the samples is not checked, and a false answer
     /// may be a miss of the solver; [`Arm::unreachable_point`] names the point that failed.
-    pub fn box_in_reach(&self, min: DVec3, max: DVec3) -> bool {
+    pub fn box_reachable(&self, min: DVec3, max: DVec3) -> bool {
         match &self.kind {
-            Kind::YawPitch(a) => a.box_in_reach(min, max, self.slack_shell()),
+            Kind::YawPitch(a) => a.box_reachable(min, max, self.slack_shell()),
             Kind::Chain(_) => self.unreachable_point(min, max).is_none(),
         }
     }
 
-    /// A point of the box `[min, max]` that [`Arm::box_in_reach`] found out of reach, or `None`
+    /// A point of the box `[min, max]` that [`Arm::box_reachable`] found out of reach, or `None`
     /// when it found every point in reach. Yaw-pitch arm: the box's point nearest to the
     /// shoulder if it is inside the inner shell, else its farthest corner if it is outside the
-    /// outer one. Chain: the first sampled point that is [`Arm::certainly_out_of_reach`], else
+    /// outer one. Chain: the first sampled point that is [`Arm::certainly_unreachable`], else
     /// the first that no start reached. A box that is not
     /// finite or has `min > max` on some axis has no point in reach: `Some(min)`.
     pub fn unreachable_point(&self, min: DVec3, max: DVec3) -> Option<DVec3> {
@@ -571,7 +571,7 @@ impl Arm {
                 let at = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * i as f64 / (k - 1) as f64;
                 // The proven bounds on every sample first: a cheap failure to find before any
                 // solve.
-                let sphere = self.reach_sphere();
+                let sphere = self.reachable_sphere();
                 for ix in 0..k {
                     for iy in 0..k {
                         for iz in 0..k {
@@ -623,7 +623,7 @@ impl Arm {
     ///
     /// The damped-least-squares reference ([`reference::solve`], which clamps every iterate to
     /// the limits, at most 500 iterations) runs from each of 16 deterministic starts: the
-    /// limits' midpoint, then a Halton sequence over the limits (as [`Arm::box_in_reach`]
+    /// limits' midpoint, then a Halton sequence over the limits (as [`Arm::box_reachable`]
     /// uses). A yaw-pitch arm without limits draws its starts from `[-pi, pi]` per joint.
     ///
     /// Of the solutions found, it returns the one farthest from the limits: the largest
@@ -638,23 +638,19 @@ impl Arm {
     ///
     /// let arm = Arm::paper_five_joint();
     /// let target = DVec3::new(0.5, 0.1, 0.2);
-    /// let theta = arm.posture_reaching(target, 1e-6).unwrap();
+    /// let theta = arm.posture_at(target, 1e-6).unwrap();
     /// assert!(arm.end_effector(&theta).distance(target) < 1e-6);
-    /// assert!(arm.posture_reaching(DVec3::new(2.0, 0.0, 0.3), 1e-6).is_err());
+    /// assert!(arm.posture_at(DVec3::new(2.0, 0.0, 0.3), 1e-6).is_err());
     /// ```
     ///
     /// # Errors
     /// - [`KinematicsError::InvalidValue`]: `target` is not finite, or `tolerance` is not
     ///   finite and `> 0`.
-    /// - [`KinematicsError::OutOfReach`]: `target` is [`Arm::certainly_out_of_reach`] (no
+    /// - [`KinematicsError::Unreachable`]: `target` is [`Arm::certainly_unreachable`] (no
     ///   solve is tried).
     /// - [`KinematicsError::NoPosture`]: no start converged to within `tolerance`; the error
     ///   names the point and how close the best attempt ended.
-    pub fn posture_reaching(
-        &self,
-        target: DVec3,
-        tolerance: f64,
-    ) -> Result<Vec<f64>, KinematicsError> {
+    pub fn posture_at(&self, target: DVec3, tolerance: f64) -> Result<Vec<f64>, KinematicsError> {
         if !target.is_finite() {
             return Err(KinematicsError::invalid("target", "finite", target));
         }
@@ -665,9 +661,9 @@ impl Arm {
                 tolerance,
             ));
         }
-        let sphere = self.reach_sphere();
+        let sphere = self.reachable_sphere();
         if let Some((centre, r_min, r_max)) = self.exclusion(&sphere, target) {
-            return Err(KinematicsError::OutOfReach {
+            return Err(KinematicsError::Unreachable {
                 point: target,
                 centre,
                 r_min,

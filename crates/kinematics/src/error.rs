@@ -40,16 +40,16 @@ pub enum KinematicsError {
         tolerance: f64,
     },
     /// A point that no posture puts the end effector at, for certain: it lies outside the arm's
-    /// proven reach ([`crate::Arm::certainly_out_of_reach`]).
+    /// proven reach ([`crate::Arm::certainly_unreachable`]).
     #[error(
         "the point {point:.4} is out of the arm's reach: it is {distance:.4} m from {centre:.4}, and every posture puts the end effector between {r_min:.4} and {r_max:.4} m from there",
         distance = point.distance(*centre)
     )]
-    OutOfReach {
+    Unreachable {
         /// The point asked for, metres.
         point: DVec3,
         /// The centre of the proven bound it lies outside: a chain's reach sphere
-        /// ([`crate::Arm::reach_sphere`]) or the shoulder ([`crate::Arm::reach_shell`]).
+        /// ([`crate::Arm::reachable_sphere`]) or the shoulder ([`crate::Arm::reachable_shell`]).
         centre: DVec3,
         /// The least distance from `centre` that a posture can put the end effector at, metres.
         r_min: f64,
@@ -57,7 +57,7 @@ pub enum KinematicsError {
         r_max: f64,
     },
     /// No posture within the joint limits was found that puts the end effector at a point:
-    /// the reference solver converged from none of its starts ([`crate::Arm::posture_reaching`]).
+    /// the reference solver converged from none of its starts ([`crate::Arm::posture_at`]).
     #[error(
         "no posture within the joint limits was found that puts the end effector within {tolerance:.1e} m of the point {point:.4}: the reference solver from {starts} deterministic starts ended {closest:.4} m away at best"
     )]

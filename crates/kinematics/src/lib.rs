@@ -11,10 +11,10 @@
 //!   ([`ChainDescription`]), written by hand or read from a URDF ([`urdf::chain_from_urdf`]).
 //!
 //! This crate gives the end effector's position for given joint angles (what the cameras will
-//! look at), the analytic Jacobian, the reach of the arm (to place a work space inside it: a
-//! proven bound, [`Arm::reach_sphere`] and [`Arm::certainly_out_of_reach`], and a sampled check
-//! that honours the limits, [`Arm::box_in_reach`]), a posture that puts the end effector at a
-//! given point ([`Arm::posture_reaching`], e.g. a home posture over the work space), the
+//! look at), the analytic Jacobian, the points the arm can reach (to place a work space inside it: a
+//! proven bound, [`Arm::reachable_sphere`] and [`Arm::certainly_unreachable`], and a sampled check
+//! that honours the limits, [`Arm::box_reachable`]), a posture that puts the end effector at a
+//! given point ([`Arm::posture_at`], e.g. a home posture over the work space), the
 //! paper's tool pickup ([`Arm::with_tool`]), random initial postures ([`PostureSampler`]:
 //! the paper's *convex* ones, [`ConvexPostures`] and [`is_convex`], or ones around a home
 //! posture, [`HomePostures`]) and, kept apart in [`mod@reference`], a damped-least-squares
@@ -40,8 +40,8 @@
 //!   The end effector is the `tip` frame's origin, relative to the last joint's frame.
 //! - Every joint has limits; the shoulder is joint 0's origin, [`Arm::base_height`] its z,
 //!   [`Arm::link_lengths`] the (posture-independent) distances from joint to joint and to the
-//!   tip, [`Arm::reach_sphere`] a proven bound on the tip's reach about a point on the first
-//!   moving joint's axis, and [`Arm::box_in_reach`] a sampled check that honours the limits.
+//!   tip, [`Arm::reachable_sphere`] a proven bound on where the tip can be, about a point on the first
+//!   moving joint's axis, and [`Arm::box_reachable`] a sampled check that honours the limits.
 //!
 //! # Example
 //! ```
@@ -55,7 +55,7 @@
 //!
 //! // Reach a point in front of the arm with the model-based reference.
 //! let target = DVec3::new(0.45, 0.10, 0.10);
-//! assert!(arm.can_reach(target));
+//! assert!(arm.is_reachable(target));
 //! let start = [0.0, 0.8, -0.6, -0.6, -0.6];
 //! assert!(is_convex(&start));
 //! let theta = reference::solve(&arm, &start, target, &Default::default()).unwrap();
@@ -98,15 +98,15 @@
 //! Cameras, images, the work space, the learning network and its rules: those belong to other
 //! crates. It models positions only (no orientation, dynamics, collisions or self-collision).
 //! A yaw-pitch arm's joint limits are optional and only [`Arm::within_limits`] and the
-//! reference solver look at them ([`Arm::can_reach`] and [`Arm::box_in_reach`] ignore them); a
-//! chain's are required and its reach checks honour them. It reads no files (URDF comes in as
+//! reference solver look at them ([`Arm::is_reachable`] and [`Arm::box_reachable`] ignore them); a
+//! chain's are required and its reachability checks honour them. It reads no files (URDF comes in as
 //! text), and prints and times nothing.
 
 mod arm;
 mod chain;
 mod error;
 mod posture;
-mod reach;
+mod reachable;
 pub mod reference;
 mod starts;
 pub mod urdf;
@@ -117,7 +117,7 @@ pub use chain::{ChainDescription, Frame, JointDescription};
 pub use error::KinematicsError;
 pub use glam::DVec3;
 pub use posture::{ConvexPostures, HomePostures, PostureSampler};
-pub use reach::ReachSphere;
+pub use reachable::ReachableSphere;
 
 /// Deserializes a field that is there as `Some`, for the raw forms whose fields are all
 /// optional: unlike `Option`'s own impl it asks no `deserialize_option` of the format, which

@@ -224,7 +224,7 @@ mod tests {
         })
         .unwrap();
         let high = DVec3::new(0.1, 0.0, 1.1);
-        assert!(arm.can_reach(high));
+        assert!(arm.is_reachable(high));
         assert!(solve(&arm, &[0.0; 3], high, &DlsParams::default()).is_err());
         let low = arm.end_effector(&[0.3, 0.1, -1.0]);
         let theta = solve(&arm, &[0.0; 3], low, &DlsParams::default()).unwrap();

@@ -116,7 +116,7 @@ impl YawPitch {
         out[0] = DVec3::new(-acc_r * s0, acc_r * c0, 0.0);
     }
 
-    pub(crate) fn reach_shell(&self) -> (f64, f64) {
+    pub(crate) fn reachable_shell(&self) -> (f64, f64) {
         let links = &self.desc.link_lengths;
         let (longest_at, &longest) = links
             .iter()
@@ -133,14 +133,14 @@ impl YawPitch {
         ((longest - others).max(0.0), self.total_length)
     }
 
-    pub(crate) fn box_in_reach(&self, min: DVec3, max: DVec3, shell: (f64, f64)) -> bool {
+    pub(crate) fn box_reachable(&self, min: DVec3, max: DVec3, shell: (f64, f64)) -> bool {
         min.is_finite()
             && max.is_finite()
             && min.cmple(max).all()
             && self.unreachable_point(min, max, shell).is_none()
     }
 
-    /// What [`YawPitch::box_in_reach`] checks, naming the failing point (the box is valid).
+    /// What [`YawPitch::box_reachable`] checks, naming the failing point (the box is valid).
     pub(crate) fn unreachable_point(
         &self,
         min: DVec3,

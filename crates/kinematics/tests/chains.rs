@@ -231,7 +231,7 @@ fn chain_methods() {
     let lengths = arm.link_lengths();
     assert_eq!(lengths.len(), 6);
     assert!((lengths[0] - 0.089159).abs() < 1e-15 && (lengths[5] - 0.0823).abs() < 1e-15);
-    assert_eq!(arm.reach_shell(), (0.0, arm.total_length()));
+    assert_eq!(arm.reachable_shell(), (0.0, arm.total_length()));
     let theta = [0.1, -0.5, 1.0, 0.3, -0.2, 0.7];
     assert_eq!(arm.joint_positions(&theta).len(), 8);
     // A tool 0.1 m long: the tip moves 0.1 m along the flange's axis.
@@ -259,15 +259,15 @@ fn chain_reach_honours_limits() {
     let ur5 = urdf_arm("ur5.urdf", "base_link", "tool0");
     // A box in front of the UR5, inside its reach.
     let (lo, hi) = (DVec3::new(0.3, -0.2, 0.1), DVec3::new(0.5, 0.2, 0.3));
-    assert!(ur5.box_in_reach(lo, hi));
+    assert!(ur5.box_reachable(lo, hi));
     assert_eq!(ur5.unreachable_point(lo, hi), None);
-    assert!(ur5.can_reach(DVec3::new(0.4, 0.0, 0.2)));
+    assert!(ur5.is_reachable(DVec3::new(0.4, 0.0, 0.2)));
     // Beyond the sum of the links.
     let far = (DVec3::new(0.3, -0.2, 0.1), DVec3::new(1.5, 0.2, 0.3));
-    assert!(!ur5.box_in_reach(far.0, far.1));
+    assert!(!ur5.box_reachable(far.0, far.1));
     assert!(ur5.unreachable_point(far.0, far.1).is_some());
-    assert!(!ur5.box_in_reach(hi, lo));
-    assert!(!ur5.can_reach(DVec3::NAN));
+    assert!(!ur5.box_reachable(hi, lo));
+    assert!(!ur5.is_reachable(DVec3::NAN));
 
     // The paper's arm as a chain, the yaw limited to +-0.5 rad, the shoulder to [-0.3, 1.2]
     // and the bends to +-1.5: in front is in reach; a box behind, inside the shell, is not
@@ -281,13 +281,13 @@ fn chain_reach_honours_limits() {
     }
     let arm = Arm::new(desc).unwrap();
     let (lo, hi) = (DVec3::new(0.4, -0.1, 0.1), DVec3::new(0.6, 0.1, 0.3));
-    assert!(arm.box_in_reach(lo, hi));
+    assert!(arm.box_reachable(lo, hi));
     let (lo, hi) = (DVec3::new(-0.8, -0.05, 0.2), DVec3::new(-0.7, 0.05, 0.4));
-    assert!(Arm::paper_five_joint().box_in_reach(lo, hi));
-    assert!(!arm.box_in_reach(lo, hi));
+    assert!(Arm::paper_five_joint().box_reachable(lo, hi));
+    assert!(!arm.box_reachable(lo, hi));
     let p = arm.unreachable_point(lo, hi).unwrap();
     assert!(p.cmpge(lo).all() && p.cmple(hi).all(), "{p}");
-    assert!(!arm.can_reach(p));
+    assert!(!arm.is_reachable(p));
 }
 
 #[test]

@@ -274,26 +274,26 @@ fn errors_name_the_field() {
 #[test]
 fn reach_queries() {
     let a = Arm::paper_five_joint();
-    assert_eq!(a.reach_shell(), (0.0, a.total_length()));
-    assert!(a.can_reach(DVec3::new(0.5, 0.0, 0.2)));
-    assert!(a.can_reach(a.end_effector(&[0.3, 0.0, 0.0, 0.0, 0.0])));
-    assert!(!a.can_reach(DVec3::new(1.0, 0.0, 0.3)));
-    assert!(!a.can_reach(DVec3::NAN));
+    assert_eq!(a.reachable_shell(), (0.0, a.total_length()));
+    assert!(a.is_reachable(DVec3::new(0.5, 0.0, 0.2)));
+    assert!(a.is_reachable(a.end_effector(&[0.3, 0.0, 0.0, 0.0, 0.0])));
+    assert!(!a.is_reachable(DVec3::new(1.0, 0.0, 0.3)));
+    assert!(!a.is_reachable(DVec3::NAN));
     // A box in front of the arm, clearly inside; one far away; one straddling the outer shell.
-    assert!(a.box_in_reach(DVec3::new(0.3, -0.2, 0.0), DVec3::new(0.6, 0.2, 0.3)));
-    assert!(!a.box_in_reach(DVec3::new(2.0, 2.0, 0.0), DVec3::new(2.5, 2.5, 0.5)));
-    assert!(!a.box_in_reach(DVec3::new(0.3, -0.2, 0.0), DVec3::new(0.9, 0.2, 0.3)));
+    assert!(a.box_reachable(DVec3::new(0.3, -0.2, 0.0), DVec3::new(0.6, 0.2, 0.3)));
+    assert!(!a.box_reachable(DVec3::new(2.0, 2.0, 0.0), DVec3::new(2.5, 2.5, 0.5)));
+    assert!(!a.box_reachable(DVec3::new(0.3, -0.2, 0.0), DVec3::new(0.9, 0.2, 0.3)));
     // Only the far corner is out: (0.6, 0.5, -0.3) is 0.98 m from the shoulder.
-    assert!(!a.box_in_reach(DVec3::new(0.0, 0.0, -0.3), DVec3::new(0.6, 0.5, 0.3)));
-    assert!(!a.box_in_reach(DVec3::new(0.6, 0.0, 0.0), DVec3::new(0.3, 0.2, 0.3)));
+    assert!(!a.box_reachable(DVec3::new(0.0, 0.0, -0.3), DVec3::new(0.6, 0.5, 0.3)));
+    assert!(!a.box_reachable(DVec3::new(0.6, 0.0, 0.0), DVec3::new(0.3, 0.2, 0.3)));
 
     // Unequal links leave a hole around the shoulder: a box around it is not in reach.
     let b = arm(0.3, &[0.5, 0.2]);
-    assert_eq!(b.reach_shell(), (0.3, 0.7));
-    assert!(!b.can_reach(b.shoulder() + DVec3::new(0.1, 0.0, 0.0)));
-    assert!(b.can_reach(b.shoulder() + DVec3::new(0.0, 0.4, 0.0)));
-    assert!(!b.box_in_reach(DVec3::new(-0.1, -0.1, 0.2), DVec3::new(0.1, 0.1, 0.4)));
-    assert!(b.box_in_reach(DVec3::new(0.35, -0.05, 0.25), DVec3::new(0.45, 0.05, 0.35)));
+    assert_eq!(b.reachable_shell(), (0.3, 0.7));
+    assert!(!b.is_reachable(b.shoulder() + DVec3::new(0.1, 0.0, 0.0)));
+    assert!(b.is_reachable(b.shoulder() + DVec3::new(0.0, 0.4, 0.0)));
+    assert!(!b.box_reachable(DVec3::new(-0.1, -0.1, 0.2), DVec3::new(0.1, 0.1, 0.4)));
+    assert!(b.box_reachable(DVec3::new(0.35, -0.05, 0.25), DVec3::new(0.45, 0.05, 0.35)));
 }
 
 fn solve_random_targets(a: &Arm, seed: u64, count: usize) {
@@ -422,7 +422,7 @@ proptest! {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let theta = random_theta(a.joint_count(), &mut rng);
         let p = a.end_effector(&theta);
-        let (r_min, r_max) = a.reach_shell();
+        let (r_min, r_max) = a.reachable_shell();
         let d = p.distance(a.shoulder());
         let inside = d <= r_max + 1e-12 && d >= r_min - 1e-12;
         prop_assert!(inside, "{} not in [{}, {}]", d, r_min, r_max);

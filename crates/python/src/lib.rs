@@ -1,7 +1,7 @@
 //! `visuomotor_som`: the visuomotor controller from Python, NumPy in and out.
 //!
 //! A front end like `vmc`, over the `runs` crate: configs are loaded and validated by
-//! `runs::config`, training is `runs::trainer::train` (the same seed gives the same map and
+//! `runs::config`, training is `runs::job::train` (the same seed gives the same map and
 //! learning curve as `vmc train`, to the bit), map files are `vmc`'s `map.json` (origin and
 //! verdict included), reaches are `runs::maps`'. This crate only converts: Python
 //! objects and NumPy arrays in, typed errors to Python exceptions, NumPy arrays out. Training
@@ -21,10 +21,10 @@ use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeErr
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use runs::config::{Config, ConfigError, MAX_TRIALS};
+use runs::job::{self, Keep};
 use runs::maps as reach;
 use runs::reaching::{self, DEFAULT_CORRECTIONS, ReachOptions};
 use runs::test_protocol::Plan;
-use runs::trainer::{self, Keep};
 
 /// The paper's setup, `configs/redundant-5dof.toml`, as shipped.
 const PAPER_TOML: &str = include_str!("../../../configs/redundant-5dof.toml");
@@ -573,7 +573,7 @@ impl PyReaches {
         py: Python<'_>,
         map: &reach::Map,
         points: &[[f64; 3]],
-        rows: Vec<reaching::Reach>,
+        rows: Vec<reaching::ReachReport>,
         k: usize,
     ) -> Self {
         let n = rows.len();
@@ -685,7 +685,7 @@ fn train(
         )));
     }
     let trained = py.detach(|| {
-        let flow = trainer::train(
+        let flow = job::train(
             setup,
             seed,
             trials,

@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use runs::driver::{self, Curve, MapSpec, OwnWorld, WorldDescription};
 use visuomotor::{MapFile, Network, Next, Origin, TrialRecord};
-use world::{Corrections, GroundTruth, Image, Reaching, Target, World, WorldError};
+use world::{Corrections, GroundTruth, Image, ReachTrace, Target, World, WorldError};
 
 pyo3::create_exception!(
     visuomotor_som,
@@ -571,7 +571,7 @@ impl PyLearner {
         };
         let w = self.world(world)?;
         let mut traced = runs::traced::Traced::new(w);
-        let mut out = Reaching::default();
+        let mut out = ReachTrace::default();
         self.net
             .reach_corrected(&mut traced, &u, &Corrections::up_to(corrections), &mut out)
             .map_err(|e| world_error(py, e))?;

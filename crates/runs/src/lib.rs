@@ -38,6 +38,7 @@ pub mod driver;
 mod error;
 pub mod files;
 pub mod format;
+pub mod job;
 pub mod maps;
 pub mod measure;
 pub mod plots;
@@ -47,7 +48,6 @@ pub mod snapshots;
 pub mod stats;
 pub mod test_protocol;
 pub mod traced;
-pub mod trainer;
 pub mod training;
 pub mod viewer;
 

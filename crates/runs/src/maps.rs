@@ -1,6 +1,6 @@
 //! A trained map: its file with the setup it was trained on, origin and verdict (`map.json`),
 //! loaded with the warnings a user needs (a map that did not converge), and a targets file.
-//! Reaching with it is [`crate::reaching`].
+//! ReachTrace with it is [`crate::reaching`].
 
 use std::path::{Path, PathBuf};
 
@@ -28,7 +28,7 @@ pub struct Map {
     /// Its trainer's verdict, as its file says (absent: not judged).
     pub verdict: Option<Verdict>,
     /// The sphere no posture of the arm leaves (kept: it takes a moment to compute).
-    pub reach: kinematics::ReachSphere,
+    pub reachable: kinematics::ReachableSphere,
 }
 
 impl Map {
@@ -42,7 +42,7 @@ impl Map {
     ) -> Map {
         Map {
             warnings: map_warnings(verdict.as_ref()),
-            reach: setup.arm.reach_sphere(),
+            reachable: setup.arm.reachable_sphere(),
             network,
             setup,
             origin,

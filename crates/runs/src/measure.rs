@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use simulated_world::{Eyes, SimWorld};
 use visuomotor::Network;
-use world::Reaching;
+use world::ReachTrace;
 
 use crate::config::Setup;
 use crate::traced::Traced;
@@ -177,7 +177,7 @@ pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
         ChaCha8Rng::seed_from_u64(0),
     );
     let mut world = Traced::new(sim);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     for &x in &targets {
         world.clear_moves();
         let u = setup.eyes.see(x);

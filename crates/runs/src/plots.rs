@@ -170,7 +170,7 @@ pub fn setup_view(setup: &Setup, posture: &[f64]) -> Result<String, figures::Fig
     let eyes = &setup.eyes;
     let look = |d: &stereo_vision::CameraDescription| glam::DVec3::from_array(d.look_at);
     let desc = eyes.description();
-    figures::setup(&figures::SetupDrawing {
+    figures::scene(&figures::Scene {
         arm: setup.arm.joint_positions(posture),
         cameras: vec![
             ("camera 1".into(), eyes.left.position(), look(&desc.left)),

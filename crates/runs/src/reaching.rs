@@ -1,7 +1,7 @@
-//! Reaching targets with a trained map, learning off: the gross move, then up to `K` visual
+//! ReachTrace targets with a trained map, learning off: the gross move, then up to `K` visual
 //! corrections with the winner's `A_s` ([`visuomotor::Network::reach_corrected`]), each undone
 //! when it does not bring what the cameras see closer to the target. A batch gives one
-//! [`Reach`] per target, always, in order: a target the cameras cannot see is a row with its
+//! [`ReachReport`] per target, always, in order: a target the cameras cannot see is a row with its
 //! status, never an error that stops the batch.
 
 use glam::DVec3;
@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use simulated_world::{Eyes, SimWorld};
-use world::{Corrections, Reaching, Stop};
+use world::{Corrections, ReachTrace, Stop};
 
 use crate::Error;
 use crate::format::{metres, num};
@@ -81,8 +81,10 @@ pub enum Status {
     /// The cameras lost the end effector after the gross move: no correction could be made.
     Lost,
     /// The arm reached for it as its map says, but no posture within the joint limits gets
-    /// there ([`kinematics::Arm::certainly_out_of_reach`]): the error says how near it came.
-    OutOfReach,
+    /// there ([`kinematics::Arm::certainly_unreachable`]): the error says how near it came.
+    /// Written `out_of_reach`.
+    #[serde(rename = "out_of_reach")]
+    Unreachable,
 }
 
 impl Status {
@@ -98,7 +100,7 @@ impl Status {
             Status::Reached => "reached",
             Status::TargetUnseen => "target_unseen",
             Status::Lost => "lost",
-            Status::OutOfReach => "out_of_reach",
+            Status::Unreachable => "out_of_reach",
         }
     }
 }
@@ -106,7 +108,7 @@ impl Status {
 /// One reach, as `vmc reach --json` writes it (metres and radians; `null` where a number does
 /// not exist, e.g. the error of a target the cameras cannot see).
 #[derive(Clone, Debug, Serialize)]
-pub struct Reach {
+pub struct ReachReport {
     /// The target, metres.
     pub target: [f64; 3],
     /// What became of it.
@@ -140,7 +142,7 @@ pub struct Reach {
 }
 
 /// Warnings about a target: below the table, outside the trained work space, out of the arm's
-/// reach (proven: [`kinematics::Arm::certainly_out_of_reach`]).
+/// reach (proven: [`kinematics::Arm::certainly_unreachable`]).
 pub fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
     let ws = &map.setup.config.work_space;
     let mut w = Vec::new();
@@ -160,8 +162,8 @@ pub fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
             corner(ws.max)
         ));
     }
-    if map.setup.arm.certainly_out_of_reach(x) {
-        let sphere = &map.reach;
+    if map.setup.arm.certainly_unreachable(x) {
+        let sphere = &map.reachable;
         w.push(format!(
             "the target is out of the arm's reach: {} from the pivot at [{}, {}, {}] m, which no \
              posture within the joint limits reaches beyond {}",
@@ -197,7 +199,7 @@ pub fn retinal_tolerance(map: &Map, x: DVec3, m: f64) -> Option<f64> {
 pub struct Reacher<'m> {
     map: &'m Map,
     world: Traced<Sim<ChaCha8Rng>>,
-    out: Reaching,
+    out: ReachTrace,
 }
 
 impl<'m> Reacher<'m> {
@@ -214,13 +216,17 @@ impl<'m> Reacher<'m> {
         Self {
             map,
             world: Traced::new(sim),
-            out: Reaching::default(),
+            out: ReachTrace::default(),
         }
     }
 
     /// Reaches `target`, learning off, as `options` say. A target that is not a finite point is
-    /// an error; anything else is a [`Reach`].
-    pub fn reach(&mut self, target: [f64; 3], options: &ReachOptions) -> Result<Reach, Error> {
+    /// an error; anything else is a [`ReachReport`].
+    pub fn reach(
+        &mut self,
+        target: [f64; 3],
+        options: &ReachOptions,
+    ) -> Result<ReachReport, Error> {
         let map = self.map;
         let x = DVec3::from_array(target);
         if !x.is_finite() {
@@ -237,7 +243,7 @@ impl<'m> Reacher<'m> {
         };
         let Some(u) = setup.eyes.see(x) else {
             warnings.push("the cameras cannot see the target: the arm did not move".into());
-            return Ok(Reach {
+            return Ok(ReachReport {
                 target,
                 status: Status::TargetUnseen,
                 winner: None,
@@ -270,12 +276,12 @@ impl<'m> Reacher<'m> {
         let position = |k: usize| self.world.moves()[k].position.expect("a simulated move");
         let errors_m: Vec<f64> = (0..out.steps()).map(|k| position(k).distance(x)).collect();
         let error = errors_m[out.kept()];
-        Ok(Reach {
+        Ok(ReachReport {
             target,
             status: if lost {
                 Status::Lost
-            } else if setup.arm.certainly_out_of_reach(x) {
-                Status::OutOfReach
+            } else if setup.arm.certainly_unreachable(x) {
+                Status::Unreachable
             } else {
                 Status::Reached
             },
@@ -299,12 +305,12 @@ impl<'m> Reacher<'m> {
     }
 }
 
-/// Reaches every target, in order: one [`Reach`] per target.
+/// Reaches every target, in order: one [`ReachReport`] per target.
 pub fn reach_all(
     map: &Map,
     targets: &[[f64; 3]],
     options: &ReachOptions,
-) -> Result<Vec<Reach>, Error> {
+) -> Result<Vec<ReachReport>, Error> {
     options.validate()?;
     let mut reacher = Reacher::new(map);
     targets.iter().map(|&t| reacher.reach(t, options)).collect()

@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use simulated_world::Eyes;
 use visuomotor::Network;
-use world::Reaching;
+use world::ReachTrace;
 
 use crate::Error;
 use crate::config::Setup;
@@ -153,7 +153,7 @@ pub fn viewer_targets(setup: &Setup) -> Vec<DVec3> {
 pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3], seed: u64) -> Snapshot {
     let d = setup.config.work_space.linear_dimension();
     let mut world = Traced::new(setup.world_at(trial, ChaCha8Rng::seed_from_u64(0), seed));
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let reaches = targets
         .iter()
         .map(|&x| {

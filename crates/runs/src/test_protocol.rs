@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use simulated_world::{SimWorld, WorkSpace, held_out_targets};
 use visuomotor::Network;
-use world::{Corrections, GroundTruth, Learner, Reaching, Target, World, WorldError};
+use world::{Corrections, GroundTruth, Learner, ReachTrace, Target, World, WorldError};
 
 use crate::config::Setup;
 use crate::setup_world::Sim;
@@ -175,7 +175,7 @@ pub fn test<L: Learner, W: World + GroundTruth>(
     trial: u64,
 ) -> Result<Checkpoint, WorldError> {
     let policy = Corrections::up_to(corrections);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let mut world = Traced::new(world);
     // errors[k][i] and image[k][i]: target i after k corrections.
     let table = || -> Vec<Vec<f64>> {

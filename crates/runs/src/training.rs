@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, images_of_targets};
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
-use world::{Corrections, GroundTruth, Reaching, Target, World};
+use world::{Corrections, GroundTruth, ReachTrace, Target, World};
 
 use crate::config::Setup;
 use crate::setup_world::SetupWorld;
@@ -112,7 +112,7 @@ pub fn drive<B>(
     let d = setup.config.work_space.linear_dimension();
     let mut world = Traced::new(SetupWorld::new(setup, targets, seed));
     let mut rec = TrialRecord::default();
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     for t in 0..trials {
         let u = infallible(world.target(Target::Training));
         let target_seen = if setup.frozen_at(t) {
@@ -154,7 +154,7 @@ pub(crate) fn paper_reach<W: World + GroundTruth>(
     net: &Network,
     world: &mut Traced<W>,
     u: Option<world::Image>,
-    out: &mut Reaching,
+    out: &mut ReachTrace,
 ) -> bool {
     let Some(u) = u else {
         return false;

@@ -395,10 +395,10 @@ impl AxisGauss {
     /// # Panics
     /// If no `sigma` was set, or `thr` is not in `(0, 1/2]`.
     #[inline]
-    pub fn reach(&mut self, thr: f64, max_d: usize) -> usize {
+    pub fn extent(&mut self, thr: f64, max_d: usize) -> usize {
         assert!(
             thr > 0.0 && thr <= 0.5,
-            "AxisGauss::reach: threshold {thr} outside (0, 1/2]"
+            "AxisGauss::extent: threshold {thr} outside (0, 1/2]"
         );
         assert!(self.sigma.is_some(), "AxisGauss: no sigma set");
         // The cached values first, then one `exp` per further offset.

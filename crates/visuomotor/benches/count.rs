@@ -30,7 +30,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::{
-    Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
+    Corrections, Init, LatticeTopology, LearningParams, Network, ReachTrace, TrialRecord,
 };
 
 type Sim = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -62,7 +62,7 @@ fn timed_reaches(
     net: &Network,
     world: &mut Sim,
     targets: &[glam::DVec3],
-    out: &mut Reaching,
+    out: &mut ReachTrace,
 ) -> u64 {
     let policy = Corrections::up_to(3);
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
@@ -126,7 +126,7 @@ fn main() {
     if reaches > 0 {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let targets: Vec<_> = (0..reaches).map(|_| work_space.sample(&mut rng)).collect();
-        let mut out = Reaching::default();
+        let mut out = ReachTrace::default();
         // As the test protocol does: a map fresh from a wide-neighbourhood trial has its winner
         // index brought up to date first.
         net.sync_winner_index();

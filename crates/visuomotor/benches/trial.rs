@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use simulated_world::{Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::Neighbourhood;
 use visuomotor::{
-    Corrections, Init, LatticeTopology, LearningParams, Network, Reaching, TrialRecord,
+    Corrections, Init, LatticeTopology, LearningParams, Network, ReachTrace, TrialRecord,
 };
 
 type Sim = SimWorld<kinematics::Arm, stereo_vision::StereoPair>;
@@ -306,7 +306,7 @@ fn reach(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let targets: Vec<_> = (0..500).map(|_| w.work_space.sample(&mut rng)).collect();
     let policy = Corrections::up_to(3);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let mut sim = w.sim();
     let mut g = c.benchmark_group("reach");
     g.throughput(Throughput::Elements(targets.len() as u64));

@@ -82,7 +82,7 @@ pub use paper::PaperMap;
 pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 pub use topology::{LatticeTopology, Topology};
 pub use whitening::Whitening;
-pub use world::{Corrections, Reaching, Stop};
+pub use world::{Corrections, ReachTrace, Stop};
 
 /// What can go wrong building, configuring or loading a network.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

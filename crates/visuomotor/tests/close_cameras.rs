@@ -12,7 +12,7 @@ use simulated_world::PaperWorld;
 use stereo_vision::{StereoDescription, StereoPair};
 use support::Recorded;
 use visuomotor::{
-    Corrections, Exploration, LearningParams, Network, PaperMap, Reaching, Remedies, TrialRecord,
+    Corrections, Exploration, LearningParams, Network, PaperMap, ReachTrace, Remedies, TrialRecord,
 };
 
 const TRIALS: usize = 3000;
@@ -72,7 +72,7 @@ fn trained(setup: &PaperWorld, whiten: bool, seed: u64) -> Network {
 /// The median error after three corrections over held-out targets, a fraction of D.
 fn median_error(setup: &PaperWorld, net: &Network, targets: &[DVec3]) -> f64 {
     let d = setup.work_space.linear_dimension();
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let mut world = world(setup);
     let mut errors: Vec<f64> = targets
         .iter()

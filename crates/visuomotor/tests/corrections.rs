@@ -1,4 +1,4 @@
-//! Reaching with iterated corrections on trained maps: the paper's reach is one of them, to the
+//! ReachTrace with iterated corrections on trained maps: the paper's reach is one of them, to the
 //! bit; a reach with many corrections answers for every smaller number; the undo rule never
 //! ends a reach where the eyes see it worse than an earlier step; and corrections help.
 
@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use simulated_world::{PaperWorld, WorkSpace};
 use support::Recorded;
 use visuomotor::{
-    Corrections, LearningParams, Network, PaperMap, Reaching, Rule, Stop, TrialRecord,
+    Corrections, LearningParams, Network, PaperMap, ReachTrace, Rule, Stop, TrialRecord,
 };
 
 type Paper = Recorded<kinematics::Arm, stereo_vision::StereoPair>;
@@ -44,13 +44,13 @@ fn targets(count: usize) -> Vec<DVec3> {
 }
 
 /// A reach in `world` for the target at `x` (the paper's work space is in view).
-fn reach(net: &Network, world: &mut Paper, x: DVec3, c: &Corrections, out: &mut Reaching) {
+fn reach(net: &Network, world: &mut Paper, x: DVec3, c: &Corrections, out: &mut ReachTrace) {
     support::reach(net, world, x, c, out)
         .expect("the target is seen")
         .unwrap();
 }
 
-fn observed_error(r: &Reaching, k: usize) -> f64 {
+fn observed_error(r: &ReachTrace, k: usize) -> f64 {
     let v = r.seen(k).expect("seen");
     r.u.iter()
         .zip(&v)
@@ -65,7 +65,7 @@ fn observed_error(r: &Reaching, k: usize) -> f64 {
 fn the_papers_reach_is_a_trials_moves_to_the_bit() {
     for rule in [Rule::New, Rule::Old] {
         let (mut world, net) = trained(rule, 1500, 3);
-        let (mut rec, mut out) = (TrialRecord::default(), Reaching::default());
+        let (mut rec, mut out) = (TrialRecord::default(), ReachTrace::default());
         for x in targets(200) {
             reach(&net, &mut world, x, &Corrections::PAPER, &mut out);
             let reached = world.positions[out.kept()];
@@ -82,7 +82,7 @@ fn the_papers_reach_is_a_trials_moves_to_the_bit() {
 #[test]
 fn a_reach_with_many_corrections_answers_for_fewer() {
     let (mut world, net) = trained(Rule::New, 800, 4);
-    let (mut many, mut few) = (Reaching::default(), Reaching::default());
+    let (mut many, mut few) = (ReachTrace::default(), ReachTrace::default());
     for x in targets(200) {
         for tolerance in [None, Some(2e-4)] {
             let up_to = |max| Corrections {
@@ -103,7 +103,7 @@ fn a_reach_with_many_corrections_answers_for_fewer() {
 fn the_undo_rule_never_ends_worse_than_an_earlier_step_as_seen() {
     // A poorly learnt map, where iterated corrections can diverge.
     let (mut world, net) = trained(Rule::New, 150, 5);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let (mut undone, mut reaches) = (0, 0);
     for x in targets(300) {
         reach(&net, &mut world, x, &Corrections::up_to(8), &mut out);
@@ -133,7 +133,7 @@ fn the_undo_rule_never_ends_worse_than_an_earlier_step_as_seen() {
 #[test]
 fn three_corrections_beat_one_on_a_trained_map() {
     let (mut world, net) = trained(Rule::New, 3000, 6);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let mut errors = [Vec::new(), Vec::new()];
     for x in targets(300) {
         reach(&net, &mut world, x, &Corrections::up_to(3), &mut out);
@@ -154,7 +154,7 @@ fn three_corrections_beat_one_on_a_trained_map() {
 #[test]
 fn a_tolerance_stops_as_soon_as_the_eyes_see_the_target_reached() {
     let (mut world, net) = trained(Rule::New, 2000, 7);
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     let tolerance = 1e-3;
     let c = Corrections {
         tolerance: Some(tolerance),

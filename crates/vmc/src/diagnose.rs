@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use experiments::diagnosis;
+use experiments::convergence;
 use runs::config::Config;
 use runs::files::{write_atomic, write_bytes};
 
@@ -27,13 +27,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let setup = Config::load(&config)?;
     runs::files::create_dir(&out)?;
     let seeds: Vec<u64> = seeds.collect();
-    let verdicts = diagnosis::study(&setup, &seeds)?;
+    let verdicts = convergence::study(&setup, &seeds)?;
     write_atomic(&out.join("diagnostics.csv"), |w| {
-        diagnosis::write_study_csv(w, &verdicts)
+        convergence::write_study_csv(w, &verdicts)
     })?;
-    let table = diagnosis::verdict_table(&verdicts);
+    let table = convergence::verdict_table(&verdicts);
     write_bytes(&out.join("verdicts.md"), table.as_bytes())?;
-    if let Some(svg) = diagnosis::figure(&verdicts) {
+    if let Some(svg) = convergence::figure(&verdicts) {
         write_bytes(&out.join("fig_diagnosis.svg"), svg?.as_bytes())?;
     }
     println!("{table}");

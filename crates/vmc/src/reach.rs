@@ -146,7 +146,7 @@ fn csv_header(joints: usize) -> Vec<String> {
 }
 
 /// One reach as a CSV row: an empty cell where a number does not exist.
-fn csv_row(r: &reaching::Reach, joints: usize) -> Vec<String> {
+fn csv_row(r: &reaching::ReachReport, joints: usize) -> Vec<String> {
     let cell = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
     let mut row: Vec<String> = r.target.iter().map(f64::to_string).collect();
     row.push(r.status.word().into());
@@ -166,14 +166,14 @@ fn csv_row(r: &reaching::Reach, joints: usize) -> Vec<String> {
 }
 
 /// One reach for a person.
-fn print_reach(r: &reaching::Reach, d: f64) {
+fn print_reach(r: &reaching::ReachReport, d: f64) {
     let (Some(winner), Some([x, y, z]), Some(error), Some(gross)) =
         (r.winner, r.final_position, r.error_m, r.gross_error_m)
     else {
         println!("not reached: {}", r.status.word().replace('_', " "));
         return;
     };
-    if r.status == Status::OutOfReach {
+    if r.status == Status::Unreachable {
         println!("not reached: out of the arm's reach (the error says how near the arm came)");
     }
     let angles: Vec<String> = r.final_posture.iter().map(|a| format!("{a:.4}")).collect();

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use runs::config::{Config, Setup};
-use runs::trainer::{self, Extras, Keep, Trained};
+use runs::job::{self, Extras, Keep, Trained};
 use runs::{format, measure, snapshots, test_protocol};
 
 /// `vmc train`'s arguments.
@@ -73,7 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         plot: args.plot.clone(),
         view: args.view,
     };
-    let written = trainer::write(out, &setup, &trained, &extras)?;
+    let written = job::write(out, &setup, &trained, &extras)?;
     print_errors(&setup, &trained, (seed, trials), out);
     report_verdict(trained.map.verdict.as_ref());
     print_written(out, &trained, &written);
@@ -116,7 +116,7 @@ fn train_with_progress(
     let pb = crate::progress::trials(trials);
     let trainer = runs::maps::vmc_trainer(&runs::maps::commit());
     let mut last = 0;
-    let flow = trainer::train(
+    let flow = job::train(
         setup,
         seed,
         trials,

@@ -1,4 +1,4 @@
-//! Reaching with learning off and as many visual corrections as help, for any learner: a gross
+//! ReachTrace with learning off and as many visual corrections as help, for any learner: a gross
 //! move, then corrections `theta_k = theta_{k-1} + dtheta_k` that the learner computes from what
 //! the cameras saw after the last step, each clamped into the joint limits, each undone (when
 //! asked) if it does not bring what the cameras see closer to the target.
@@ -58,7 +58,7 @@ pub enum Stop {
 /// `k`-th correction. Images are in the learner's coordinates. Buffers are reused from reach to
 /// reach.
 #[derive(Clone, Debug, Default)]
-pub struct Reaching {
+pub struct ReachTrace {
     /// The target's image.
     pub u: Image,
     /// The learner's unit whose output every step used (the Kohonen map's winning neuron), if
@@ -77,7 +77,7 @@ pub struct Reaching {
     step: Vec<f64>,
 }
 
-impl Reaching {
+impl ReachTrace {
     /// The steps executed, the gross move included (an undone correction was executed too).
     pub fn steps(&self) -> usize {
         self.seen.len()

@@ -45,7 +45,7 @@ use glam::DVec3;
 
 mod corrections;
 
-pub use corrections::{Corrections, Reaching, Stop, clamp_into, distance};
+pub use corrections::{Corrections, ReachTrace, Stop, clamp_into, distance};
 
 /// A retinal image: where the two cameras see a point, `(x_left, y_left, x_right, y_right)`, in
 /// the world's image units (tangents of view angles for the simulated cameras, pixels for a
@@ -160,7 +160,7 @@ pub trait Learner {
         world: &mut W,
         target: Image,
         corrections: &Corrections,
-        out: &mut Reaching,
+        out: &mut ReachTrace,
     ) -> Result<(), WorldError>;
 }
 

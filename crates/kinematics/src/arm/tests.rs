@@ -71,10 +71,10 @@ fn end_effector_panics_on_wrong_length() {
 }
 
 #[test]
-fn reach_shell_of_unequal_links() {
+fn reachable_shell_of_unequal_links() {
     let arm = two_link();
-    assert_eq!(arm.reach_shell(), (1.0, 3.0));
-    assert_eq!(Arm::three_joint().reach_shell(), (0.0, 0.9));
+    assert_eq!(arm.reachable_shell(), (1.0, 3.0));
+    assert_eq!(Arm::three_joint().reachable_shell(), (0.0, 0.9));
 }
 
 #[test]

@@ -292,9 +292,9 @@ pub const HOME_TOLERANCE_M: f64 = 1e-6;
 /// The home posture of an arm whose `[postures]` table gives none: a posture within the limits
 /// whose tip is at the work space's `centre`, found by the damped-least-squares reference from
 /// deterministic starts, the one farthest from the limits
-/// ([`kinematics::Arm::posture_reaching`]): the same config gives the same home, to the bit.
+/// ([`kinematics::Arm::posture_at`]): the same config gives the same home, to the bit.
 pub fn default_home(arm: &kinematics::Arm, centre: glam::DVec3) -> Result<Vec<f64>, Problem> {
-    arm.posture_reaching(centre, HOME_TOLERANCE_M).map_err(|e| {
+    arm.posture_at(centre, HOME_TOLERANCE_M).map_err(|e| {
         problem(
             "postures.home",
             format!(

@@ -181,10 +181,10 @@ fn check_in_reach(
             )),
         };
     }
-    if arm.box_in_reach(lo, hi) {
+    if arm.box_reachable(lo, hi) {
         return Ok(());
     }
-    let (r_min, r_max) = arm.reach_shell();
+    let (r_min, r_max) = arm.reachable_shell();
     Err(invalid(
         field,
         format!(

@@ -1,10 +1,10 @@
-//! Reaching with learning off and as many visual corrections as help: the gross move to the
+//! ReachTrace with learning off and as many visual corrections as help: the gross move to the
 //! winner's `theta_s`, then eq. (1)'s fine move `theta_1 = theta_s + A_s (u - v_i)`, then, with
 //! the same `A_s` and what the cameras saw after the last move, `theta_k = theta_{k-1} + A_s (u -
-//! v_{k-1})` ([`world::Reaching::run`]: each step clamped into the joint limits, undone when it
+//! v_{k-1})` ([`world::ReachTrace::run`]: each step clamped into the joint limits, undone when it
 //! does not help). The map is not touched.
 
-use world::{Corrections, Image, Reaching, World, WorldError};
+use world::{Corrections, Image, ReachTrace, World, WorldError};
 
 use super::Network;
 use crate::equations;
@@ -29,7 +29,7 @@ impl<T: Topology> Network<T> {
         world: &mut W,
         u: &Image,
         corrections: &Corrections,
-        out: &mut Reaching,
+        out: &mut ReachTrace,
     ) -> Result<(), WorldError> {
         assert_eq!(
             world.joint_count(),

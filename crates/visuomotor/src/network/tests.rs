@@ -5,7 +5,7 @@ use glam::DVec3;
 use kinematics::{HomePostures, PostureSampler};
 use simulated_world::{Eyes, PaperWorld, SimWorld, WorkSpace, images_of_targets};
 use stereo_vision::{CameraDescription, StereoDescription, StereoPair};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
 use super::{Init, Skip, TrialRecord};
 use crate::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
@@ -100,7 +100,7 @@ fn learn(
 
 /// The paper's reach (one fine move, learning off) for the target at `x`: the winner, unless
 /// the target is unseen.
-fn reach(net: &super::Network, sim: &mut Sim, x: DVec3, out: &mut Reaching) -> Option<usize> {
+fn reach(net: &super::Network, sim: &mut Sim, x: DVec3, out: &mut ReachTrace) -> Option<usize> {
     let u = sim.eyes().see(x)?;
     net.reach_corrected(sim, &u, &Corrections::PAPER, out)
         .unwrap();
@@ -632,7 +632,7 @@ fn re_expressing_a_map_keeps_its_moves() {
             .rewhiten(crate::Whitening::estimate(&images, [12.0, 7.0, 4.0]).unwrap())
             .is_err()
     );
-    let (mut r0, mut r1) = (Reaching::default(), Reaching::default());
+    let (mut r0, mut r1) = (ReachTrace::default(), ReachTrace::default());
     let mut same = 0;
     for _ in 0..300 {
         let x = setup.work_space.sample(&mut rng);
@@ -677,7 +677,7 @@ fn a_lagging_winner_index_finds_the_same_winners() {
     let mut synced = net.clone();
     synced.sync_winner_index();
     assert!(!synced.winner_index_lags());
-    let (mut a, mut b) = (Reaching::default(), Reaching::default());
+    let (mut a, mut b) = (ReachTrace::default(), ReachTrace::default());
     for _ in 0..200 {
         let x = setup.work_space.sample(&mut rng);
         let u = setup.eyes.see(x);

@@ -513,7 +513,7 @@ impl<T: Topology> world::Learner for Network<T> {
         world: &mut W,
         target: Image,
         corrections: &world::Corrections,
-        out: &mut world::Reaching,
+        out: &mut world::ReachTrace,
     ) -> Result<(), WorldError> {
         self.reach_corrected(world, &target, corrections, out)
     }

@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulated_world::{Body, Eyes, SimWorld, WorkSpace, images_of_targets};
 use visuomotor::{Init, LatticeTopology, LearningParams, Network, Skip, TrialRecord};
-use world::{Corrections, Image, Reaching, Target, World, WorldError};
+use world::{Corrections, Image, ReachTrace, Target, World, WorldError};
 
 /// A simulated world that remembers the true positions of the moves since its last target.
 pub struct Recorded<B, E> {
@@ -93,7 +93,7 @@ pub fn reach<B: Body, E: Eyes>(
     world: &mut Recorded<B, E>,
     x: DVec3,
     corrections: &Corrections,
-    out: &mut Reaching,
+    out: &mut ReachTrace,
 ) -> Option<Result<(), WorldError>> {
     let u = world.show(x)?;
     Some(net.reach_corrected(world, &u, corrections, out))

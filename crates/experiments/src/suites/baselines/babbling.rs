@@ -11,9 +11,9 @@ use runs::config::Setup;
 use runs::measure::{PATH_POINTS, PosturePath};
 use runs::test_protocol::{self, CORRECTIONS, Checkpoint, TARGETS, TestCurve, infallible_world};
 use simulated_world::{Eyes, SimWorld};
-use world::{Corrections, Reaching};
+use world::{Corrections, ReachTrace};
 
-use super::{GB_STREAM, GbSetup};
+use super::{GB_STREAM, GbRuns};
 use crate::Error;
 use crate::study::VariantId;
 
@@ -41,7 +41,7 @@ pub struct GbResults {
 
 /// Runs Goal Babbling on every body and seed `0 .. n`, in parallel; results in seed order.
 /// `progress(k)` is told the movements of each seed as it ends.
-pub fn run(gb: &GbSetup, n: u64, progress: &(dyn Fn(u64) + Sync)) -> Result<GbResults, Error> {
+pub fn run(gb: &GbRuns, n: u64, progress: &(dyn Fn(u64) + Sync)) -> Result<GbResults, Error> {
     let jobs: Vec<(usize, u64)> = (0..gb.bodies.len())
         .flat_map(|b| (0..n).map(move |s| (b, s)))
         .collect();
@@ -89,7 +89,7 @@ fn path_j(learner: &Learner, setup: &Setup, world: &mut GbWorld) -> Result<f64, 
     let targets = setup.config.work_space.diagonal(PATH_POINTS);
     let n = setup.arm.joint_count();
     let mut postures = Vec::new();
-    let mut out = Reaching::default();
+    let mut out = ReachTrace::default();
     for &x in &targets {
         postures.push(match setup.eyes.see(x) {
             Some(goal) => {
@@ -114,7 +114,7 @@ fn infallible_gb(r: Result<(), goal_babbling::GoalBabblingError>) {
     }
 }
 
-fn run_seed(gb: &GbSetup, body: usize, seed: u64) -> Result<GbSeed, Error> {
+fn run_seed(gb: &GbRuns, body: usize, seed: u64) -> Result<GbSeed, Error> {
     let (id, setup) = &gb.bodies[body];
     let context = || format!("Goal Babbling, {id}: seed {seed}");
     let wrap = |source| Error::GoalBabbling {

@@ -11,7 +11,7 @@ use runs::stats::Spread;
 use runs::test_protocol::{CORRECTIONS, TARGETS, TestCurve};
 
 use super::babbling::{GbResults, GbSeed};
-use super::{GB_CONFIG, GbSetup, LEARNERS, MOVEMENTS_PER_TRIAL, NEW_TOOL, home_for, som_movements};
+use super::{GB_CONFIG, GbRuns, LEARNERS, MOVEMENTS_PER_TRIAL, NEW_TOOL, home_for, som_movements};
 use crate::Error;
 use crate::catalogue::{NEW_5DOF, RECOVERED};
 use crate::study::{Results, VariantId, VariantResult};
@@ -24,7 +24,7 @@ pub const LEVELS: [f64; 2] = [0.05, 0.01];
 
 /// One learner on one body: its seeds' test curves, in movements.
 #[derive(Clone, Debug)]
-pub struct Row {
+pub struct Comparison {
     /// The body (`new-5dof`, `new-7dof`).
     pub body: VariantId,
     /// One of [`LEARNERS`].
@@ -42,7 +42,7 @@ pub struct Row {
     pub path_j: Vec<f64>,
 }
 
-impl Row {
+impl Comparison {
     /// Per seed, the first checkpoint (movements) at which the median test error after `k`
     /// corrections is at most `level` of `D` (infinite if none).
     pub fn to(&self, k: usize, level: f64) -> Vec<f64> {
@@ -131,7 +131,11 @@ fn in_movements(r: &VariantResult, curve: &TestCurve, from: u64) -> TestCurve {
     c
 }
 
-fn som_row(learner: &'static str, body: &VariantResult, tool: Option<&VariantResult>) -> Row {
+fn som_row(
+    learner: &'static str,
+    body: &VariantResult,
+    tool: Option<&VariantResult>,
+) -> Comparison {
     let test = |s: &crate::study::SeedResult| s.test.clone().expect("the suite tests its variants");
     let curves = body
         .seeds
@@ -145,7 +149,7 @@ fn som_row(learner: &'static str, body: &VariantResult, tool: Option<&VariantRes
             .map(|s| in_movements(t, &test(s), at))
             .collect()
     });
-    Row {
+    Comparison {
         body: body.variant.id.clone(),
         learner,
         d: body.variant.setup.config.work_space.linear_dimension(),
@@ -160,14 +164,14 @@ fn som_row(learner: &'static str, body: &VariantResult, tool: Option<&VariantRes
     }
 }
 
-fn gb_row(gb: &GbSetup, body: &VariantId, seeds: &[GbSeed]) -> Row {
+fn gb_row(gb: &GbRuns, body: &VariantId, seeds: &[GbSeed]) -> Comparison {
     let d = gb
         .bodies
         .iter()
         .find(|(id, _)| id == body)
         .map_or(f64::NAN, |(_, s)| s.config.work_space.linear_dimension());
     let pickups: Option<Vec<TestCurve>> = seeds.iter().map(|s| s.pickup.clone()).collect();
-    Row {
+    Comparison {
         body: body.clone(),
         learner: LEARNERS[2],
         d,
@@ -180,11 +184,11 @@ fn gb_row(gb: &GbSetup, body: &VariantId, seeds: &[GbSeed]) -> Row {
 
 /// The suite's rows: per body, the three learners.
 pub fn rows(
-    gb: &GbSetup,
+    gb: &GbRuns,
     gb_results: &GbResults,
     paper: &Results,
     robust: &Results,
-) -> Result<Vec<Row>, Error> {
+) -> Result<Vec<Comparison>, Error> {
     let mut rows = Vec::new();
     for (id, seeds) in &gb_results.bodies {
         let tool = |r: &Results| -> Result<Option<VariantResult>, Error> {
@@ -204,7 +208,7 @@ pub fn rows(
 
 /// `fig8_baselines.svg`: the test error vs training arm movements after 1 and 3 corrections, on
 /// both bodies, and through the pickup.
-pub fn figure(gb: &GbSetup, rows: &[Row]) -> Result<Figure, Error> {
+pub fn figure(gb: &GbRuns, rows: &[Comparison]) -> Result<Figure, Error> {
     const FILE: &str = "fig8_baselines.svg";
     let mut panels = Vec::new();
     for (id, _) in &gb.bodies {
@@ -251,7 +255,7 @@ fn cell(xs: Option<Vec<f64>>, show: fn(f64) -> String) -> String {
 }
 
 /// The suite's section of `report.md`.
-pub fn report(gb: &GbSetup, rows: &[Row]) -> String {
+pub fn report(gb: &GbRuns, rows: &[Comparison]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "## Baselines: the paper's controller vs Goal Babbling\n");
     let _ = writeln!(
@@ -315,7 +319,7 @@ pub fn report(gb: &GbSetup, rows: &[Row]) -> String {
         "\nFrom the medians above, at equal k (lowest is best):\n"
     );
     for (id, _) in &gb.bodies {
-        let body: Vec<&Row> = rows.iter().filter(|r| r.body == *id).collect();
+        let body: Vec<&Comparison> = rows.iter().filter(|r| r.body == *id).collect();
         for k in AT_K {
             let _ = writeln!(
                 s,
@@ -330,7 +334,11 @@ pub fn report(gb: &GbSetup, rows: &[Row]) -> String {
 
 /// The learner of `rows` with the lowest median of `f`, and every learner's median, in words:
 /// what "behind" means is then there to read.
-fn lowest(rows: &[&Row], f: &dyn Fn(&Row) -> Option<Vec<f64>>, show: fn(f64) -> String) -> String {
+fn lowest(
+    rows: &[&Comparison],
+    f: &dyn Fn(&Comparison) -> Option<Vec<f64>>,
+    show: fn(f64) -> String,
+) -> String {
     let medians: Vec<(&str, f64)> = rows
         .iter()
         .filter_map(|r| f(r).map(|x| (r.learner, Spread::of(&x).median)))
@@ -360,7 +368,7 @@ fn lowest(rows: &[&Row], f: &dyn Fn(&Row) -> Option<Vec<f64>>, show: fn(f64) -> 
 
 /// `baselines.csv`: what the table and Fig. 8 are computed from: per body, learner, seed, curve
 /// (`run` or `pickup`), checkpoint (training movements) and `k`, the test errors (% of D).
-pub fn write_csv(path: &Path, rows: &[Row]) -> Result<(), Error> {
+pub fn write_csv(path: &Path, rows: &[Comparison]) -> Result<(), Error> {
     write_atomic(path, |w| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record([

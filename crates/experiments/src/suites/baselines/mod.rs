@@ -47,7 +47,7 @@ use crate::study::{Variant, VariantId};
 use runs::config::Setup;
 
 pub use babbling::{GbResults, GbSeed, run};
-pub use compare::{Row, figure, report, rows, write_csv};
+pub use compare::{Comparison, figure, report, rows, write_csv};
 
 /// The suite's name in output files.
 pub const NAME: &str = "baselines";
@@ -120,7 +120,7 @@ pub fn home_for(five: &[f64], joints: usize) -> Vec<f64> {
 
 /// Everything Goal Babbling's runs need, read and checked before any run.
 #[derive(Clone, Debug)]
-pub struct GbSetup {
+pub struct GbRuns {
     /// The 5-joint parameters (`goal-babbling-5dof.toml`).
     pub params: GoalBabblingParams,
     /// The bodies: the 5-joint setup and the 7-joint one, with their names.
@@ -135,7 +135,7 @@ pub struct GbSetup {
     pub robust_exploration_until: Option<u64>,
 }
 
-impl GbSetup {
+impl GbRuns {
     /// Reads `goal-babbling-5dof.toml`, `redundant-5dof.toml` and `tool-pickup.toml`; `robust`
     /// are the robust recipe's remedies, if it runs (for the report).
     pub fn load(configs: &Path, robust: Option<&Remedies>) -> Result<Self, Error> {
@@ -224,10 +224,10 @@ impl Suite for Baselines {
         needs()
     }
     fn check(&self, configs: &Path) -> Result<(), Error> {
-        GbSetup::load(configs, None).map(|_| ())
+        GbRuns::load(configs, None).map(|_| ())
     }
     fn parts(&self, ctx: &Context<'_>) -> Result<Parts, Error> {
-        let gb = GbSetup::load(ctx.configs, ctx.robust_remedies)?;
+        let gb = GbRuns::load(ctx.configs, ctx.robust_remedies)?;
         // Not a variant of the SOM study: its own runner, after the SOM's runs.
         let started = std::time::Instant::now();
         (ctx.more_work)(gb.budget * ctx.seeds * gb.bodies.len() as u64);

@@ -483,7 +483,7 @@ impl BoxPass<'_> {
                 floor: false,
             });
         }
-        if gauss.reach(TINY, max_d) == max_d {
+        if gauss.extent(TINY, max_d) == max_d {
             // A wide neighbourhood: the box is the whole lattice whatever the floor, and every
             // neuron but those below the cutoff is updated.
             floor.forget();
@@ -571,8 +571,8 @@ impl BoxPass<'_> {
         }
         let trunc = p.cut > 0.0 || p.cut_out > 0.0;
         if outputs {
-            let reach = bs.gauss_out.reach(bound_out.thr, max_d);
-            let bx = LatticeBox::new(self.lattice, &s, reach);
+            let extent = bs.gauss_out.extent(bound_out.thr, max_d);
+            let bx = LatticeBox::new(self.lattice, &s, extent);
             match (n, trunc) {
                 _ if bx.is_winner_only() => self.outputs_winner(bs, n, a, theta),
                 (3, false) => self.outputs::<3, 12, false>(bs, &bx, bound_out, a, theta),
@@ -587,7 +587,7 @@ impl BoxPass<'_> {
                 (_, true) => self.outputs_dyn::<true>(bs, &bx, bound_out, n, a, theta),
             }
         }
-        let bx = LatticeBox::new(self.lattice, &s, bs.gauss_w.reach(bound_w.thr, max_d));
+        let bx = LatticeBox::new(self.lattice, &s, bs.gauss_w.extent(bound_w.thr, max_d));
         match (trunc, bound_w.floor) {
             (false, false) => self.kohonen::<false, false>(bs, &bx, bound_w, w, winners),
             (false, true) => self.kohonen::<false, true>(bs, &bx, bound_w, w, winners),

@@ -108,7 +108,7 @@ fn shipped_robots_bound_is_proven_and_tight() {
         ("iiwa", iiwa()),
     ];
     for (name, arm) in arms {
-        let sphere = arm.reach_sphere();
+        let sphere = arm.reachable_sphere();
         let sampled = sampled_reach(&arm, sphere.centre, 20_000, 5);
         assert!(sampled <= sphere.radius, "{name}: {sampled} > {sphere:?}");
         // Tight: within 0.1% of a posture actually found.
@@ -128,7 +128,7 @@ fn iiwa_flags_a_point_the_links_total_did_not() {
     assert!((arm.total_length() - 1.1035).abs() < 1e-12);
     // Joint 1's 0.2025 m runs along its own axis: the sphere is about joint 2, and stretched
     // straight up the tip is 0.901 m above it, so the bound is attained.
-    let sphere = arm.reach_sphere();
+    let sphere = arm.reachable_sphere();
     assert!(
         (sphere.centre - DVec3::new(0.0, 0.0, 0.36)).length() < 1e-9,
         "{sphere:?}"
@@ -142,26 +142,26 @@ fn iiwa_flags_a_point_the_links_total_did_not() {
         far.distance(shoulder) < arm.total_length(),
         "within the links' total"
     );
-    assert!(arm.certainly_out_of_reach(far));
-    assert!(!arm.can_reach(far));
+    assert!(arm.certainly_unreachable(far));
+    assert!(!arm.is_reachable(far));
     // 0.8 m out from the shoulder, level with it: neither flagged nor out of reach.
     let near = shoulder + DVec3::new(0.8, 0.0, 0.0);
-    assert!(!arm.certainly_out_of_reach(near));
-    assert!(arm.can_reach(near));
+    assert!(!arm.certainly_unreachable(near));
+    assert!(arm.is_reachable(near));
 }
 
 #[test]
 fn yaw_pitch_sphere_is_the_shell() {
     let arm = Arm::paper_five_joint();
-    let sphere = arm.reach_sphere();
+    let sphere = arm.reachable_sphere();
     assert_eq!(sphere.centre, arm.shoulder());
     assert!((sphere.radius - arm.total_length()).abs() < 1e-12);
     assert!(sphere.radius >= arm.total_length());
     let stretched = arm.end_effector(&[0.7, 0.2, 0.0, 0.0, 0.0]);
-    assert!(!arm.certainly_out_of_reach(stretched));
-    assert!(arm.certainly_out_of_reach(arm.shoulder() + DVec3::new(0.0, 0.901, 0.0)));
-    assert!(arm.certainly_out_of_reach(DVec3::NAN));
-    assert!(arm.certainly_out_of_reach(DVec3::INFINITY));
+    assert!(!arm.certainly_unreachable(stretched));
+    assert!(arm.certainly_unreachable(arm.shoulder() + DVec3::new(0.0, 0.901, 0.0)));
+    assert!(arm.certainly_unreachable(DVec3::NAN));
+    assert!(arm.certainly_unreachable(DVec3::INFINITY));
     // A 0.5 m link then a 0.2 m one leave a 0.3 m hole about the shoulder.
     let holed = Arm::new(YawPitchDescription {
         base_height: 0.3,
@@ -169,8 +169,8 @@ fn yaw_pitch_sphere_is_the_shell() {
         joint_limits: None,
     })
     .unwrap();
-    assert!(holed.certainly_out_of_reach(holed.shoulder() + DVec3::new(0.1, 0.0, 0.0)));
-    assert!(!holed.certainly_out_of_reach(holed.shoulder() + DVec3::new(0.0, 0.4, 0.0)));
+    assert!(holed.certainly_unreachable(holed.shoulder() + DVec3::new(0.1, 0.0, 0.0)));
+    assert!(!holed.certainly_unreachable(holed.shoulder() + DVec3::new(0.0, 0.4, 0.0)));
 }
 
 #[test]
@@ -197,7 +197,7 @@ fn rigid_joints_fold_into_their_links() {
         tip: Frame::at([0.3, 0.0, 0.0]),
     };
     let arm = Arm::new(desc.clone()).unwrap();
-    let sphere = arm.reach_sphere();
+    let sphere = arm.reachable_sphere();
     assert!(
         (sphere.centre - DVec3::new(0.0, 0.5, 0.2)).length() < 1e-12,
         "{sphere:?}"
@@ -207,7 +207,7 @@ fn rigid_joints_fold_into_their_links() {
     let mut frozen = desc;
     frozen.joints[1].limits = [1.0, 1.0];
     let arm = Arm::new(frozen).unwrap();
-    let sphere = arm.reach_sphere();
+    let sphere = arm.reachable_sphere();
     let tip = arm.end_effector(&[PI / 2.0, 1.0]);
     assert!(
         sphere.centre.distance(tip) < 1e-12 && sphere.radius < 1e-9,
@@ -235,7 +235,7 @@ fn an_elbow_that_cannot_straighten_shortens_the_bound() {
         tip: Frame::at([0.5, 0.0, 0.0]),
     })
     .unwrap();
-    let sphere = arm.reach_sphere();
+    let sphere = arm.reachable_sphere();
     assert!(sphere.centre.length() < 1e-12, "{sphere:?}");
     assert!(
         (sphere.radius - 0.5 * 2f64.sqrt()).abs() < 1e-9,
@@ -307,7 +307,7 @@ proptest! {
             tip: Frame::at(tip),
         })
         .unwrap();
-        let sphere = arm.reach_sphere();
+        let sphere = arm.reachable_sphere();
         prop_assert!(sphere.radius.is_finite() && sphere.radius >= 0.0, "{:?}", sphere);
         if moves0 {
             // Never looser than the links' total about a point on joint 0's axis.
@@ -334,7 +334,7 @@ proptest! {
                 sphere.centre,
                 sphere.radius
             );
-            prop_assert!(!arm.certainly_out_of_reach(p));
+            prop_assert!(!arm.certainly_unreachable(p));
         }
     }
 }
@@ -375,7 +375,7 @@ fn postures_at_the_configs_work_space_centres() {
     for file in ["ur5.toml", "panda.toml"] {
         let (arm, centre) = config(file);
         let tolerance = 1e-6;
-        let theta = arm.posture_reaching(centre, tolerance).unwrap();
+        let theta = arm.posture_at(centre, tolerance).unwrap();
         assert!(arm.within_limits(&theta), "{file}: {theta:?}");
         let tip = arm.end_effector(&theta);
         assert!(
@@ -383,7 +383,7 @@ fn postures_at_the_configs_work_space_centres() {
             "{file}: {tip} vs {centre}"
         );
         // Same input, same bits.
-        let again = arm.clone().posture_reaching(centre, tolerance).unwrap();
+        let again = arm.clone().posture_at(centre, tolerance).unwrap();
         let bits = |t: &[f64]| t.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&theta), bits(&again), "{file}");
         // At least as far from the limits as the midpoint start's solution, when it has one.
@@ -408,9 +408,9 @@ fn postures_at_the_configs_work_space_centres() {
 fn posture_search_errors_name_the_point() {
     let (ur5, _) = config("ur5.toml");
     let far = DVec3::new(1.1, 0.0, 0.2);
-    let e = ur5.posture_reaching(far, 1e-6).unwrap_err();
+    let e = ur5.posture_at(far, 1e-6).unwrap_err();
     assert!(
-        matches!(e, KinematicsError::OutOfReach { point, r_max, .. }
+        matches!(e, KinematicsError::Unreachable { point, r_max, .. }
             if point == far && r_max < 1.0),
         "{e:?}"
     );
@@ -434,8 +434,8 @@ fn posture_search_errors_name_the_point() {
     })
     .unwrap();
     let behind = DVec3::new(-0.4, 0.0, 0.3);
-    assert!(!arm.certainly_out_of_reach(behind));
-    let e = arm.posture_reaching(behind, 1e-6).unwrap_err();
+    assert!(!arm.certainly_unreachable(behind));
+    let e = arm.posture_at(behind, 1e-6).unwrap_err();
     assert!(
         matches!(e, KinematicsError::NoPosture { point, starts: 16, closest, .. }
             if point == behind && closest > 0.5),
@@ -444,11 +444,11 @@ fn posture_search_errors_name_the_point() {
     assert!(e.to_string().contains("[-0.4000, 0.0000, 0.3000]"), "{e}");
     // In front it finds one, within the limits.
     let front = arm.end_effector(&[0.2, 0.3]);
-    let theta = arm.posture_reaching(front, 1e-6).unwrap();
+    let theta = arm.posture_at(front, 1e-6).unwrap();
     assert!(arm.within_limits(&theta) && arm.end_effector(&theta).distance(front) < 1e-6);
 
-    let e = arm.posture_reaching(DVec3::NAN, 1e-6).unwrap_err();
+    let e = arm.posture_at(DVec3::NAN, 1e-6).unwrap_err();
     assert!(e.to_string().starts_with("target must be finite"), "{e}");
-    let e = arm.posture_reaching(front, 0.0).unwrap_err();
+    let e = arm.posture_at(front, 0.0).unwrap_err();
     assert!(e.to_string().starts_with("tolerance must be"), "{e}");
 }

@@ -1,5 +1,5 @@
 //! A proven bound on where the end effector can be: a sphere that holds the tip at every
-//! posture within the joint limits ([`ReachSphere`], from [`crate::Arm::reach_sphere`]).
+//! posture within the joint limits ([`ReachableSphere`], from [`crate::Arm::reachable_sphere`]).
 
 use glam::{DMat3, DVec3};
 
@@ -7,7 +7,7 @@ use crate::chain::Chain;
 
 /// A sphere that holds the end effector at every posture within the joint limits: no posture
 /// puts the tip farther than `radius` from `centre`. Proven, not sampled; made by
-/// [`crate::Arm::reach_sphere`]. A yaw-pitch arm's is its exact outer reach shell.
+/// [`crate::Arm::reachable_sphere`]. A yaw-pitch arm's is its exact outer reach shell.
 ///
 /// # A chain's sphere, and why it holds
 /// A joint whose limits are one angle (`lo == hi`) is rigid there: it joins the links on either
@@ -50,19 +50,19 @@ use crate::chain::Chain;
 /// use kinematics::{Arm, DVec3};
 ///
 /// let arm = Arm::paper_five_joint();
-/// let sphere = arm.reach_sphere();
+/// let sphere = arm.reachable_sphere();
 /// assert!(sphere.contains(arm.end_effector(&[0.3, 0.2, -0.4, 0.1, 0.0])));
 /// assert!(!sphere.contains(DVec3::new(1.0, 0.0, 0.3)));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReachSphere {
+pub struct ReachableSphere {
     /// The centre, in the world, metres.
     pub centre: DVec3,
     /// The radius, metres; finite and `>= 0`.
     pub radius: f64,
 }
 
-impl ReachSphere {
+impl ReachableSphere {
     /// Whether `p` lies in the closed ball. False for a non-finite `p`.
     pub fn contains(&self, p: DVec3) -> bool {
         p.is_finite() && p.distance(self.centre) <= self.radius
@@ -290,12 +290,12 @@ fn split_bound(joints: &[Moving], d: &[DVec3]) -> f64 {
     best[m]
 }
 
-/// The chain's reach sphere (the proof is in [`ReachSphere`]'s docs).
-pub(crate) fn chain_reach_sphere(chain: &Chain) -> ReachSphere {
+/// The chain's reach sphere (the proof is in [`ReachableSphere`]'s docs).
+pub(crate) fn chain_reachable_sphere(chain: &Chain) -> ReachableSphere {
     let (joints, tip) = moving_joints(chain);
     let Some(first) = joints.first() else {
         // Nothing moves: the tip is where it is.
-        return ReachSphere {
+        return ReachableSphere {
             centre: tip,
             radius: SLACK * tip.length(),
         };
@@ -308,7 +308,7 @@ pub(crate) fn chain_reach_sphere(chain: &Chain) -> ReachSphere {
     let centre = first.trans + s[0] * (first.rot * first.axis);
     // Rounding in the forward kinematics grows with the coordinates' size, not only the arm's.
     let size = chain.total_length() + radius + centre.length() + chain.base_trans.length();
-    ReachSphere {
+    ReachableSphere {
         centre,
         radius: radius + SLACK * size,
     }
