@@ -11,8 +11,8 @@ use visuomotor::Rule;
 use crate::Error;
 use crate::study::{SeedSet, Variant, VariantId};
 
-pub use crate::measures::landmarks;
-pub use crate::measures::pickup_windows::RECOVERED;
+pub(crate) use crate::measures::landmarks;
+pub(crate) use crate::measures::pickup_windows::RECOVERED;
 
 /// Loads `configs/name`.
 pub fn load(configs: &Path, name: &str) -> Result<Setup, Error> {
@@ -20,41 +20,41 @@ pub fn load(configs: &Path, name: &str) -> Result<Setup, Error> {
 }
 
 /// The paper's setup, 5 joints.
-pub const FIVE_JOINT_CONFIG: &str = "redundant-5dof.toml";
+pub(crate) const FIVE_JOINT_CONFIG: &str = "redundant-5dof.toml";
 /// The 3-joint arm of the comparison.
-pub const THREE_JOINT_CONFIG: &str = "three-link.toml";
+pub(crate) const THREE_JOINT_CONFIG: &str = "three-link.toml";
 
 /// 5 joints, new rule (with posture paths: Fig. 3).
-pub const NEW_5DOF: VariantId = VariantId::fixed("new-5dof");
+pub(crate) const NEW_5DOF: VariantId = VariantId::fixed("new-5dof");
 /// 5 joints, the predecessors' (old) rule.
-pub const OLD_5DOF: VariantId = VariantId::fixed("old-5dof");
+pub(crate) const OLD_5DOF: VariantId = VariantId::fixed("old-5dof");
 /// 3 joints, new rule.
-pub const NEW_3DOF: VariantId = VariantId::fixed("new-3dof");
+pub(crate) const NEW_3DOF: VariantId = VariantId::fixed("new-3dof");
 /// 3 joints, old rule.
-pub const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
+pub(crate) const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
 
 /// The robust recipe's config: `redundant-5dof.toml` with `[learning.remedies]`.
-pub const ROBUST_CONFIG: &str = "robust-5dof.toml";
+pub(crate) const ROBUST_CONFIG: &str = "robust-5dof.toml";
 
 /// The length of the long runs, in multiples of the config's `trials` (10 000: 200 000).
 pub const LONG_FACTOR: u64 = 20;
 /// The long runs use the first seeds only (`0 .. 10`).
-pub const LONG_SEEDS: u64 = 10;
+pub(crate) const LONG_SEEDS: u64 = 10;
 
 /// The setup with a `[tool]` table.
-pub const TOOL_CONFIG: &str = "tool-pickup.toml";
+pub(crate) const TOOL_CONFIG: &str = "tool-pickup.toml";
 
 /// New rule, with the tool.
-pub const NEW_TOOL: VariantId = VariantId::fixed("new-5dof-tool");
+pub(crate) const NEW_TOOL: VariantId = VariantId::fixed("new-5dof-tool");
 /// Old rule, with the tool.
-pub const OLD_TOOL: VariantId = VariantId::fixed("old-5dof-tool");
+pub(crate) const OLD_TOOL: VariantId = VariantId::fixed("old-5dof-tool");
 
 /// Another body of the 5-joint setup: `(name, change, edit)`.
-pub type BodyChange = (VariantId, &'static str, fn(&mut Config));
+pub(crate) type BodyChange = (VariantId, &'static str, fn(&mut Config));
 
 /// Two other link-length ratios (the same 0.9 m in total), a 7-joint arm and a second camera
 /// placement.
-pub const BODIES: [BodyChange; 4] = [
+pub(crate) const BODIES: [BodyChange; 4] = [
     (
         VariantId::fixed("new-5dof-links-equal"),
         "arm.link_lengths = [0.225, 0.225, 0.225, 0.225]",
@@ -84,7 +84,7 @@ pub const BODIES: [BodyChange; 4] = [
 /// The shipped robots (URDF arms of the UR5 and Franka Panda families under
 /// `configs/robots/`): `(name, config file, what it is)`, each with the paper's rule and the
 /// project's learning values.
-pub const ROBOTS: [(VariantId, &str, &str); 2] = [
+pub(crate) const ROBOTS: [(VariantId, &str, &str); 2] = [
     (
         VariantId::fixed("new-ur5"),
         "ur5.toml",
@@ -98,16 +98,16 @@ pub const ROBOTS: [(VariantId, &str, &str); 2] = [
 ];
 
 /// One camera pans (C10a).
-pub const CAMERA_DRIFT: VariantId = VariantId::fixed("new-5dof-camera-drift");
+pub(crate) const CAMERA_DRIFT: VariantId = VariantId::fixed("new-5dof-camera-drift");
 /// The same, learning frozen (C10b).
-pub const CAMERA_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-camera-drift-frozen");
+pub(crate) const CAMERA_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-camera-drift-frozen");
 /// The base rises (C10c).
-pub const BASE_DRIFT: VariantId = VariantId::fixed("new-5dof-base-drift");
+pub(crate) const BASE_DRIFT: VariantId = VariantId::fixed("new-5dof-base-drift");
 /// The same, learning frozen (C10d).
-pub const BASE_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-base-drift-frozen");
+pub(crate) const BASE_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-base-drift-frozen");
 
 /// The drift variants (C10): `(name, config file, frozen)`, learning on then frozen per drift.
-pub const DRIFTS: [(VariantId, &str, bool); 4] = [
+pub(crate) const DRIFTS: [(VariantId, &str, bool); 4] = [
     (CAMERA_DRIFT, "camera-drift.toml", false),
     (CAMERA_DRIFT_FROZEN, "camera-drift.toml", true),
     (BASE_DRIFT, "base-drift.toml", false),
@@ -146,7 +146,7 @@ pub fn edited(
 /// The shipped robots' variants, with the paper's rule: their configs' own
 /// `[learning.remedies]` (the robust recipe, the own-arm default) left out; the reproduction
 /// adds the robust recipe to them as to every variant.
-pub fn robot_variants(suite: &'static str, configs: &Path) -> Result<Vec<Variant>, Error> {
+pub(crate) fn robot_variants(suite: &'static str, configs: &Path) -> Result<Vec<Variant>, Error> {
     ROBOTS
         .into_iter()
         .map(|(id, file, what)| {
@@ -159,7 +159,7 @@ pub fn robot_variants(suite: &'static str, configs: &Path) -> Result<Vec<Variant
 }
 
 /// The other bodies' variants of `suite`, from the 5-joint setup.
-pub fn body_variants(suite: &'static str, five: &Setup) -> Result<Vec<Variant>, Error> {
+pub(crate) fn body_variants(suite: &'static str, five: &Setup) -> Result<Vec<Variant>, Error> {
     BODIES
         .into_iter()
         .map(|(id, change, edit)| edited(suite, five, id, change.into(), edit))
@@ -169,7 +169,7 @@ pub fn body_variants(suite: &'static str, five: &Setup) -> Result<Vec<Variant>, 
 /// The tool run's checkpoints (within its `trials`): the baseline just before the pickup at
 /// trial `at`, the first after it (one trial with the tool learnt; the map is tested with the
 /// tool), and the recovery.
-pub fn tool_at(at: u64, trials: u64) -> Vec<u64> {
+pub(crate) fn tool_at(at: u64, trials: u64) -> Vec<u64> {
     let mut c: Vec<u64> = [
         at.saturating_sub(1000),
         at,
@@ -188,8 +188,8 @@ pub fn tool_at(at: u64, trials: u64) -> Vec<u64> {
 }
 
 /// The learning curve's checkpoints on the 5-joint arm (C1-C3 read 50, 200 and 6000).
-pub const CURVE_AT: [u64; 10] = [0, 50, 100, 200, 500, 1000, 2000, 5000, 6000, 10_000];
+pub(crate) const CURVE_AT: [u64; 10] = [0, 50, 100, 200, 500, 1000, 2000, 5000, 6000, 10_000];
 /// The other bodies' checkpoints.
-pub const BODY_AT: [u64; 6] = [200, 500, 1000, 2000, 5000, 10_000];
+pub(crate) const BODY_AT: [u64; 6] = [200, 500, 1000, 2000, 5000, 10_000];
 /// The end of a normal run (the shipped configs' `trials`), where the targets are read.
-pub const END: u64 = 10_000;
+pub(crate) const END: u64 = 10_000;

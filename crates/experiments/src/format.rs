@@ -16,7 +16,7 @@ pub fn pct(x: f64) -> String {
 /// A fraction in percent to three significant digits (`0.000831%`, `4.36%`), `n/a` if not
 /// finite: for errors that span several decades, where [`pct`]'s three decimals would round
 /// the smallest to `0.001%`.
-pub fn pct_sig(x: f64) -> String {
+pub(crate) fn pct_sig(x: f64) -> String {
     if x.is_finite() {
         format!("{}%", num(100.0 * x))
     } else {
@@ -36,7 +36,7 @@ pub fn trials(x: f64) -> String {
 }
 
 /// `median [p10, p90]`, each number formatted by `f`.
-pub fn band_of(s: &Spread, f: impl Fn(f64) -> String) -> String {
+pub(crate) fn band_of(s: &Spread, f: impl Fn(f64) -> String) -> String {
     format!("{} [{}, {}]", f(s.median), f(s.p10), f(s.p90))
 }
 

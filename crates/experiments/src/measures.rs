@@ -7,19 +7,19 @@ use runs::measure::{HALF_WINDOW, mean_over};
 use serde::Serialize;
 
 /// The trials the paper's claims are read at (method.md, "The claims").
-pub mod landmarks {
+pub(crate) mod landmarks {
     /// The first error of a run, for C3's decay ratio.
-    pub const START: usize = 50;
+    pub(crate) const START: usize = 50;
     /// "about 5% after 200 trials" (C1).
     pub const EARLY: usize = 200;
     /// "about 0.3% after 6000 trials" (C2, C3, C11; Fig. 3's seed).
     pub const LATE: usize = 6000;
     /// The error table of the report: these trials, then the last window of a 10 000-trial run.
-    pub const REPORT: [usize; 5] = [START, EARLY, 1000, LATE, 9950];
+    pub(crate) const REPORT: [usize; 5] = [START, EARLY, 1000, LATE, 9950];
 }
 
 /// The windowed error of trial `t` in words: `mean of trials 5950..6049`.
-pub fn window_words(t: usize) -> String {
+pub(crate) fn window_words(t: usize) -> String {
     format!(
         "mean of trials {}..{}",
         t.saturating_sub(HALF_WINDOW),
@@ -29,7 +29,7 @@ pub fn window_words(t: usize) -> String {
 
 /// `a / b` of two trial counts of one seed, where both "never" (infinite) is a tie, 1: neither
 /// got there faster. Every seed keeps a value, so a claim's median is over all its seeds.
-pub fn trials_ratio(a: f64, b: f64) -> f64 {
+pub(crate) fn trials_ratio(a: f64, b: f64) -> f64 {
     if a.is_infinite() && b.is_infinite() {
         1.0
     } else {
@@ -38,7 +38,7 @@ pub fn trials_ratio(a: f64, b: f64) -> f64 {
 }
 
 /// `a / b` of two spreads; two infinite spreads cannot be compared: NaN (not measurable).
-pub fn spread_ratio(a: f64, b: f64) -> f64 {
+pub(crate) fn spread_ratio(a: f64, b: f64) -> f64 {
     if a.is_infinite() && b.is_infinite() {
         f64::NAN
     } else {
@@ -47,22 +47,22 @@ pub fn spread_ratio(a: f64, b: f64) -> f64 {
 }
 
 /// The tool-pickup windows (C4, method.md), trials.
-pub mod pickup_windows {
+pub(crate) mod pickup_windows {
     /// The baseline: the trials before the pickup.
-    pub const BASELINE: usize = 500;
+    pub(crate) const BASELINE: usize = 500;
     /// The jump: the first trials with the tool.
-    pub const JUMP: usize = 20;
+    pub(crate) const JUMP: usize = 20;
     /// The peak: the largest [`JUMP`]-trial mean over this many trials with the tool.
-    pub const PEAK_OVER: usize = 500;
+    pub(crate) const PEAK_OVER: usize = 500;
     /// The recovery: the window whose mean must come back to [`RECOVERED`] x baseline.
-    pub const RECOVERY: usize = 100;
+    pub(crate) const RECOVERY: usize = 100;
     /// Recovered: within this factor of the baseline.
-    pub const RECOVERED: f64 = 1.2;
+    pub(crate) const RECOVERED: f64 = 1.2;
 }
 
 /// The tool-pickup measures of one seed (C4, method.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Pickup {
+pub(crate) struct Pickup {
     /// Mean error over the 500 trials before the pickup.
     pub baseline: f64,
     /// Mean error over the first 20 trials with the tool.
@@ -95,17 +95,17 @@ pub fn pickup(errors: &[f64], at: usize) -> Pickup {
 }
 
 /// The longest of C10's two windows, trials.
-pub const DRIFT_WINDOW: u64 = 1000;
+pub(crate) const DRIFT_WINDOW: u64 = 1000;
 
 /// The trials of C10's two windows: [`DRIFT_WINDOW`], or fewer where the drift or the training
 /// before it is shorter (a window never reaches across the drift's start).
-pub fn drift_window(drift: &Drift) -> u64 {
+pub(crate) fn drift_window(drift: &Drift) -> u64 {
     DRIFT_WINDOW.min(drift.over_trials).min(drift.from_trial)
 }
 
 /// C10's measures of one seed: the mean error over the [`drift_window`] trials before the drift,
 /// and over the drift's last ones.
-pub fn drift_errors(errors: &[f64], drift: &Drift) -> (f64, f64) {
+pub(crate) fn drift_errors(errors: &[f64], drift: &Drift) -> (f64, f64) {
     let from = drift.from_trial as usize;
     let end = from + drift.over_trials as usize;
     let window = drift_window(drift) as usize;

@@ -264,7 +264,7 @@ fn counters_section(s: &mut String, results: &Results, robust: &Results) {
     let _ = writeln!(s, "\n## Counters (summed over seeds)\n");
     let _ = writeln!(
         s,
-        "Trials of a frozen drift run after the drift's start only reach (`Network::reach`): they \
+        "Trials of a frozen drift run after the drift's start only reach (the gross and the fine move, learning off: `Corrections::PAPER`): they \
          are neither learning trials nor counted here.\n"
     );
     counters(s, results);

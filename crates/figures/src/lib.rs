@@ -1,6 +1,6 @@
 //! The figures of the reproduction, drawn as SVG text from plain data.
 //!
-//! * Fig. 1, [`setup`]: the arm, the two cameras and the work space, side and top view.
+//! * Fig. 1, [`scene`]: the arm, the two cameras and the work space, side and top view.
 //! * Fig. 2, [`learning_curves`]: positioning error versus trial, median over seeds with a
 //!   lightly shaded 10-90% band edged by dashed lines, logarithmic error axis, one panel per
 //!   [`CurvePanel`].

@@ -31,14 +31,18 @@ pub const EVERY: u64 = 100;
 pub const COLLAPSED: f64 = 0.5;
 
 /// The targets the topographic error is measured on (drawn once per run).
-pub const ORDER_SAMPLES: usize = 1000;
+pub(crate) const ORDER_SAMPLES: usize = 1000;
 
 /// The joint step of the central differences of `J_v`, radians.
 const STEP: f64 = 1e-6;
 
 /// `J_v(theta) = du/dtheta` (4 x n, as n columns), by central differences of what the cameras
 /// see of the end effector; `None` where a perturbed posture is not seen.
-pub fn visuomotor_jacobian(arm: &Arm, eyes: &StereoPair, theta: &[f64]) -> Option<Vec<[f64; 4]>> {
+pub(crate) fn visuomotor_jacobian(
+    arm: &Arm,
+    eyes: &StereoPair,
+    theta: &[f64],
+) -> Option<Vec<[f64; 4]>> {
     let mut t = theta.to_vec();
     (0..theta.len())
         .map(|j| {
@@ -54,7 +58,7 @@ pub fn visuomotor_jacobian(arm: &Arm, eyes: &StereoPair, theta: &[f64]) -> Optio
 }
 
 /// The singular values of `J_v A_s`, largest first; `a_s` is row-major `n x 4`.
-pub fn singular_values(j_v: &[[f64; 4]], a_s: &[f64]) -> [f64; 4] {
+pub(crate) fn singular_values(j_v: &[[f64; 4]], a_s: &[f64]) -> [f64; 4] {
     let m = Matrix4::from_fn(|r, c| {
         j_v.iter()
             .zip(a_s.chunks_exact(4))
@@ -120,7 +124,7 @@ pub fn diagnose(
 
 /// The images of [`ORDER_SAMPLES`] targets, the same for every diagnosis of a seed's run: a
 /// stream of their own (2), so that they draw nothing from the run's streams.
-pub fn order_samples(setup: &Setup, seed: u64, eyes: &StereoPair) -> Vec<[f64; 4]> {
+pub(crate) fn order_samples(setup: &Setup, seed: u64, eyes: &StereoPair) -> Vec<[f64; 4]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(2);
     (0..ORDER_SAMPLES)
@@ -130,7 +134,7 @@ pub fn order_samples(setup: &Setup, seed: u64, eyes: &StereoPair) -> Vec<[f64; 4
 
 /// A [`Diagnosis`] after `trial` trials from [`diagnose`]'s results and the run's per-trial
 /// errors so far.
-pub fn summarise(
+pub(crate) fn summarise(
     trial: u64,
     order: f64,
     sv: &[[f64; 4]],
@@ -167,7 +171,7 @@ pub fn of_run(setup: &Setup, run: &training::Run) -> Diagnosis {
 
 /// Diagnoses a run as it goes: [`Tracer::observe`] after every trial (from a training
 /// observer), every [`EVERY`] trials and after the last, in the world of that trial.
-pub struct Tracer<'s> {
+pub(crate) struct Tracer<'s> {
     setup: &'s Setup,
     seed: u64,
     trials: u64,
@@ -208,7 +212,7 @@ impl<'s> Tracer<'s> {
 }
 
 /// Trains a fresh network with [`training::train_with`] (the same map, targets and errors as
-/// [`training::train`]), diagnosed by a [`Tracer`]. Returns the diagnoses and the run.
+/// [`training::train`]), diagnosed by a `Tracer`. Returns the diagnoses and the run.
 pub fn trace(
     setup: &Setup,
     params: LearningParams,

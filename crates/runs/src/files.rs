@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use crate::Error;
 
 /// The temporary name `path` is written under before it is renamed into place.
-pub fn temporary_path(path: &Path) -> PathBuf {
+pub(crate) fn temporary_path(path: &Path) -> PathBuf {
     let mut name = path
         .file_name()
         .map(|n| n.to_os_string())
@@ -23,7 +23,7 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 /// reused buffer. The floats go through `Display` itself: `ryu`'s shortest digits differ from it
 /// where two shortest forms are equally close (`-1149636667324797.2` vs `.3`), so it would not keep
 /// the bytes.
-pub fn write_learning_curve(
+pub(crate) fn write_learning_curve(
     w: &mut impl Write,
     errors: &[f64],
     errors_gross: &[f64],

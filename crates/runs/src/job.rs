@@ -21,7 +21,7 @@ use crate::{maps, plots, viewer};
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Keep {
     /// The map's order and the singular values of `J_v A_s`, every
-    /// [`EVERY`](diagnose::EVERY) trials ([`Tracer`]).
+    /// [`EVERY`](diagnose::EVERY) trials (`Tracer`).
     pub diagnostics: bool,
     /// The maps after these trials ([`snapshots::validate`]d: ascending, each at most the run's).
     pub snapshots: Option<Vec<u64>>,
@@ -172,8 +172,8 @@ pub fn write(
 }
 
 /// The per-trial learning curve's file name.
-pub const CURVE: &str = "learning_curve.csv";
+pub(crate) const CURVE: &str = "learning_curve.csv";
 /// The diagnostics' file name.
-pub const DIAGNOSTICS: &str = "diagnostics.csv";
+pub(crate) const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The test curve's file name.
-pub const TEST: &str = "test_error.csv";
+pub(crate) const TEST: &str = "test_error.csv";

@@ -165,7 +165,7 @@ impl PosturePath {
 }
 
 /// The network, learning off, reaches each of `count` diagonal targets.
-pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
+pub(crate) fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
     let d = setup.config.work_space.linear_dimension();
     let targets = setup.config.work_space.diagonal(count);
     let mut postures = Vec::with_capacity(count);
@@ -202,7 +202,7 @@ pub fn network_path(setup: &Setup, net: &Network, count: usize) -> PosturePath {
 
 /// The model-based reference: resolved-rate (damped least squares) tracking of the same targets,
 /// starting from `start`. It knows the kinematics; the learner does not.
-pub fn pseudo_inverse_path(
+pub(crate) fn pseudo_inverse_path(
     setup: &Setup,
     start: &[f64],
     count: usize,

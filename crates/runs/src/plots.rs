@@ -15,7 +15,7 @@ use crate::viewer::curve_points;
 use figures::PostureStage;
 
 /// The learning curve's file name.
-pub const CURVE: &str = "learning_curve.svg";
+pub(crate) const CURVE: &str = "learning_curve.svg";
 /// The posture paths' file name.
 pub const POSTURES: &str = "postures.svg";
 
@@ -79,7 +79,7 @@ fn test_lines(t: &TestCurve, d: f64) -> Vec<figures::Line> {
 
 /// The snapshots fig. 9 shows of a run: all of them when there are at most five, else those
 /// of [`snapshots::unfolding_trials`] when all were taken, else five spread evenly.
-pub fn figure_trials(file: &SnapshotFile) -> Vec<u64> {
+pub(crate) fn figure_trials(file: &SnapshotFile) -> Vec<u64> {
     let taken: Vec<u64> = file.snapshots.iter().map(|s| s.trial).collect();
     if taken.len() <= 5 {
         return taken;

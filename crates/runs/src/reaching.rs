@@ -34,7 +34,7 @@ pub struct ReachOptions {
     pub corrections: usize,
     /// Stop correcting once the cameras see the end effector within the retinal distance that
     /// this many metres at the target make in the cameras' least sensitive direction
-    /// ([`retinal_tolerance`]): to first order, the end effector is then within it of the
+    /// (`retinal_tolerance`): to first order, the end effector is then within it of the
     /// target.
     pub until_m: Option<f64>,
 }
@@ -143,7 +143,7 @@ pub struct ReachReport {
 
 /// Warnings about a target: below the table, outside the trained work space, out of the arm's
 /// reach (proven: [`kinematics::Arm::certainly_unreachable`]).
-pub fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
+pub(crate) fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
     let ws = &map.setup.config.work_space;
     let mut w = Vec::new();
     if x.z < 0.0 {
@@ -180,7 +180,7 @@ pub fn target_warnings(map: &Map, x: DVec3) -> Vec<String> {
 /// The distance, in the coordinates `map` sees images in (whitened if it whitens), that `m`
 /// metres at `x` make in the cameras' least sensitive direction: the smallest singular value of
 /// `du/dx` (central differences) times `m`. `None` when the cameras do not see around `x`.
-pub fn retinal_tolerance(map: &Map, x: DVec3, m: f64) -> Option<f64> {
+pub(crate) fn retinal_tolerance(map: &Map, x: DVec3, m: f64) -> Option<f64> {
     const STEP: f64 = 1e-6;
     let see = |p: DVec3| map.setup.eyes.see(p).map(|u| map.network.as_seen(&u));
     let mut j = Matrix3x4::zeros();

@@ -5,7 +5,7 @@
 //! what the figure and the viewer show, computed from the network when the snapshot is taken,
 //! in the world of the next trial ([`Setup::arm_at`], [`Setup::eyes_at`]):
 //! every neuron's `w` and the end point of its gross move `x(theta_s)`, and the gross and final
-//! postures the map (learning off) reaches for a few fixed targets ([`viewer_targets`]).
+//! postures the map (learning off) reaches for a few fixed targets (`viewer_targets`).
 //!
 //! Snapshots are taken through [`training::train_with`]'s observer: the run's trials, targets
 //! and maps are the same with and without them.
@@ -137,7 +137,7 @@ pub fn default_trials(trials: u64) -> Vec<u64> {
 
 /// The viewer's fixed targets: the work space's centre and four points of a tetrahedron inside
 /// it (at 20% and 80% of each side), spread over all three axes.
-pub fn viewer_targets(setup: &Setup) -> Vec<DVec3> {
+pub(crate) fn viewer_targets(setup: &Setup) -> Vec<DVec3> {
     let (lo, hi) = setup.work_space_corners();
     let at = |f: [f64; 3]| lo + (hi - lo) * DVec3::from_array(f);
     vec![
@@ -185,7 +185,7 @@ pub fn take(setup: &Setup, net: &Network, trial: u64, targets: &[DVec3], seed: u
 
 /// Takes the snapshots of a run as it goes: [`Recorder::observe`] after every trial (from
 /// [`training::train_with`]'s observer), then [`Recorder::finish`] with the run.
-pub struct Recorder<'s> {
+pub(crate) struct Recorder<'s> {
     setup: &'s Setup,
     seed: u64,
     at: Vec<u64>,
@@ -254,7 +254,7 @@ pub fn train(
 }
 
 /// The lattice's lines: for each axis, the neurons along it with the other coordinates fixed.
-pub fn lattice_lines(lattice: &som_lattice::Lattice) -> Vec<figures::LatticeLine> {
+pub(crate) fn lattice_lines(lattice: &som_lattice::Lattice) -> Vec<figures::LatticeLine> {
     let (shape, strides) = (lattice.shape(), lattice.strides());
     let mut lines = Vec::new();
     for axis in 0..lattice.dims() {
@@ -349,7 +349,7 @@ pub fn unfolding_figure(
 pub const FIGURE: &str = "fig9_unfolding.svg";
 
 /// A column's title: `initial map` or `after 1 000 trials`.
-pub fn stage_title(trial: u64) -> String {
+pub(crate) fn stage_title(trial: u64) -> String {
     if trial == 0 {
         "initial map".into()
     } else {
@@ -358,13 +358,13 @@ pub fn stage_title(trial: u64) -> String {
 }
 
 /// The early trial fig. 9 shows: the paper's "5% after 200 trials".
-pub const UNFOLDING_EARLY: u64 = 200;
+pub(crate) const UNFOLDING_EARLY: u64 = 200;
 
 /// The trial between [`UNFOLDING_EARLY`] and the end that fig. 9 shows.
-pub const UNFOLDING_MIDDLE: u64 = 1000;
+pub(crate) const UNFOLDING_MIDDLE: u64 = 1000;
 
-/// The trials fig. 9 shows for a run of `trials` trials: the initial map, [`UNFOLDING_EARLY`],
-/// [`UNFOLDING_MIDDLE`] and the last trial (those within the run).
+/// The trials fig. 9 shows for a run of `trials` trials: the initial map, `UNFOLDING_EARLY`,
+/// `UNFOLDING_MIDDLE` and the last trial (those within the run).
 pub fn unfolding_trials(trials: u64) -> Vec<u64> {
     let mut at: Vec<u64> = [0, UNFOLDING_EARLY, UNFOLDING_MIDDLE, trials]
         .into_iter()

@@ -30,7 +30,7 @@ pub const TARGETS: usize = 500;
 /// The corrections a test reach makes at most (and the `k` it reports up to).
 pub const CORRECTIONS: usize = 3;
 /// "Within 1 mm".
-pub const NEAR_M: f64 = 0.001;
+pub(crate) const NEAR_M: f64 = 0.001;
 
 /// The held-out targets of a work space: `count` points uniform in the box, the same for every
 /// run of that box (the simulated world's [`held_out_targets`]).
@@ -53,7 +53,7 @@ pub struct Errors {
     pub p90_m: f64,
     /// The worst error, metres.
     pub worst_m: f64,
-    /// The share of targets within [`NEAR_M`].
+    /// The share of targets within `NEAR_M`.
     pub within_1mm: f64,
     /// Targets that ended farther from the target than their gross move left them (0 for the
     /// gross move itself).

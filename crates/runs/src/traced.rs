@@ -37,7 +37,7 @@ impl<W: World + GroundTruth> Traced<W> {
     }
 
     /// The image of the target last shown.
-    pub fn target_image(&self) -> Option<Image> {
+    pub(crate) fn target_image(&self) -> Option<Image> {
         self.target
     }
     /// Where the target last shown truly is.

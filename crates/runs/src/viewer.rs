@@ -27,7 +27,7 @@ const SLOT: &str = "/*DATA*/null";
 pub const FILE: &str = "viewer.html";
 
 /// The learning curve's points: every this many trials (the windowed error around each).
-pub const CURVE_EVERY: usize = 50;
+pub(crate) const CURVE_EVERY: usize = 50;
 
 #[derive(Serialize)]
 struct Data {
@@ -89,7 +89,7 @@ fn sig(x: f64) -> f64 {
 
 /// A learning curve's points: the windowed error every [`CURVE_EVERY`] trials and at the
 /// last trial.
-pub fn curve_points(errors: &[f64]) -> (Vec<usize>, Vec<f64>) {
+pub(crate) fn curve_points(errors: &[f64]) -> (Vec<usize>, Vec<f64>) {
     let n = errors.len();
     let mut ts: Vec<usize> = (0..n).step_by(CURVE_EVERY).collect();
     if n > 0 && ts.last() != Some(&(n - 1)) {

@@ -415,7 +415,7 @@ impl AxisGauss {
         }
     }
 
-    /// The cached values `g(0), g(1), ..` (at least `g(0..=d)` after [`AxisGauss::reach`]
+    /// The cached values `g(0), g(1), ..` (at least `g(0..=d)` after [`AxisGauss::extent`]
     /// returned `d`).
     pub fn values(&self) -> &[f64] {
         &self.values

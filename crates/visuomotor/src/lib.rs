@@ -20,7 +20,8 @@
 //!    skips those whose update changes no bit. The tests hold it to the plain update,
 //!    [`equations::share_output`] and [`som_lattice::kohonen_step`] for every neuron, bit for bit.
 //!
-//! [`Network::learn`] is that trial, top to bottom, and [`Network::reach`] its two moves alone.
+//! [`Network::learn`] is that trial, top to bottom, and [`Network::reach_corrected`] with
+//! [`world::Corrections::PAPER`] its two moves alone.
 //! [`LearningParams::remedies`] (off by default, not the paper's) switches on remedies for the
 //! seeds the paper's rule leaves unconverged: exploration noise on the fine move, a
 //! learning-only probe move, a Widrow-Hoff step or a damping of eq. (3), a trust region on the

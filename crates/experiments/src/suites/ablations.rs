@@ -29,19 +29,19 @@ use runs::stats::Spread;
 pub const NAME: &str = "ablations";
 
 /// `new-5dof` with `A*` to the winner alone (eq. 4 off).
-pub const WINNER_ONLY: VariantId = VariantId::fixed("new-5dof-a-winner-only");
+pub(crate) const WINNER_ONLY: VariantId = VariantId::fixed("new-5dof-a-winner-only");
 /// `new-5dof` with eq. (5) as printed.
-pub const EQ5_PRINTED: VariantId = VariantId::fixed("new-5dof-eq5-printed");
+pub(crate) const EQ5_PRINTED: VariantId = VariantId::fixed("new-5dof-eq5-printed");
 /// `new-5dof` with eq. (5)'s full reading.
-pub const EQ5_FULL: VariantId = VariantId::fixed("new-5dof-eq5-full");
+pub(crate) const EQ5_FULL: VariantId = VariantId::fixed("new-5dof-eq5-full");
 /// `new-5dof` with one `eps` and one `h` for input and outputs.
-pub const SHARED_RATES: VariantId = VariantId::fixed("new-5dof-shared-rates");
+pub(crate) const SHARED_RATES: VariantId = VariantId::fixed("new-5dof-shared-rates");
 
 /// The multiples of each default in the sensitivity study (1x is `new-5dof` itself).
-pub const FACTORS: [f64; 2] = [0.5, 2.0];
+pub(crate) const FACTORS: [f64; 2] = [0.5, 2.0];
 
 /// A parameter of the sensitivity study: its name and the field it scales.
-pub struct Knob {
+pub(crate) struct Knob {
     /// The name used in variant names and the figure (`eps_f`, ...).
     pub name: &'static str,
     /// The config field it scales.
@@ -59,7 +59,7 @@ impl Knob {
 }
 
 /// The five parameters of the sensitivity study: each scaled by [`FACTORS`], the rest kept.
-pub const KNOBS: [Knob; 5] = [
+pub(crate) const KNOBS: [Knob; 5] = [
     Knob {
         name: "eps_f",
         field: "learning.eps.final",
@@ -88,7 +88,7 @@ pub const KNOBS: [Knob; 5] = [
 ];
 
 /// The sensitivity variant of `knob` at `factor`, e.g. `new-5dof-eps_f-x0.5`; at 1x, `new-5dof`.
-pub fn knob_variant(knob: &Knob, factor: f64) -> VariantId {
+pub(crate) fn knob_variant(knob: &Knob, factor: f64) -> VariantId {
     if factor == 1.0 {
         NEW_5DOF
     } else {
@@ -221,7 +221,7 @@ fn drift_ratios(v: &VariantResult) -> Vec<f64> {
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::median("C8a", 1.0, Direction::Below),
     Row::median("C8b", 1.0, Direction::Below),
     Row::median("C9a", 0.5, Direction::AtMost),
@@ -343,7 +343,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
 }
 
 /// The sensitivity study's rows: final error over seeds at 0.5x, 1x and 2x each default.
-pub fn sensitivity_rows(results: &Results) -> Result<Vec<SensitivityRow>, Error> {
+pub(crate) fn sensitivity_rows(results: &Results) -> Result<Vec<SensitivityRow>, Error> {
     KNOBS
         .iter()
         .map(|knob| {

@@ -28,9 +28,9 @@ use runs::test_protocol::{CORRECTIONS, TARGETS};
 pub const NAME: &str = "held_out";
 
 /// The 5-joint setup with the cameras a third as far apart: depth seen poorly.
-pub const CLOSE: VariantId = VariantId::fixed("new-5dof-close-cameras");
+pub(crate) const CLOSE: VariantId = VariantId::fixed("new-5dof-close-cameras");
 /// The same over a long run (seeds 0..9).
-pub const CLOSE_LONG: VariantId = VariantId::fixed("new-5dof-close-cameras-long");
+pub(crate) const CLOSE_LONG: VariantId = VariantId::fixed("new-5dof-close-cameras-long");
 /// The close cameras' `y`: at `+-0.15` m, 0.3 m apart (the default pair is 0.9 m apart).
 const CLOSE_Y: f64 = 0.15;
 
@@ -143,7 +143,7 @@ fn drift_checkpoints(r: &VariantResult) -> (u64, u64) {
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::median("T1k1", 0.065, Direction::AtMost),
     Row::median("T2k1", 0.0039, Direction::AtMost),
     Row::median("T3k1", 0.01, Direction::AtMost),
@@ -330,7 +330,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
 
 /// A variant's test error after `k` corrections over its checkpoints: the median over seeds of
 /// each seed's median, and the 10-90% band.
-pub fn test_band(r: &VariantResult, k: usize, label: String) -> Band {
+pub(crate) fn test_band(r: &VariantResult, k: usize, label: String) -> Band {
     // The checkpoints within the run (the initial map's is off a log axis).
     let trials = r.variant.setup.config.trials;
     let at: Vec<u64> = (r.variant.test_at.iter().copied())

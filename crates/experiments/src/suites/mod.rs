@@ -154,7 +154,7 @@ pub fn band(r: &VariantResult, from: usize) -> Band {
 }
 
 /// A panel of learning curves, one per variant of `ids`, from trial `from` on.
-pub fn curve_panel(
+pub(crate) fn curve_panel(
     title: &str,
     results: &Results,
     ids: &[VariantId],

@@ -49,7 +49,7 @@ fn path(s: &SeedResult) -> &runs::measure::Paths {
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::median("C1", 0.065, Direction::AtMost),
     Row::median("C2", 0.0039, Direction::AtMost),
     Row::median("C3", 0.01, Direction::AtMost),
@@ -130,7 +130,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
 }
 
 /// Fig. 2's panel: 5 vs 3 joints, new vs old rule.
-pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
+pub(crate) fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
     curve_panel(
         "5 vs 3 joints, new vs old rule",
         results,
@@ -166,7 +166,7 @@ pub fn figures(results: &Results) -> Result<Vec<Figure>, Error> {
 
 /// The seed whose error at [`landmarks::LATE`] is the median one (ties to the lower seed): the
 /// run the posture figures show, so that they are neither the best nor the worst case.
-pub fn representative_seed(v: &VariantResult) -> usize {
+pub(crate) fn representative_seed(v: &VariantResult) -> usize {
     let e = v.errors_at(landmarks::LATE);
     let m = median(&e);
     (0..e.len())
@@ -189,7 +189,7 @@ fn setup_figure(v: &VariantResult) -> Result<String, figures::FigureError> {
 /// Fig. 9 and the viewer of one run of `new-5dof`: its representative seed
 /// ([`representative_seed`]) trained again, the same run, with snapshots (the suite keeps no
 /// maps): fig. 9's trials and the viewer's ([`runs::snapshots::default_trials`]).
-pub fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
+pub(crate) fn unfolding_run(results: &Results) -> Result<(Figure, String), Error> {
     let v = results.get(&NEW_5DOF)?;
     let stored = &v.seeds[representative_seed(v)];
     let (setup, seed) = (&v.variant.setup, stored.seed);
@@ -261,7 +261,7 @@ impl Suite for Redundancy {
 }
 
 /// `postures.csv`: the posture paths (Fig. 3) of every seed of a variant that measured them.
-pub fn write_postures(path: &Path, v: &VariantResult) -> Result<(), Error> {
+pub(crate) fn write_postures(path: &Path, v: &VariantResult) -> Result<(), Error> {
     let n = v.variant.setup.arm.joint_count();
     write_atomic(path, |w| {
         let mut csv = csv::Writer::from_writer(w);

@@ -24,7 +24,7 @@ use runs::stats::Spread;
 pub const NAME: &str = "remedies";
 
 /// The variant of candidate `name`: `remedy-<name>`.
-pub fn candidate_variant(name: &str) -> VariantId {
+pub(crate) fn candidate_variant(name: &str) -> VariantId {
     VariantId::made(format!("remedy-{name}"))
 }
 
@@ -276,7 +276,7 @@ pub fn report(results: &Results, robust: Option<&Remedies>) -> Result<String, Er
 }
 
 /// The remedy candidates' suite.
-pub struct RemedyCandidates;
+pub(crate) struct RemedyCandidates;
 
 impl Suite for RemedyCandidates {
     fn name(&self) -> &'static str {
@@ -305,7 +305,11 @@ impl Suite for RemedyCandidates {
 
 /// `candidates.csv`: per remedy candidate and development seed, the numbers of the report's
 /// candidate table.
-pub fn write_candidates(path: &Path, results: &Results, ids: &[VariantId]) -> Result<(), Error> {
+pub(crate) fn write_candidates(
+    path: &Path,
+    results: &Results,
+    ids: &[VariantId],
+) -> Result<(), Error> {
     let rows = ids
         .iter()
         .map(|id| results.get(id))

@@ -42,7 +42,7 @@ fn noise_id(noise: f64) -> VariantId {
 }
 
 /// The variant whose marker the arm can hide.
-pub const OCCLUDED: VariantId = VariantId::fixed("new-5dof-retina-occluded");
+pub(crate) const OCCLUDED: VariantId = VariantId::fixed("new-5dof-retina-occluded");
 
 /// Every variant of the suite, in table order.
 fn ids() -> Vec<VariantId> {
@@ -167,7 +167,7 @@ fn worst(
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::median("N1", 1.1, Direction::AtMost),
     Row::median("N2", 1.2, Direction::AtMost),
     Row::median("N3", 1.3, Direction::AtMost),

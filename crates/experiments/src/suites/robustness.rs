@@ -36,14 +36,14 @@ pub const LONG: VariantId = VariantId::fixed("new-5dof-long");
 /// The early window of a long run: the `LONG_WINDOW` trials before the end of a normal run
 /// (9 000..9 999). The late window is as long as a normal run: its last 10 000 trials
 /// (190 000..199 999), as the targets were fixed before the first run.
-pub const LONG_WINDOW: usize = 1000;
+pub(crate) const LONG_WINDOW: usize = 1000;
 /// The block length of the long runs' curves (Fig. 7, `long_runs.csv`).
 pub const LONG_BLOCK: usize = 1000;
 
 /// The share of seeds that must converge on the paper's body (R1: 49 of 50).
-pub const SHARE_PAPER_BODY: f64 = 0.98;
+pub(crate) const SHARE_PAPER_BODY: f64 = 0.98;
 /// The share of seeds that must converge on every other body (R3: 47 of 50).
-pub const SHARE_OTHER_BODIES: f64 = 0.94;
+pub(crate) const SHARE_OTHER_BODIES: f64 = 0.94;
 
 /// The bodies of R1 and R3: the 5-joint arm, the 3-joint arm and the ablation suite's others.
 fn bodies() -> Vec<VariantId> {
@@ -106,7 +106,7 @@ fn long_windows(s: &SeedResult, early_end: usize) -> (f64, f64) {
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::share_below("R1a", LEVEL, SHARE_PAPER_BODY),
     Row::median("R1b", 0.0030, Direction::AtMost),
     Row::share_below("R3a", LEVEL, SHARE_OTHER_BODIES),
@@ -246,7 +246,7 @@ fn test_claims(results: &Results) -> Result<Vec<Claim>, Error> {
 
 /// A long run's curve: the mean of each block of [`LONG_BLOCK`] trials, median and 10-90% over
 /// seeds, at the block's middle.
-pub fn long_band(r: &VariantResult, label: String) -> Band {
+pub(crate) fn long_band(r: &VariantResult, label: String) -> Band {
     let n = r.variant.setup.config.trials as usize;
     let starts: Vec<usize> = (0..n).step_by(LONG_BLOCK).collect();
     let spreads: Vec<Spread> = starts
@@ -451,7 +451,7 @@ fn diagnosis_table(s: &mut String, paper: &Results, robust: &Results) -> Result<
 }
 
 /// The robustness suite.
-pub struct Robustness;
+pub(crate) struct Robustness;
 
 impl Suite for Robustness {
     fn name(&self) -> &'static str {
@@ -484,7 +484,7 @@ impl Suite for Robustness {
 
 /// `long_runs.csv`: the long runs' mean error per block of [`LONG_BLOCK`] trials (what the
 /// claims R4 and Fig. 7's long panel are computed from), for both recipes.
-pub fn write_long_runs(
+pub(crate) fn write_long_runs(
     path: &Path,
     paper: &VariantResult,
     robust: &VariantResult,

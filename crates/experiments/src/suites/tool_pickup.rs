@@ -43,7 +43,7 @@ fn tool_of(v: &VariantResult) -> runs::config::ToolPickup {
 
 /// The suite's rows of the claims table, in the order it makes them: the thresholds were fixed
 /// before the first run that tested them.
-pub const CLAIMS: &[Row] = &[
+pub(crate) const CLAIMS: &[Row] = &[
     Row::median("C4a", 3.0, Direction::AtMost),
     Row::median("C4b", 1000.0, Direction::AtMost),
     Row::median("C5", 2.0, Direction::AtLeast),
@@ -107,7 +107,7 @@ pub fn claims(results: &Results) -> Result<Vec<Claim>, Error> {
 }
 
 /// Fig. 2's panel: the learning curves through the pickup, marked.
-pub fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
+pub(crate) fn fig2_panel(results: &Results) -> Result<CurvePanel, Error> {
     let at = tool_of(results.get(&NEW_TOOL)?).at_trial;
     curve_panel(
         "tool pickup",

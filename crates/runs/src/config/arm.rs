@@ -293,7 +293,10 @@ pub const HOME_TOLERANCE_M: f64 = 1e-6;
 /// whose tip is at the work space's `centre`, found by the damped-least-squares reference from
 /// deterministic starts, the one farthest from the limits
 /// ([`kinematics::Arm::posture_at`]): the same config gives the same home, to the bit.
-pub fn default_home(arm: &kinematics::Arm, centre: glam::DVec3) -> Result<Vec<f64>, Problem> {
+pub(crate) fn default_home(
+    arm: &kinematics::Arm,
+    centre: glam::DVec3,
+) -> Result<Vec<f64>, Problem> {
     arm.posture_at(centre, HOME_TOLERANCE_M).map_err(|e| {
         problem(
             "postures.home",

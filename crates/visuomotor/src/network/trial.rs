@@ -58,7 +58,7 @@ impl<T: Topology> Network<T> {
     /// One learning trial (`docs/method.md`, "The trial") in `world` for the target the cameras
     /// see at `u` (world units; `None`: unseen, the trial is skipped): the gross and the fine
     /// move (eq. 1) through `world`, then eq. (3), eq. (4), eq. (5), eq. (6) and the Kohonen step
-    /// `w_r += eps h_rs (u - w_r)` ([`Network::update`]).
+    /// `w_r += eps h_rs (u - w_r)` (`Network::update`).
     ///
     /// `rec` is filled as far as the trial got (its buffers are reused: no allocation once warm).
     /// A skipped trial advances the trial counter and leaves the neurons untouched.

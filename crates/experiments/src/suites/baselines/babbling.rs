@@ -19,7 +19,7 @@ use crate::study::VariantId;
 
 /// One seed of Goal Babbling on one body.
 #[derive(Clone, Debug)]
-pub struct GbSeed {
+pub(crate) struct GbSeed {
     /// The seed.
     pub seed: u64,
     /// The test curve over the budget; a checkpoint's `trial` is the movements trained.
@@ -28,20 +28,22 @@ pub struct GbSeed {
     pub path_j: f64,
     /// The pickup fork's test curve from the pickup on (5-joint arm), in movements.
     pub pickup: Option<TestCurve>,
-    /// Prototypes of the trained map.
-    pub prototypes: usize,
 }
 
 /// Every seed of Goal Babbling on every body, in body then seed order.
 #[derive(Clone, Debug)]
-pub struct GbResults {
+pub(crate) struct GbResults {
     /// Per body (`new-5dof`, `new-7dof`), its seeds.
     pub bodies: Vec<(VariantId, Vec<GbSeed>)>,
 }
 
 /// Runs Goal Babbling on every body and seed `0 .. n`, in parallel; results in seed order.
 /// `progress(k)` is told the movements of each seed as it ends.
-pub fn run(gb: &GbRuns, n: u64, progress: &(dyn Fn(u64) + Sync)) -> Result<GbResults, Error> {
+pub(crate) fn run(
+    gb: &GbRuns,
+    n: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<GbResults, Error> {
     let jobs: Vec<(usize, u64)> = (0..gb.bodies.len())
         .flat_map(|b| (0..n).map(move |s| (b, s)))
         .collect();
@@ -170,6 +172,5 @@ fn run_seed(gb: &GbRuns, body: usize, seed: u64) -> Result<GbSeed, Error> {
         curve,
         path_j,
         pickup,
-        prototypes: learner.map().len(),
     })
 }

@@ -18,13 +18,13 @@ use crate::study::{Results, VariantId, VariantResult};
 use crate::suites::Figure;
 
 /// The corrections the table compares the learners at.
-pub const AT_K: [usize; 3] = [0, 1, CORRECTIONS];
+pub(crate) const AT_K: [usize; 3] = [0, 1, CORRECTIONS];
 /// The levels of "movements to": 5% and 1% of D.
-pub const LEVELS: [f64; 2] = [0.05, 0.01];
+pub(crate) const LEVELS: [f64; 2] = [0.05, 0.01];
 
 /// One learner on one body: its seeds' test curves, in movements.
 #[derive(Clone, Debug)]
-pub struct Comparison {
+pub(crate) struct Comparison {
     /// The body (`new-5dof`, `new-7dof`).
     pub body: VariantId,
     /// One of [`LEARNERS`].
@@ -183,7 +183,7 @@ fn gb_row(gb: &GbRuns, body: &VariantId, seeds: &[GbSeed]) -> Comparison {
 }
 
 /// The suite's rows: per body, the three learners.
-pub fn rows(
+pub(crate) fn rows(
     gb: &GbRuns,
     gb_results: &GbResults,
     paper: &Results,
@@ -208,7 +208,7 @@ pub fn rows(
 
 /// `fig8_baselines.svg`: the test error vs training arm movements after 1 and 3 corrections, on
 /// both bodies, and through the pickup.
-pub fn figure(gb: &GbRuns, rows: &[Comparison]) -> Result<Figure, Error> {
+pub(crate) fn figure(gb: &GbRuns, rows: &[Comparison]) -> Result<Figure, Error> {
     const FILE: &str = "fig8_baselines.svg";
     let mut panels = Vec::new();
     for (id, _) in &gb.bodies {
@@ -255,7 +255,7 @@ fn cell(xs: Option<Vec<f64>>, show: fn(f64) -> String) -> String {
 }
 
 /// The suite's section of `report.md`.
-pub fn report(gb: &GbRuns, rows: &[Comparison]) -> String {
+pub(crate) fn report(gb: &GbRuns, rows: &[Comparison]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "## Baselines: the paper's controller vs Goal Babbling\n");
     let _ = writeln!(
@@ -368,7 +368,7 @@ fn lowest(
 
 /// `baselines.csv`: what the table and Fig. 8 are computed from: per body, learner, seed, curve
 /// (`run` or `pickup`), checkpoint (training movements) and `k`, the test errors (% of D).
-pub fn write_csv(path: &Path, rows: &[Comparison]) -> Result<(), Error> {
+pub(crate) fn write_csv(path: &Path, rows: &[Comparison]) -> Result<(), Error> {
     write_atomic(path, |w| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record([

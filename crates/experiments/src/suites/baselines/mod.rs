@@ -14,20 +14,20 @@
 //! after `k` corrections (the SOM through its winner's `A_s`, Goal Babbling through its own
 //! slope `J_g`; each undone when it does not bring what the cameras see closer), at the same
 //! checkpoints in training arm movements. One SOM trial moves the arm twice (gross and fine; a
-//! probe, which the robust recipe does not use, is a third: [`som_movements`]); one babbling step
+//! probe, which the robust recipe does not use, is a third: `som_movements`); one babbling step
 //! moves it once. Goal Babbling gets the SOM's training budget in movements: `2 x trials` of
 //! `redundant-5dof.toml`. Test reaches are not training movements and are never counted.
 //!
 //! **Random streams** (ChaCha8 keyed by the seed): the SOM uses streams 0 and 1
 //! ([`runs::training::rngs`]); Goal Babbling's learner (initial noise, goals, returns home) uses
-//! stream [`GB_STREAM`]; the held-out targets are the test protocol's. Runs are parallel over
+//! stream `GB_STREAM`; the held-out targets are the test protocol's. Runs are parallel over
 //! seeds and collected in seed order: the same bytes on any number of threads.
 //!
 //! **The tool pickup** (5-joint arm): the SOM's `new-5dof-tool` (last link +5% at trial 7000).
 //! Goal Babbling's run is forked at movement `2 x 7000`: the fork continues with the lengthened
 //! arm to the end of the budget, tested at the SOM's pickup checkpoints (in movements).
 //!
-//! **The 7-joint body**: Goal Babbling needs a home posture of 7 angles; ours, [`home_for`]: the
+//! **The 7-joint body**: Goal Babbling needs a home posture of 7 angles; ours, `home_for`: the
 //! 5-joint home's yaw and shoulder, and its total bend spread evenly over the six pitch joints
 //! after the shoulder.
 
@@ -46,21 +46,21 @@ use crate::catalogue::{self, FIVE_JOINT_CONFIG, NEW_5DOF, NEW_TOOL, TOOL_CONFIG,
 use crate::study::{Variant, VariantId};
 use runs::config::Setup;
 
-pub use babbling::{GbResults, GbSeed, run};
-pub use compare::{Comparison, figure, report, rows, write_csv};
+use babbling::run;
+use compare::{figure, report, rows, write_csv};
 
 /// The suite's name in output files.
 pub const NAME: &str = "baselines";
 /// Goal Babbling's parameters.
-pub const GB_CONFIG: &str = "goal-babbling-5dof.toml";
+pub(crate) const GB_CONFIG: &str = "goal-babbling-5dof.toml";
 /// The second body: the ablation suite's 7-joint arm.
-pub const SEVEN: VariantId = VariantId::fixed("new-7dof");
+pub(crate) const SEVEN: VariantId = VariantId::fixed("new-7dof");
 /// Arm movements of one SOM trial without a probe: gross and fine.
-pub const MOVEMENTS_PER_TRIAL: u64 = 2;
+pub(crate) const MOVEMENTS_PER_TRIAL: u64 = 2;
 /// The checkpoints (SOM trials; Goal Babbling is tested at twice as many movements).
 pub const GRID: [u64; 9] = [0, 50, 100, 200, 500, 1000, 2000, 5000, 10_000];
 /// Goal Babbling's learner's random stream.
-pub const GB_STREAM: u64 = 10;
+pub(crate) const GB_STREAM: u64 = 10;
 
 /// The learners compared, in table order.
 pub const LEARNERS: [&str; 3] = ["paper's rule", "robust recipe", "Goal Babbling"];
@@ -108,7 +108,7 @@ pub fn needs() -> Vec<VariantId> {
 
 /// A home posture for `joints` joints from the 5-joint one (ours): the same yaw and shoulder,
 /// the same total bend spread evenly over the remaining pitch joints.
-pub fn home_for(five: &[f64], joints: usize) -> Vec<f64> {
+pub(crate) fn home_for(five: &[f64], joints: usize) -> Vec<f64> {
     if joints == five.len() || joints < 3 || five.len() < 3 {
         return five.to_vec();
     }
@@ -120,7 +120,7 @@ pub fn home_for(five: &[f64], joints: usize) -> Vec<f64> {
 
 /// Everything Goal Babbling's runs need, read and checked before any run.
 #[derive(Clone, Debug)]
-pub struct GbRuns {
+pub(crate) struct GbRuns {
     /// The 5-joint parameters (`goal-babbling-5dof.toml`).
     pub params: GoalBabblingParams,
     /// The bodies: the 5-joint setup and the 7-joint one, with their names.
@@ -166,7 +166,7 @@ impl GbRuns {
     }
 
     /// The parameters for a body: the 5-joint ones with [`home_for`] its joint count.
-    pub fn params_for(&self, setup: &Setup) -> GoalBabblingParams {
+    pub(crate) fn params_for(&self, setup: &Setup) -> GoalBabblingParams {
         let mut p = self.params.clone();
         p.q_home = home_for(&p.q_home, setup.arm.joint_count());
         p
@@ -181,7 +181,7 @@ impl GbRuns {
     }
 
     /// The tool fork's checkpoints after the pickup, in movements: twice the SOM's.
-    pub fn tool_checkpoints(&self) -> Vec<u64> {
+    pub(crate) fn tool_checkpoints(&self) -> Vec<u64> {
         let (at, trials) = (
             self.pickup_at / MOVEMENTS_PER_TRIAL,
             self.budget / MOVEMENTS_PER_TRIAL,
@@ -195,7 +195,7 @@ impl GbRuns {
 }
 
 /// Arm movements a SOM run has made before trial `t`: 2 a trial, plus one a probed trial.
-pub fn som_movements(params: &LearningParams, t: u64) -> u64 {
+pub(crate) fn som_movements(params: &LearningParams, t: u64) -> u64 {
     let probes = params
         .remedies
         .as_ref()
@@ -208,7 +208,7 @@ pub fn som_movements(params: &LearningParams, t: u64) -> u64 {
 }
 
 /// The baselines suite: the paper's controller against Goal Babbling.
-pub struct Baselines;
+pub(crate) struct Baselines;
 
 impl Suite for Baselines {
     fn name(&self) -> &'static str {
