@@ -15,7 +15,7 @@
 //!
 //! The errors are stored as float32: rounded to nearest, a relative change of at most 2^-24
 //! (about 6e-8), NaN kept. On the default run (6.4 M rows a file) that is 6.7 bytes per row; as
-//! f64 it was 13.8 (the mantissas are noise that neither the byte split nor zstd can shrink:
+//! f64 they would take 13.8 (the mantissas are noise that neither the byte split nor zstd can shrink:
 //! float32 errors compress by only 16%), over the 10 bytes a row the project allowed. `examples/curve_sizes.rs` measures
 //! both from a CSV file.
 //! The bytes depend only on the runs: no time stamp, a fixed `created_by`.

@@ -26,22 +26,7 @@
 //! Its only output: each phase's wall time per movement or reach and a hash of every bit of the
 //! final learner (equal before and after an optimisation means bit-exact).
 //!
-//! Measured (callgrind instructions; seed 100; user CPU time on an AMD EPYC family 23 model 49,
-//! Zen 2), before the map's passes were reworked, after (the same bits), and with the weight
-//! cutoff 1e-6, when the training targets still came from the learner's stream (other targets,
-//! so other maps, since):
-//!
-//! | per | before | after | cutoff 1e-6 |
-//! |---|---:|---:|---:|
-//! | early movement, 5 / 7 joints | 74.8k / 91.6k | 44.2k / 58.0k | 36.8k / 45.3k |
-//! | late movement (275 / 307 prototypes) | 217k / 271k | 122k / 164k | 88.9k / 112k |
-//! | corrected reach (at 11 000 movements) | 129k / 160k | 59.0k / 79.6k | 41.7k / 51.5k |
-//! | suite seed, 5 joints (26 000 movements, 17 700 reaches) | 7.76G, 0.57 s | 4.11G, 0.37 s | 2.96G, 0.26 s |
-//! | suite seed, 7 joints (20 000 movements, 10 100 reaches) | 6.48G, 0.47 s | 3.78G, 0.34 s | 2.56G, 0.22 s |
-//!
-//! A late movement after the rework (5 joints, 275 prototypes): the weights at the goal and at the
-//! outcome, 2 x 24.7k (the exponentials 2 x ~14k of it), the local models' sums there,
-//! 2 x 20.5k, the learning step's update 26k, the noise's walk 5.6k, the arm and the eyes 1k.
+//! What it measured, round by round: `docs/performance.md` (Goal Babbling).
 #![allow(clippy::print_stdout, missing_docs)]
 
 use std::hint::black_box;

@@ -199,7 +199,7 @@ fn goal_sites_and_a_full_map_are_unchanged() {
 
 #[test]
 fn the_weight_cutoff_is_unchanged() {
-    // Recorded when the cutoff was added: its own numbers, pinned as the exact map's are.
+    // The cutoff map's own numbers, pinned as the exact map's are.
     let mut params = GoalBabblingParams::five_joint_default();
     params.weight_cutoff = 1e-6;
     let arm = kinematics::Arm::paper_five_joint();

@@ -28,11 +28,12 @@ pub(crate) fn candidate_variant(name: &str) -> VariantId {
     VariantId::made(format!("remedy-{name}"))
 }
 
-/// The candidates: a name and the remedies (`None` is the paper's rule). The first eight were
-/// fixed a priori from the prototype's leads; the rest were added after their table (on the
-/// development seeds 100..150): the noisy remedies blew `A` up on some seeds within the first
-/// 500 trials (null-space noise of the redundant arm: `|dv|` tiny for a sizeable `dtheta`), hence
-/// the damping of eq. (3); and the trust region of 0.1 rad cut needed corrections, hence 0.3.
+/// The candidates: a name and the remedies (`None` is the paper's rule), in four rounds. Round 1
+/// is fixed a priori from the prototype's leads; each later round is chosen on the table of the
+/// rounds before it, on the development seeds 100..150 only: the noisy remedies blow `A` up on
+/// some seeds within the first 500 trials (null-space noise of the redundant arm: `|dv|` tiny for
+/// a sizeable `dtheta`), hence the damping of eq. (3); a trust region of 0.1 rad cuts needed
+/// corrections, hence 0.3.
 pub fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
     let explore = |sigma, until, sigma_final| Remedies {
         exploration: Some(Exploration {
@@ -88,7 +89,7 @@ pub fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
                 ..Remedies::default()
             }),
         ),
-        // Added after the first table (see above).
+        // Round 2 (see above).
         (
             "trust-0.3",
             Some(Remedies {
@@ -113,7 +114,7 @@ pub fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
             "probe-0.03-damp-0.01",
             Some(damped(probe(0.03, None), 0.01)),
         ),
-        // Added after the second table: noise only once the map has unfolded.
+        // Round 3: noise only once the map has unfolded.
         (
             "explore-0.03-1000..5000",
             Some(late(explore(0.03, 5000, None), 1000)),
@@ -125,7 +126,7 @@ pub fn candidates() -> Vec<(&'static str, Option<Remedies>)> {
         (
             "probe-0.03-from1000-damp-0.01",
             Some(late(damped(probe(0.03, None), 0.01), 1000)),
-        ), // Added after the third table: around the best so far.
+        ), // Round 4: around the best so far.
         (
             "explore-0.03-off5000-damp-0.03",
             Some(damped(explore(0.03, 5000, None), 0.03)),
