@@ -1,6 +1,6 @@
 //! The suites' structure, held true by a test: no suite imports another (what they share is in
 //! `catalogue`), and the driver (`reproduce`) names no suite, so that adding a suite is its file
-//! and one line in `suites::ALL`.
+//! and one line in the `suites!` list.
 
 use std::path::{Path, PathBuf};
 
@@ -8,12 +8,14 @@ fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
 }
 
-/// The suites' module names, from `suites/mod.rs`.
+/// The suites' module names, from the `suites!` list of `suites/mod.rs`.
 fn suites() -> Vec<String> {
     let text = std::fs::read_to_string(src().join("suites/mod.rs")).unwrap();
-    text.lines()
-        .filter_map(|l| l.strip_prefix("pub mod "))
-        .map(|l| l.trim_end_matches(';').to_owned())
+    let list = text.split("suites! {").nth(1).unwrap();
+    let list = &list[..list.find('}').unwrap()];
+    list.split(',')
+        .filter_map(|entry| entry.trim().split_once("::"))
+        .map(|(module, _)| module.to_owned())
         .collect()
 }
 

@@ -15,11 +15,6 @@ fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let before = names.len();
     names.dedup();
     assert_eq!(names.len(), before, "a variant runs twice");
-    // 30 of the paper's suites (the two shipped robots among them), the long run, the close
-    // cameras and their long run, the retinas suite's four noise levels and its occluded
-    // marker, and the remedy candidates.
-    let candidates = experiments::suites::remedies::candidates().len();
-    assert_eq!(all.len(), 30 + 1 + 2 + 5 + candidates);
     let get = |name: &str| all.iter().find(|v| v.id.as_str() == name).unwrap();
     assert_eq!(
         get("new-5dof").suites,

@@ -101,6 +101,6 @@ fn verdict_words(c: &experiments::claims::Claim, judged: bool) -> String {
 /// The suites by their command-line names (`--help` lists them).
 fn suite_parser() -> impl clap::builder::TypedValueParser<Value = &'static dyn Suite> {
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(suites::ALL.map(|s| s.cli_name()))
+    clap::builder::PossibleValuesParser::new(suites::ALL.iter().map(|s| s.cli_name()))
         .map(|name: String| suites::by_cli_name(&name).expect("one of the possible values"))
 }

@@ -1,7 +1,7 @@
 //! The suites of the reproduction, each a value of one trait, [`Suite`]: it owns its variants,
 //! its claims, its figures, its section of the report and its files. [`crate::reproduce`] runs
 //! the variants of the suites asked for, each once, then asks every suite for its [`Parts`].
-//! Adding a suite is a file with a `Suite` and a line in [`ALL`].
+//! Adding a suite is a file with a `Suite` and a line in the `suites!` list below.
 
 use std::path::Path;
 
@@ -12,30 +12,30 @@ use figures::{Band, CurvePanel};
 use runs::stats::Spread;
 use visuomotor::Remedies;
 
-pub mod ablations;
-pub mod baselines;
-pub mod held_out;
-pub mod redundancy;
-pub mod remedies;
-pub mod retinas;
-pub mod robustness;
-pub mod tool_pickup;
+/// Declares each suite's module and lists its [`Suite`] in [`ALL`]: one line a suite.
+macro_rules! suites {
+    ($($module:ident::$suite:ident),* $(,)?) => {
+        $(pub mod $module;)*
 
-/// Every suite, in the order they run and report.
-pub static ALL: [&'static dyn Suite; 8] = [
-    &redundancy::Redundancy,
-    &tool_pickup::ToolPickup,
-    &ablations::Ablations,
-    &robustness::Robustness,
-    &held_out::HeldOut,
-    &retinas::Retinas,
-    &remedies::RemedyCandidates,
-    &baselines::Baselines,
-];
+        /// Every suite, in the order they run and report.
+        pub static ALL: &[&'static dyn Suite] = &[$(&$module::$suite),*];
+    };
+}
+
+suites! {
+    redundancy::Redundancy,
+    tool_pickup::ToolPickup,
+    ablations::Ablations,
+    robustness::Robustness,
+    held_out::HeldOut,
+    retinas::Retinas,
+    remedies::RemedyCandidates,
+    baselines::Baselines,
+}
 
 /// The suite of a command-line name.
 pub fn by_cli_name(name: &str) -> Option<&'static dyn Suite> {
-    ALL.into_iter().find(|s| s.cli_name() == name)
+    ALL.iter().copied().find(|s| s.cli_name() == name)
 }
 
 /// A suite of the reproduction.

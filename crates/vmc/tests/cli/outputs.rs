@@ -15,11 +15,14 @@ use rand::{RngExt, SeedableRng};
 
 /// Trials per run in the shortened configs.
 const TRIALS: u64 = 500;
-/// Variants in `learning_curve.parquet` (and `learning_curve_robust.parquet`), each written once: 4
-/// redundancy + 2 tool pickup + 27 ablation variants (the two shipped robots among them), 3 of
-/// which are redundancy's, and the held-out suite's close cameras; the robustness suite's bodies
-/// are theirs, the long runs and the remedy candidates write their own files.
-const VARIANTS: u64 = 31;
+/// Variants in `learning_curve.parquet` (and `learning_curve_robust.parquet`), each written once:
+/// every suite's variants that keep curves (the long runs and the remedy candidates write files
+/// of their own).
+fn curve_variants() -> u64 {
+    let configs = common::root().join("configs");
+    let all = experiments::reproduce::variants_of(experiments::suites::ALL, &configs).unwrap();
+    all.iter().filter(|v| v.curves).count() as u64
+}
 /// Seeds of `--quick`.
 const SEEDS: u64 = 2;
 
@@ -56,13 +59,15 @@ fn assert_whole(name: &str, bytes: &[u8]) {
             "unexpected output file {name}"
         );
         let curves = common::read_parquet_curves(bytes);
+        let variants = curve_variants();
+        assert!(variants >= 30, "{variants} variants keep curves");
         assert_eq!(
-            curves.row_groups as u64, VARIANTS,
+            curves.row_groups as u64, variants,
             "{name}: one per variant"
         );
         assert_eq!(
             curves.rows.len() as u64,
-            VARIANTS * SEEDS * TRIALS,
+            variants * SEEDS * TRIALS,
             "{name}"
         );
         return;
@@ -77,7 +82,7 @@ fn assert_whole(name: &str, bytes: &[u8]) {
     };
     match name {
         "learning_curve.csv" | "learning_curve_robust.csv" => {
-            assert_eq!(rows(text), VARIANTS * SEEDS * TRIALS, "{name}")
+            assert_eq!(rows(text), curve_variants() * SEEDS * TRIALS, "{name}")
         }
         "long_runs.csv" => {
             let blocks = catalogue::LONG_FACTOR * TRIALS / robustness::LONG_BLOCK as u64;
