@@ -9,7 +9,7 @@ use experiments::suites;
 #[test]
 fn shared_variants_run_once_for_every_suite_that_needs_them() {
     let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
-    let all = variants_of(&suites::ALL, &configs).unwrap();
+    let all = variants_of(suites::ALL, &configs).unwrap();
     let mut names: Vec<&str> = all.iter().map(|v| v.id.as_str()).collect();
     names.sort_unstable();
     let before = names.len();
