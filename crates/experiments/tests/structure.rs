@@ -1,6 +1,6 @@
 //! The suites' structure, held true by a test: no suite imports another (what they share is in
 //! `catalogue`), and the driver (`reproduce`) names no suite, so that adding a suite is its file
-//! and one line in the `suites!` list.
+//! and one line in the `suites!` list; and `docs/ARCHITECTURE.md` maps every crate, briefly.
 
 use std::path::{Path, PathBuf};
 
@@ -99,4 +99,22 @@ fn the_check_finds_what_it_looks_for() {
         suite_paths(text, &suites),
         ["super::robustness", "suites::held_out"]
     );
+}
+
+#[test]
+fn the_architecture_map_has_a_section_for_every_crate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let doc = std::fs::read_to_string(root.join("docs/ARCHITECTURE.md")).unwrap();
+    assert!(
+        doc.len() <= 13_000,
+        "ARCHITECTURE.md is {} bytes",
+        doc.len()
+    );
+    for e in std::fs::read_dir(root.join("crates")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            doc.contains(&format!("### `crates/{name}`")),
+            "ARCHITECTURE.md has no section for crates/{name}"
+        );
+    }
 }
