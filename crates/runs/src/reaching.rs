@@ -243,21 +243,7 @@ impl<'m> Reacher<'m> {
         };
         let Some(u) = setup.eyes.see(x) else {
             warnings.push("the cameras cannot see the target: the arm did not move".into());
-            return Ok(ReachReport {
-                target,
-                status: Status::TargetUnseen,
-                winner: None,
-                gross_posture: Vec::new(),
-                final_posture: Vec::new(),
-                final_position: None,
-                error_m: None,
-                error_fraction_of_d: None,
-                gross_error_m: None,
-                corrections: 0,
-                stop: None,
-                errors_m: Vec::new(),
-                warnings,
-            });
+            return Ok(ReachReport::unseen(target, warnings));
         };
         let out = &mut self.out;
         self.world.clear_moves();
@@ -302,6 +288,27 @@ impl<'m> Reacher<'m> {
             errors_m,
             warnings,
         })
+    }
+}
+
+impl ReachReport {
+    /// The report of a target the cameras cannot see: the arm did not move.
+    fn unseen(target: [f64; 3], warnings: Vec<String>) -> ReachReport {
+        ReachReport {
+            target,
+            status: Status::TargetUnseen,
+            winner: None,
+            gross_posture: Vec::new(),
+            final_posture: Vec::new(),
+            final_position: None,
+            error_m: None,
+            error_fraction_of_d: None,
+            gross_error_m: None,
+            corrections: 0,
+            stop: None,
+            errors_m: Vec::new(),
+            warnings,
+        }
     }
 }
 
