@@ -161,6 +161,15 @@ pub fn step_toward(y: &mut [f64], target: &[f64], g: f64) {
     }
 }
 
+/// A neuron's share of the winner's correction `d = y* - y_s` during an adaptation episode
+/// ([`crate::Adapt`]), with factor `g = eps' h'_rs`: `y += g d`.
+#[inline]
+pub fn step_by(y: &mut [f64], d: &[f64], g: f64) {
+    for (yk, &dk) in y.iter_mut().zip(d) {
+        *yk += g * dk;
+    }
+}
+
 /// Eqs. (4) and (6) for every neuron `r`: `y_r += eps' h'_rs (y* - y_r)`, where neuron `r`'s
 /// output is `outputs[r * m .. (r + 1) * m]` and `m = target.len()`.
 #[inline]

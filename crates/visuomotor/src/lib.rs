@@ -77,10 +77,13 @@ mod whitening;
 
 pub use map_file::{FORMAT_VERSION, MapFile, Origin, Verdict};
 pub use network::{
-    INIT_TRIES, Init, InitError, Network, Next, OutOfTurn, Skip, Stats, TrialRecord,
+    Adaptation, Episode, INIT_TRIES, Init, InitError, Network, Next, OutOfTurn, Skip, Stats,
+    TrialRecord,
 };
 pub use paper::PaperMap;
-pub use params::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
+pub use params::{
+    Adapt, Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule,
+};
 pub use topology::{LatticeTopology, Topology};
 pub use whitening::Whitening;
 pub use world::{Corrections, ReachTrace, Stop};

@@ -42,6 +42,10 @@ pub struct MapFile {
     /// written, so maps without it keep their bytes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub whitening: Option<Whitening>,
+    /// The adaptation detector's state (the remedy `learning.remedies.adapt`), so that a resumed
+    /// run keeps its baseline and any episode under way. Absent: no detector has run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptation: Option<crate::Adaptation>,
     /// Whether training converged, as its trainer judged it (absent: not judged). The network
     /// itself cannot know: the error is measured by whoever simulates the world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -182,6 +186,7 @@ impl Network<LatticeTopology> {
             a: self.a.chunks_exact(4 * n).map(<[f64]>::to_vec).collect(),
             image_scale: self.image_scale,
             whitening: self.whitening.clone(),
+            adaptation: self.adaptation,
             verdict: None,
             origin: None,
         }
@@ -217,6 +222,7 @@ impl Network<LatticeTopology> {
             .map_err(|e| VisuomotorError::MapFormat(e.to_string()))?;
         net.image_scale = file.image_scale;
         net.stats = file.stats;
+        net.adaptation = file.adaptation;
         Ok(net)
     }
 

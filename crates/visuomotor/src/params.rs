@@ -150,6 +150,59 @@ pub struct Remedies {
     /// tolerance) and `a_init_scale` are then in whitened units, of about the same size.
     #[serde(default, skip_serializing_if = "is_false")]
     pub whiten: bool,
+    /// (g) Lifelong adaptation: a change detector on what the learner observes re-opens, for an
+    /// episode, the rates that let the map follow a change of its body or its cameras
+    /// ([`Adapt`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adapt: Option<Adapt>,
+}
+
+/// Lifelong adaptation: a map that notices that its body or its cameras changed and relearns.
+///
+/// **The detector** reads only what the learner observes: the miss of the fine move `e = |u -
+/// v_f|` and the input map's miss `|u - w_s|` (in the coordinates the learner sees). A fast
+/// average of `ln e` (time constant `fast` trials) is compared with a baseline that follows it,
+/// falling fast (`baseline_fall` trials) and rising slowly (`baseline_rise`): an episode begins
+/// when `exp(fast - baseline)` exceeds `fire` (from trial `from` on, and only once the ratio has
+/// been below `calm` since the last episode). It is an eyes episode as well when the fast
+/// average of `ln |u - w_s|` rises above its own slow baseline by `eyes`: the targets appear
+/// elsewhere, so the input map must move too.
+///
+/// **An episode** re-opens the output rates `eps'`, `sigma'` to those of trial `reopen_at`
+/// (and, for the eyes, the input rates `eps`, `sigma` to those of `reopen_inputs_at`) and
+/// spreads the winner's corrections rather than its targets over the neighbourhood:
+/// `theta_r += eps' h'_rs (theta* - theta_s)` and `A_r += eps' h'_rs (A* - A_s)`, each `theta_r`
+/// clamped into the joint limits. Eq. (6)'s pull toward the winner's absolute `theta*` would blur
+/// the map under a wide neighbourhood; a correction moves each neuron as the winner moves. The
+/// episode is held open while the ratio stays above `calm`, for at most `hold` trials; then its
+/// effective trial advances `anneal` trials a trial until the schedules are back where the real
+/// trial has them. The detector's state is kept with the map ([`crate::MapFile`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adapt {
+    /// The first trial the detector may fire on (first learning comes before it).
+    pub from: u64,
+    /// The time constant of the fast averages, trials.
+    pub fast: f64,
+    /// The baseline's time constant while the fast average is below it, trials.
+    pub baseline_fall: f64,
+    /// The baseline's time constant while the fast average is above it, trials.
+    pub baseline_rise: f64,
+    /// The ratio of the fast average to the baseline that begins an episode (> `calm`).
+    pub fire: f64,
+    /// The ratio below which an episode calms and the detector re-arms (>= 1).
+    pub calm: f64,
+    /// The rise of the input map's miss over its baseline that makes an episode an eyes
+    /// episode (> 1).
+    pub eyes: f64,
+    /// The trial whose output rates an episode re-opens.
+    pub reopen_at: u64,
+    /// The trial whose input rates an eyes episode re-opens.
+    pub reopen_inputs_at: u64,
+    /// The most trials an episode is held open (>= 1).
+    pub hold: u64,
+    /// Trials of schedule an episode anneals back per trial once calm (>= 1).
+    pub anneal: u64,
 }
 
 /// Exploration noise on the fine move: `N(0, sigma(t)^2)` per joint for trials
@@ -268,6 +321,51 @@ impl Remedies {
         }
         if let Some(m) = self.max_fine_move {
             positive(&f("max_fine_move"), m)?;
+        }
+        if let Some(a) = &self.adapt {
+            a.validate()?;
+        }
+        Ok(())
+    }
+}
+
+impl Adapt {
+    /// Checks every value, naming the field (`learning.remedies.adapt.fire`).
+    pub fn validate(&self) -> Result<(), VisuomotorError> {
+        let f = |name: &str| format!("learning.remedies.adapt.{name}");
+        let bad = |name: &str, expected: String, got: String| {
+            Err(VisuomotorError::Invalid {
+                field: f(name),
+                expected,
+                got,
+            })
+        };
+        for (name, x) in [
+            ("fast", self.fast),
+            ("baseline_fall", self.baseline_fall),
+            ("baseline_rise", self.baseline_rise),
+        ] {
+            if !(x.is_finite() && x >= 1.0) {
+                return bad(name, "a finite number of trials >= 1".into(), x.to_string());
+            }
+        }
+        if !(self.calm.is_finite() && self.calm >= 1.0) {
+            return bad("calm", "a finite ratio >= 1".into(), self.calm.to_string());
+        }
+        if !(self.fire.is_finite() && self.fire > self.calm) {
+            return bad(
+                "fire",
+                format!("a finite ratio > calm = {}", self.calm),
+                self.fire.to_string(),
+            );
+        }
+        if !(self.eyes.is_finite() && self.eyes > 1.0) {
+            return bad("eyes", "a finite ratio > 1".into(), self.eyes.to_string());
+        }
+        for (name, x) in [("hold", self.hold), ("anneal", self.anneal)] {
+            if x == 0 {
+                return bad(name, "at least 1 trial".into(), x.to_string());
+            }
         }
         Ok(())
     }
@@ -395,6 +493,57 @@ pub(crate) fn positive(field: &str, x: f64) -> Result<(), VisuomotorError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn adaptation_values_are_checked_by_field() {
+        let good = Adapt {
+            from: 2000,
+            fast: 20.0,
+            baseline_fall: 200.0,
+            baseline_rise: 2000.0,
+            fire: 1.8,
+            calm: 1.3,
+            eyes: 1.2,
+            reopen_at: 1000,
+            reopen_inputs_at: 2000,
+            hold: 200,
+            anneal: 2,
+        };
+        good.validate().unwrap();
+        let field = |a: Adapt| match a.validate() {
+            Err(VisuomotorError::Invalid { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        let f = |name: &str| format!("learning.remedies.adapt.{name}");
+        assert_eq!(field(Adapt { fire: 1.3, ..good }), f("fire"), "fire > calm");
+        assert_eq!(field(Adapt { calm: 0.9, ..good }), f("calm"));
+        assert_eq!(field(Adapt { eyes: 1.0, ..good }), f("eyes"));
+        assert_eq!(
+            field(Adapt {
+                fast: f64::NAN,
+                ..good
+            }),
+            f("fast")
+        );
+        assert_eq!(
+            field(Adapt {
+                baseline_rise: 0.5,
+                ..good
+            }),
+            f("baseline_rise")
+        );
+        assert_eq!(field(Adapt { hold: 0, ..good }), f("hold"));
+        assert_eq!(field(Adapt { anneal: 0, ..good }), f("anneal"));
+        let r = Remedies {
+            adapt: Some(Adapt {
+                fire: f64::INFINITY,
+                ..good
+            }),
+            ..Remedies::default()
+        };
+        assert!(r.validate().is_err());
+        assert!(r.at(5000).is_none(), "adaptation alone changes no move");
+    }
 
     #[test]
     fn defaults_are_valid() {

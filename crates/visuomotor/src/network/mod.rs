@@ -171,6 +171,9 @@ pub struct Network<T: Topology = LatticeTopology> {
     /// The transform every image passes through before the learner sees it (the remedy
     /// [`crate::Remedies::whiten`]); `w` and `A` are in its coordinates.
     pub(crate) whitening: Option<Whitening>,
+    /// The change detector's state (the remedy [`crate::Remedies::adapt`]), from the first
+    /// trial it observed.
+    pub(crate) adaptation: Option<Adaptation>,
     scratch: Scratch,
 }
 
@@ -315,6 +318,7 @@ impl<T: Topology> Network<T> {
             stats: Stats::default(),
             image_scale: 1.0,
             whitening,
+            adaptation: None,
         })
     }
 
@@ -612,11 +616,13 @@ pub(crate) fn check_scale(scale: f64) -> Result<(), VisuomotorError> {
     }
 }
 
+mod adapt;
 mod corrections;
 mod fused;
 mod trial;
 mod whiten;
 
+pub use adapt::{Adaptation, Episode};
 pub use trial::{Next, OutOfTurn};
 #[cfg(test)]
 mod reference;

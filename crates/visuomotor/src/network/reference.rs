@@ -55,7 +55,8 @@ impl<T: Topology> Network<T> {
             return Err(skip);
         }
         let p = self.params.clone();
-        let (eps, sigma, eps_out, sigma_out) = p.rates(rec.trial);
+        let episode = self.adapt_step(rec);
+        let (eps, sigma, eps_out, sigma_out) = episode.unwrap_or_else(|| p.rates(rec.trial));
         let (s, n, m, nodes) = (rec.winner, self.joints, 4 * self.joints, self.node_count());
         let (mut h, mut h_out) = (vec![0.0; nodes], vec![0.0; nodes]);
         self.topology.neighbourhood(s, sigma_out, &mut h_out);
@@ -90,13 +91,34 @@ impl<T: Topology> Network<T> {
             self.stats.theta_updates_skipped += 1;
         }
 
-        self.share_reference(
-            rec,
-            (&h, &h_out),
-            (eps, eps_out),
-            (&a_star, has_a_star),
-            (&theta_star, has_theta_star),
-        );
+        if episode.is_some() {
+            let a_s = self.a(s).to_vec();
+            let theta_s = self.theta(s).to_vec();
+            for r in 0..nodes {
+                let g = eps_out * h_out[r];
+                if has_a_star && p.share_a {
+                    for (k, x) in self.a[r * m..(r + 1) * m].iter_mut().enumerate() {
+                        *x += g * (a_star[k] - a_s[k]);
+                    }
+                }
+                if has_theta_star {
+                    let theta_r = &mut self.theta[r * n..(r + 1) * n];
+                    for (k, x) in theta_r.iter_mut().enumerate() {
+                        *x += g * (theta_star[k] - theta_s[k]);
+                    }
+                    clamp_into(theta_r, world.joint_limits());
+                }
+                equations::kohonen_move(&mut self.w[r], &rec.u, eps * h[r]);
+            }
+        } else {
+            self.share_reference(
+                rec,
+                (&h, &h_out),
+                (eps, eps_out),
+                (&a_star, has_a_star),
+                (&theta_star, has_theta_star),
+            );
+        }
         self.scratch.winners = super::fused::Winners::new(&self.w);
         Ok(())
     }

@@ -8,7 +8,7 @@ use stereo_vision::{CameraDescription, StereoDescription, StereoPair};
 use world::{Corrections, ReachTrace};
 
 use super::{Init, Skip, TrialRecord};
-use crate::{Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
+use crate::{Adapt, Eq5Reading, Exploration, LearningParams, Neighbourhood, Probe, Remedies, Rule};
 
 /// The simulated world of the tests.
 type Sim = SimWorld<kinematics::Arm, StereoPair>;
@@ -194,6 +194,7 @@ fn fused_trial_is_the_reference_trial_to_the_bit() {
             damping: Some(0.01),
             max_fine_move: Some(0.1),
             whiten: true,
+            adapt: None,
         },
         Remedies {
             whiten: true,
@@ -361,6 +362,7 @@ fn same_to_the_bit(
         assert_eq!(outcome, expected, "{case}, trial {t}");
         assert_eq!(rec_f, rec_r, "{case}, trial {t}");
         assert_eq!(fused.stats, reference.stats, "{case}, trial {t}");
+        assert_eq!(fused.adaptation, reference.adaptation, "{case}, trial {t}");
         let differs = fused
             .numbers()
             .zip(reference.numbers())
@@ -373,6 +375,83 @@ fn same_to_the_bit(
     }
     assert!(fused.stats.trials == trials && fused.is_finite(), "{case}");
     clamped
+}
+
+/// An adaptation detector tuned to fire often on an unchanging world, so that a short run has
+/// many episodes, eyes episodes among them.
+fn touchy() -> Adapt {
+    Adapt {
+        from: 300,
+        fast: 5.0,
+        baseline_fall: 50.0,
+        baseline_rise: 100.0,
+        fire: 1.3,
+        calm: 1.05,
+        eyes: 1.02,
+        reopen_at: 200,
+        reopen_inputs_at: 300,
+        hold: 30,
+        anneal: 20,
+    }
+}
+
+/// Trials in adaptation episodes follow the plain reference too (every bit, the detector's
+/// state included), with shared and unshared `A`, with the box pass's truncation and with
+/// whitening; and the runs do have episodes, eyes episodes among them.
+#[test]
+fn adaptation_episodes_are_the_reference_trial_to_the_bit() {
+    let setup = PaperSetup::new();
+    let cases = [
+        (true, Neighbourhood::Exact, false),
+        (false, Neighbourhood::Exact, false),
+        (true, Neighbourhood::Truncated { cutoff: 1e-3 }, false),
+        (true, Neighbourhood::Exact, true),
+    ];
+    for (seed, (share_a, neighbourhood, whiten)) in (60..).zip(cases) {
+        let params = LearningParams {
+            share_a,
+            neighbourhood,
+            t_max: 1500.0,
+            remedies: Some(Remedies {
+                whiten,
+                adapt: Some(touchy()),
+                ..Remedies::default()
+            }),
+            ..LearningParams::paper_default()
+        };
+        let case = format!("adapt: share_a {share_a} {neighbourhood:?} whiten {whiten}");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let net = setup.network(params, &mut rng);
+        let (mut counted, mut count_rng) = (net.clone(), rng.clone());
+        same_to_the_bit(
+            &setup.arm,
+            &setup.eyes,
+            &setup.work_space,
+            net,
+            rng,
+            2500,
+            &case,
+        );
+        let mut sim = world(&setup.arm, &setup.eyes, &setup.work_space);
+        let mut rec = TrialRecord::default();
+        let mut eyes = 0;
+        for _ in 0..2500 {
+            let u = setup.eyes.see(setup.work_space.sample(&mut count_rng));
+            let _skipped = counted.learn(&mut sim, u, &mut rec).unwrap();
+            eyes += usize::from(
+                counted
+                    .adaptation
+                    .and_then(|a| a.episode)
+                    .is_some_and(|e| e.eyes),
+            );
+        }
+        let state = counted.adaptation.expect("the detector observed");
+        assert!(
+            state.episodes >= 3 && state.episode_trials >= 100,
+            "{case}: {state:?}"
+        );
+        assert!(eyes > 0, "{case}: no eyes episode");
+    }
 }
 
 /// The same on lattices of one, two and four axes (the box pass's general path; the paper's
@@ -691,4 +770,45 @@ fn a_lagging_winner_index_finds_the_same_winners() {
         );
         assert_eq!(a.final_posture(), b.final_posture());
     }
+}
+
+/// A map saved in the middle of an adaptation episode resumes it: the same detector state, the
+/// same moves and every bit the same afterwards; a map without the remedy writes no detector.
+#[test]
+fn an_adapting_map_saves_and_resumes_to_the_bit() {
+    let setup = PaperSetup::new();
+    let mut sim = setup.world();
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let params = LearningParams {
+        t_max: 1500.0,
+        remedies: Some(Remedies {
+            adapt: Some(touchy()),
+            ..Remedies::default()
+        }),
+        ..LearningParams::paper_default()
+    };
+    let mut net = setup.network(params, &mut rng);
+    assert!(!net.to_json().contains("adaptation"));
+    let mut rec = TrialRecord::default();
+    let mut trials = 0;
+    while trials < 400 || net.adaptation.and_then(|a| a.episode).is_none() {
+        let x = setup.work_space.sample(&mut rng);
+        let _ = learn(&mut net, &mut sim, x, &mut rec);
+        trials += 1;
+        assert!(trials < 3000, "no episode to save in the middle of");
+    }
+    let json = net.to_json();
+    assert!(json.contains(r#""adaptation":{"#) && json.contains(r#""episode":{"#));
+    let mut back = super::Network::from_json(&json).unwrap();
+    assert_eq!(back.adaptation, net.adaptation);
+    let mut rec_b = TrialRecord::default();
+    for _ in 0..300 {
+        let x = setup.work_space.sample(&mut rng);
+        let a = learn(&mut net, &mut sim, x, &mut rec);
+        let b = learn(&mut back, &mut sim, x, &mut rec_b);
+        assert_eq!((a, &rec), (b, &rec_b));
+    }
+    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(bits(&net), bits(&back));
+    assert_eq!(back.adaptation, net.adaptation);
 }

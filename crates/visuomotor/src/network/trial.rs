@@ -314,9 +314,12 @@ impl<T: Topology> Network<T> {
 
     /// The learning step of a trial whose moves were all seen: eq. (3) (`A*`), eq. (4) for the
     /// winner, eq. (5) (`theta*`), then eq. (4) (when shared), eq. (6) and the Kohonen step over
-    /// the lattice in one fused pass.
+    /// the lattice in one fused pass; in an adaptation episode ([`crate::Adapt`]), with its
+    /// rates, the winner's corrections spread instead.
     fn update(&mut self, rec: &mut TrialRecord) {
-        let (eps, sigma, eps_out, sigma_out) = self.params.rates(rec.trial);
+        let episode = self.adapt_step(rec);
+        let rates = episode.unwrap_or_else(|| self.params.rates(rec.trial));
+        let (_, sigma, eps_out, sigma_out) = rates;
         let s = rec.winner;
         // On a lattice `h'` is computed in the pass below, only where it can change a bit;
         // `h'_ss` is exactly 1 there (a product of factors `exp(0) = 1`).
@@ -332,12 +335,20 @@ impl<T: Topology> Network<T> {
         let has_a_star = self.jacobian_star(rec);
         self.winner_jacobian(rec, has_a_star, eps_out * h_out_s, eps_out);
         let has_theta_star = self.posture_star(rec);
-        self.share(
-            rec,
-            has_a_star,
-            has_theta_star,
-            (eps, sigma, eps_out, sigma_out),
-        );
+        if episode.is_some() {
+            let a_star = std::mem::take(&mut self.scratch.a_star);
+            let theta_star = std::mem::take(&mut self.scratch.theta_star);
+            self.spread_corrections(
+                rec,
+                has_a_star.then_some(&a_star[..]),
+                has_theta_star.then_some(&theta_star[..]),
+                rates,
+            );
+            self.scratch.a_star = a_star;
+            self.scratch.theta_star = theta_star;
+        } else {
+            self.share(rec, has_a_star, has_theta_star, rates);
+        }
         debug_assert!(self.is_finite(), "a non-finite number entered the network");
     }
 

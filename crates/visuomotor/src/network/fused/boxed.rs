@@ -85,6 +85,14 @@ pub(in crate::network) struct BoxScratch {
     runs: Vec<Run>,
 }
 
+impl BoxScratch {
+    /// Forgets both floors: the state changed outside the box pass.
+    pub(in crate::network) fn forget_floors(&mut self) {
+        self.floor_w.forget();
+        self.floor_out.forget();
+    }
+}
+
 /// Neurons `r .. r + len` of the lattice, neuron `r + i` with `h_rs = inner[at + i] * outer`
 /// ([`LatticeBox::runs`]).
 #[derive(Clone, Copy, Debug)]
