@@ -73,11 +73,17 @@ struct RawArmDescription {
     joints: Option<Vec<JointDescription>>,
     #[serde(default, deserialize_with = "crate::present")]
     tip: Option<Frame>,
+    /// An [`Arm`]'s joint offsets: read by `Arm`'s own deserializer, refused in a description.
+    #[serde(default, deserialize_with = "crate::present")]
+    joint_offsets: Option<Vec<f64>>,
 }
 
 impl TryFrom<RawArmDescription> for ArmDescription {
     type Error = String;
     fn try_from(r: RawArmDescription) -> Result<Self, String> {
+        if r.joint_offsets.is_some() {
+            return Err("`joint_offsets` belong to an `Arm`, not to an arm's description".into());
+        }
         let chain = r.joints.is_some() || r.tip.is_some() || r.base.is_some();
         let yaw_pitch =
             r.base_height.is_some() || r.link_lengths.is_some() || r.joint_limits.is_some();
@@ -107,11 +113,14 @@ impl TryFrom<RawArmDescription> for ArmDescription {
 
 /// A validated, immutable arm of either kind. Build it with [`Arm::new`] or one of the presets.
 ///
-/// It (de)serializes as its [`ArmDescription`], validating on the way in.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ArmDescription", into = "ArmDescription")]
+/// It (de)serializes as its [`ArmDescription`], validating on the way in; an arm with joint
+/// offsets ([`Arm::with_joint_offset`]) adds a field `joint_offsets`, one angle per joint in
+/// radians, which only an `Arm` accepts (an [`ArmDescription`] rejects it).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Arm {
     desc: ArmDescription,
+    /// Each joint's zero offset, `None` when every one is zero: see [`Arm::joint_offsets`].
+    offsets: Option<Vec<f64>>,
     kind: Kind,
 }
 
@@ -128,9 +137,45 @@ impl TryFrom<ArmDescription> for Arm {
     }
 }
 
+/// The description the arm was built from, without its joint offsets (as
+/// [`Arm::description`]).
 impl From<Arm> for ArmDescription {
     fn from(arm: Arm) -> Self {
         arm.desc
+    }
+}
+
+impl Serialize for Arm {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        /// The description's fields and then the offsets, in one table.
+        #[derive(Serialize)]
+        struct WithOffsets<'a> {
+            #[serde(flatten)]
+            desc: &'a ArmDescription,
+            joint_offsets: &'a [f64],
+        }
+        match &self.offsets {
+            None => self.desc.serialize(s),
+            Some(joint_offsets) => WithOffsets {
+                desc: &self.desc,
+                joint_offsets,
+            }
+            .serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Arm {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Arm, D::Error> {
+        use serde::de::Error;
+        let mut raw = RawArmDescription::deserialize(d)?;
+        let offsets = raw.joint_offsets.take();
+        let desc = ArmDescription::try_from(raw).map_err(D::Error::custom)?;
+        let arm = Arm::new(desc).map_err(D::Error::custom)?;
+        match offsets {
+            None => Ok(arm),
+            Some(offsets) => arm.with_joint_offsets(&offsets).map_err(D::Error::custom),
+        }
     }
 }
 
@@ -153,12 +198,36 @@ impl Arm {
     /// `> 0`, or `joint_limits` does not have one finite `[lo, hi]` with `lo <= hi` per joint.
     /// For a chain: see [`ChainDescription::validate`].
     pub fn new(desc: impl Into<ArmDescription>) -> Result<Arm, KinematicsError> {
-        let desc = desc.into();
+        Arm::build(desc.into(), None)
+    }
+
+    /// The arm of `desc` with the joint offsets `offsets` (checked by the caller: one finite
+    /// angle per joint, not all zero).
+    fn build(desc: ArmDescription, offsets: Option<Vec<f64>>) -> Result<Arm, KinematicsError> {
         let kind = match &desc {
-            ArmDescription::YawPitch(d) => Kind::YawPitch(YawPitch::new(d.clone())?),
-            ArmDescription::Chain(d) => Kind::Chain(Chain::new(d)?),
+            ArmDescription::YawPitch(d) => {
+                let mut arm = YawPitch::new(d.clone())?;
+                arm.offsets.clone_from(&offsets);
+                Kind::YawPitch(arm)
+            }
+            ArmDescription::Chain(d) => {
+                let mut chain = Chain::new(d)?;
+                if let Some(offsets) = &offsets {
+                    chain.shift_zeros(offsets);
+                }
+                Kind::Chain(chain)
+            }
         };
-        Ok(Arm { desc, kind })
+        Ok(Arm {
+            desc,
+            offsets,
+            kind,
+        })
+    }
+
+    /// The arm of another description with this arm's joint offsets.
+    fn rebuilt(&self, desc: ArmDescription) -> Result<Arm, KinematicsError> {
+        Arm::build(desc, self.offsets.clone())
     }
 
     /// The project's five-joint arm (yaw + four pitch joints, two of them redundant for a
@@ -182,9 +251,19 @@ impl Arm {
         .expect("presets are valid")
     }
 
-    /// The description this arm was built from.
+    /// The description this arm was built from, without its joint offsets
+    /// ([`Arm::joint_offsets`]): `Arm::new` of it is this arm with every joint's zero where the
+    /// description puts it.
     pub fn description(&self) -> &ArmDescription {
         &self.desc
+    }
+
+    /// Each joint's zero offset in radians, one per joint ([`Arm::with_joint_offset`]): the
+    /// commanded angle `theta[j]` turns joint `j` to `theta[j] + offsets[j]` of the
+    /// [`Arm::description`]'s arm. `None` when every offset is zero, as for an arm from
+    /// [`Arm::new`].
+    pub fn joint_offsets(&self) -> Option<&[f64]> {
+        self.offsets.as_deref()
     }
 
     /// Whether this is a general chain (rather than the paper's yaw-pitch arm).
@@ -374,12 +453,12 @@ impl Arm {
                     ));
                 }
                 *last = new;
-                Arm::new(desc)
+                self.rebuilt(desc.into())
             }
             ArmDescription::Chain(d) => {
                 let mut desc = d.clone();
                 desc.tip.xyz = Chain::tool_tip(desc.tip.xyz, extra_length)?;
-                Arm::new(desc)
+                self.rebuilt(desc.into())
             }
         }
     }
@@ -392,10 +471,13 @@ impl Arm {
     /// `base_height` is not finite (for a yaw-pitch arm: not finite and `>= 0`).
     pub fn with_base_height(&self, base_height: f64) -> Result<Arm, KinematicsError> {
         match &self.desc {
-            ArmDescription::YawPitch(d) => Arm::new(YawPitchDescription {
-                base_height,
-                ..d.clone()
-            }),
+            ArmDescription::YawPitch(d) => self.rebuilt(
+                YawPitchDescription {
+                    base_height,
+                    ..d.clone()
+                }
+                .into(),
+            ),
             ArmDescription::Chain(d) => {
                 if !base_height.is_finite() {
                     return Err(KinematicsError::invalid(
@@ -406,9 +488,87 @@ impl Arm {
                 }
                 let mut desc = d.clone();
                 desc.base.xyz[2] += base_height - self.shoulder().z;
-                Arm::new(desc)
+                self.rebuilt(desc.into())
             }
         }
+    }
+
+    /// A copy with joint `joint`'s zero shifted by `radians`: the commanded angle `theta[joint]`
+    /// turns the joint to `theta[joint] + radians` of this arm. Forward kinematics, the joint
+    /// positions and the Jacobian of the copy at `theta` are this arm's at
+    /// `theta + radians * e_joint` (to rounding); the joint limits are commanded angles and stay
+    /// as they are, so they now bound the physical angle to `[lo + radians, hi + radians]`.
+    /// Offsets add up: two calls on one joint shift it by the sum ([`Arm::joint_offsets`]), and
+    /// [`Arm::with_tool`] and [`Arm::with_base_height`] keep them. Yaw-pitch arm: joint 0 turns
+    /// the arm's plane about z, joint 1 tilts the shoulder's elevation, a later joint its bend.
+    /// Chain: the turn is folded into the joint's fixed rotation (its origin's), the description
+    /// untouched.
+    ///
+    /// ```
+    /// use kinematics::Arm;
+    ///
+    /// let arm = Arm::paper_five_joint();
+    /// let shifted = arm.with_joint_offset(2, 0.1).unwrap();
+    /// let theta = [0.3, 0.5, -0.4, -0.3, -0.2];
+    /// let physical = [0.3, 0.5, -0.3, -0.3, -0.2];
+    /// assert!(shifted.end_effector(&theta).distance(arm.end_effector(&physical)) < 1e-12);
+    /// assert_eq!(shifted.joint_offsets(), Some(&[0.0, 0.0, 0.1, 0.0, 0.0][..]));
+    /// ```
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidValue`]: `joint` is not below [`Arm::joint_count`], or
+    /// `radians` is not finite (or the joint's offset would overflow with it).
+    pub fn with_joint_offset(&self, joint: usize, radians: f64) -> Result<Arm, KinematicsError> {
+        let n = self.joint_count();
+        if joint >= n {
+            return Err(KinematicsError::invalid(
+                "joint",
+                "a joint index below the arm's joint count",
+                format!("{joint} (the arm has {n} joints, 0 ..= {})", n - 1),
+            ));
+        }
+        if !radians.is_finite() {
+            return Err(KinematicsError::invalid("radians", "finite", radians));
+        }
+        let mut offsets = self.offsets.clone().unwrap_or_else(|| vec![0.0; n]);
+        let total = offsets[joint] + radians;
+        if !total.is_finite() {
+            return Err(KinematicsError::invalid(
+                "radians",
+                "finite when added to the joint's offset so far",
+                format!("{radians} (joint {joint}'s offset would be {total})"),
+            ));
+        }
+        offsets[joint] = total;
+        self.offset_to(offsets)
+    }
+
+    /// This arm's description with the joint offsets `offsets` in all (one per joint, each
+    /// finite), replacing any it has: what an `Arm` deserialized with `joint_offsets` is.
+    fn with_joint_offsets(&self, offsets: &[f64]) -> Result<Arm, KinematicsError> {
+        let n = self.joint_count();
+        if offsets.len() != n {
+            return Err(KinematicsError::wrong_length(
+                "joint_offsets",
+                format!("{n} (one per joint)"),
+                offsets.len(),
+            ));
+        }
+        if let Some(j) = offsets.iter().position(|o| !o.is_finite()) {
+            return Err(KinematicsError::invalid(
+                format!("joint_offsets[{j}]"),
+                "finite",
+                offsets[j],
+            ));
+        }
+        self.offset_to(offsets.to_vec())
+    }
+
+    /// The arm of this description with the offsets `offsets` (valid): none kept when all are
+    /// zero, so that shifting a joint and shifting it back gives an equal arm.
+    fn offset_to(&self, offsets: Vec<f64>) -> Result<Arm, KinematicsError> {
+        let offsets = offsets.iter().any(|&o| o != 0.0).then_some(offsets);
+        Arm::build(self.desc.clone(), offsets)
     }
 
     /// `(r_min, r_max)`: a shell of distances from the shoulder that holds every reachable

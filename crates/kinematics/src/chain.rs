@@ -304,6 +304,20 @@ impl Chain {
         self.walk(theta, |i, p, a| out[i] = a.cross(tip - p));
     }
 
+    /// Shifts each joint's zero by its entry of `offsets` (one per joint): joint `j` at the
+    /// commanded angle `t` then turns by `t + offsets[j]`. The turn by the offset is folded into
+    /// the joint's fixed rotation, `R(origin) R(axis, offset)`, so the walks cost what they did
+    /// and every other computation on the chain (its reach sphere among them) sees the shifted
+    /// joint; a zero offset leaves the rotation untouched, to the bit. Call it once, on a chain
+    /// fresh from [`Chain::new`], with the offsets in total.
+    pub(crate) fn shift_zeros(&mut self, offsets: &[f64]) {
+        for (link, &offset) in self.links.iter_mut().zip(offsets) {
+            if offset != 0.0 {
+                link.rot *= DMat3::from_axis_angle(link.axis, offset);
+            }
+        }
+    }
+
     /// A copy whose tip offset is `extra` longer along its own direction.
     pub(crate) fn tool_tip(tip: [f64; 3], extra: f64) -> Result<[f64; 3], KinematicsError> {
         let v = DVec3::from_array(tip);

@@ -15,10 +15,11 @@
 //! proven bound, [`Arm::reachable_sphere`] and [`Arm::certainly_unreachable`], and a sampled check
 //! that honours the limits, [`Arm::box_reachable`]), a posture that puts the end effector at a
 //! given point ([`Arm::posture_at`], e.g. a home posture over the work space), the
-//! paper's tool pickup ([`Arm::with_tool`]), random initial postures ([`PostureSampler`]:
-//! the paper's *convex* ones, [`ConvexPostures`] and [`is_convex`], or ones around a home
-//! posture, [`HomePostures`]) and, kept apart in [`mod@reference`], a damped-least-squares
-//! solver to compare the learner against.
+//! paper's tool pickup ([`Arm::with_tool`]), a joint's zero shifted
+//! ([`Arm::with_joint_offset`]), random initial postures ([`PostureSampler`]: the paper's
+//! *convex* ones, [`ConvexPostures`] and [`is_convex`], or ones around a home posture,
+//! [`HomePostures`]) and, kept apart in [`mod@reference`], a damped-least-squares solver to
+//! compare the learner against.
 //!
 //! # Conventions of the yaw-pitch arm
 //! - `n >= 2` joints. Joint 0 is a yaw about the world z axis (z up): `theta[0] = 0` puts the

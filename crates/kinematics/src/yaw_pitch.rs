@@ -5,11 +5,15 @@ use glam::DVec3;
 
 use crate::{KinematicsError, YawPitchDescription};
 
-/// The validated yaw-pitch arm; its maths is the original `Arm`'s, unchanged to the bit.
+/// The validated yaw-pitch arm; its maths is the original `Arm`'s, unchanged to the bit (an arm
+/// without joint offsets never adds one).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct YawPitch {
     pub(crate) desc: YawPitchDescription,
     pub(crate) total_length: f64,
+    /// Each joint's zero offset, added to its commanded angle (`crate::Arm::with_joint_offset`);
+    /// `None` when there is none. One per joint, each finite (checked by `Arm`).
+    pub(crate) offsets: Option<Vec<f64>>,
 }
 
 impl YawPitch {
@@ -57,7 +61,20 @@ impl YawPitch {
             }
         }
         let total_length = desc.link_lengths.iter().sum();
-        Ok(YawPitch { desc, total_length })
+        Ok(YawPitch {
+            desc,
+            total_length,
+            offsets: None,
+        })
+    }
+
+    /// Joint `j`'s physical angle at the commanded `t`: `t` plus its offset, if it has one.
+    #[inline]
+    fn angle(&self, j: usize, t: f64) -> f64 {
+        match &self.offsets {
+            None => t,
+            Some(offsets) => t + offsets[j],
+        }
     }
 
     pub(crate) fn joint_count(&self) -> usize {
@@ -70,24 +87,24 @@ impl YawPitch {
 
     pub(crate) fn end_effector(&self, theta: &[f64]) -> DVec3 {
         let (mut phi, mut r, mut z) = (0.0, 0.0, self.desc.base_height);
-        for (&l, &t) in self.desc.link_lengths.iter().zip(&theta[1..]) {
-            phi += t;
+        for (k, (&l, &t)) in self.desc.link_lengths.iter().zip(&theta[1..]).enumerate() {
+            phi += self.angle(k + 1, t);
             let (s, c) = phi.sin_cos();
             r += l * c;
             z += l * s;
         }
-        let (s0, c0) = theta[0].sin_cos();
+        let (s0, c0) = self.angle(0, theta[0]).sin_cos();
         DVec3::new(r * c0, r * s0, z)
     }
 
     pub(crate) fn joint_positions(&self, theta: &[f64]) -> Vec<DVec3> {
-        let (s0, c0) = theta[0].sin_cos();
+        let (s0, c0) = self.angle(0, theta[0]).sin_cos();
         let mut points = Vec::with_capacity(self.joint_count() + 1);
         points.push(DVec3::ZERO);
         let (mut phi, mut r, mut z) = (0.0, 0.0, self.desc.base_height);
         points.push(DVec3::new(0.0, 0.0, z));
-        for (&l, &t) in self.desc.link_lengths.iter().zip(&theta[1..]) {
-            phi += t;
+        for (k, (&l, &t)) in self.desc.link_lengths.iter().zip(&theta[1..]).enumerate() {
+            phi += self.angle(k + 1, t);
             let (s, c) = phi.sin_cos();
             r += l * c;
             z += l * s;
@@ -100,12 +117,12 @@ impl YawPitch {
         // First pass: out[k + 1] temporarily holds link k's in-plane vector (l cos phi, l sin phi).
         let mut phi = 0.0;
         for (k, &l) in self.desc.link_lengths.iter().enumerate() {
-            phi += theta[k + 1];
+            phi += self.angle(k + 1, theta[k + 1]);
             let (s, c) = phi.sin_cos();
             out[k + 1] = DVec3::new(l * c, l * s, 0.0);
         }
         // Pitch joint j moves every link from j - 1 on: rotating their in-plane sum by 90 degrees.
-        let (s0, c0) = theta[0].sin_cos();
+        let (s0, c0) = self.angle(0, theta[0]).sin_cos();
         let (mut acc_r, mut acc_z) = (0.0, 0.0);
         for col in out[1..].iter_mut().rev() {
             acc_r += col.x;

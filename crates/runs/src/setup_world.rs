@@ -1,6 +1,6 @@
 //! A config's simulated world as a run drives it: [`SetupWorld`], the arm and cameras of the
-//! setup at every trial (the tool picked up at its trial, the drift over its trials), training
-//! targets from the run's stream.
+//! setup at every trial (the tool picked up at its trial, the drift over its trials, a joint's
+//! zero shifted at its trial), training targets from the run's stream.
 
 use glam::DVec3;
 use kinematics::Arm;

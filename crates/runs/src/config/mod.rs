@@ -43,6 +43,10 @@ pub struct Config {
     /// A slow change of the world after training (claim C10).
     #[serde(default)]
     pub drift: Option<Drift>,
+    /// A joint's zero shifted during the run: the body changes under the learner. Left out of
+    /// a serialized config when there is none, so that a config without it writes as before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_offset: Option<JointOffset>,
 }
 
 /// The lattice of neurons.
@@ -88,6 +92,23 @@ pub struct Drift {
     pub freeze: bool,
 }
 
+/// A joint whose zero is shifted: from trial `at_trial` on, the commanded angle `theta` of joint
+/// `joint` turns it to `theta + radians` ([`kinematics::Arm::with_joint_offset`]). The joint
+/// limits are commanded angles and stay as they are; the cameras do not change.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointOffset {
+    /// The first trial run with the shifted joint.
+    pub at_trial: u64,
+    /// The joint, 0-based in the config's joint order: for the yaw-and-pitch arm 0 is the yaw,
+    /// 1 the shoulder's elevation and 2.. the bends; for a chain, `[[arm.joints]]` in order (a
+    /// URDF's from `base_link` to `tip_link`).
+    pub joint: usize,
+    /// The shift of its zero, radians, positive in the sense of the joint's angle; at most
+    /// [`MAX_JOINT_OFFSET`] either way.
+    pub radians: f64,
+}
+
 /// One camera of the pair.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -104,6 +125,11 @@ const DRIFT_CHECKS: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 
 /// The largest `drift.camera_turn_deg` accepted, degrees.
 pub const MAX_CAMERA_TURN_DEG: f64 = 90.0;
+
+/// The largest `|joint_offset.radians|` accepted, radians (about 29 degrees): a slipped or
+/// miscalibrated joint, a change of the body for the learner to notice and follow, not a new
+/// body to learn from scratch.
+pub const MAX_JOINT_OFFSET: f64 = 0.5;
 
 impl Drift {
     /// How much of the drift is in place when trial `t` runs: 0 before `from_trial`, then
@@ -226,8 +252,8 @@ impl Config {
     }
 
     /// Checks every value and that the parts fit: the work space inside the arm's reach and
-    /// inside both cameras' views, no camera inside the work space, the tool pickup and the
-    /// drift inside the run.
+    /// inside both cameras' views, no camera inside the work space, the tool pickup, the drift
+    /// and the joint offset inside the run (and the work space still in reach after them).
     pub fn validate(self, path: &Path) -> Result<Setup, ConfigError> {
         validate::setup(self).map_err(|(field, message)| ConfigError::Invalid {
             path: path.to_owned(),
@@ -266,8 +292,8 @@ impl Setup {
         })
     }
 
-    /// The arm as it is when trial `t` runs: the base moved by the drift so far, and the tool
-    /// from `tool.at_trial` on.
+    /// The arm as it is when trial `t` runs: the base moved by the drift so far, the tool from
+    /// `tool.at_trial` on, and the joint's zero shifted from `joint_offset.at_trial` on.
     pub fn arm_at(&self, t: u64) -> Arm {
         let arm = match &self.config.drift {
             Some(drift) if t >= drift.from_trial => self
@@ -275,10 +301,14 @@ impl Setup {
                 .expect("validated at the drift's end; the base height moves linearly"),
             _ => self.arm.clone(),
         };
-        match &self.config.tool {
+        let arm = match &self.config.tool {
             Some(tool) if t >= tool.at_trial => arm
                 .with_tool(tool.extra_fraction * self.arm.total_length())
                 .expect("validated"),
+            _ => arm,
+        };
+        match &self.config.joint_offset {
+            Some(offset) if t >= offset.at_trial => offset_arm(&arm, offset).expect("validated"),
             _ => arm,
         }
     }
@@ -297,6 +327,7 @@ impl Setup {
     pub fn world_changes_at(&self, t: u64) -> bool {
         self.config.tool.is_some_and(|tool| tool.at_trial == t)
             || self.config.drift.is_some_and(|d| d.moves_at(t))
+            || self.config.joint_offset.is_some_and(|o| o.at_trial == t)
     }
 
     /// Whether learning is switched off when trial `t` runs (a frozen drift run).
@@ -311,6 +342,11 @@ impl Setup {
             self.config.work_space.max_corner(),
         )
     }
+}
+
+/// `arm` with the joint offset's joint shifted.
+fn offset_arm(arm: &Arm, offset: &JointOffset) -> Result<Arm, kinematics::KinematicsError> {
+    arm.with_joint_offset(offset.joint, offset.radians)
 }
 
 /// Parses a TOML file's `text` into any strict serde type `T`, with the errors of a config: the

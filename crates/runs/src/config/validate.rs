@@ -7,8 +7,9 @@ use som_lattice::Lattice;
 use stereo_vision::{StereoDescription, StereoPair};
 
 use super::{
-    Config, DRIFT_CHECKS, Drift, MAX_A_INIT_SCALE, MAX_CAMERA_TURN_DEG, MAX_JOINTS,
-    MAX_MAP_NUMBERS, MAX_NEURONS, MAX_TRIALS, Setup, ToolPickup, VIEW_SAMPLES_PER_AXIS,
+    Config, DRIFT_CHECKS, Drift, JointOffset, MAX_A_INIT_SCALE, MAX_CAMERA_TURN_DEG,
+    MAX_JOINT_OFFSET, MAX_JOINTS, MAX_MAP_NUMBERS, MAX_NEURONS, MAX_TRIALS, Setup, ToolPickup,
+    VIEW_SAMPLES_PER_AXIS, offset_arm,
 };
 
 /// A field at fault and what is wrong with it (the file is added by [`Config::validate`]).
@@ -53,6 +54,9 @@ pub(super) fn setup(config: Config) -> Result<Setup, Invalid> {
     };
     if let Some(drift) = &setup.config.drift {
         check_drift(&setup, drift)?;
+    }
+    if let Some(offset) = &setup.config.joint_offset {
+        check_joint_offset(&setup, offset)?;
     }
     Ok(setup)
 }
@@ -335,6 +339,87 @@ fn check_drift_values(drift: &Drift, trials: u64) -> Result<(), Invalid> {
         return Err(invalid(
             "drift.base_height_fraction",
             format!("must be a finite number, got {rise:?}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The joint offset inside the run and on a joint of the arm, and the work space still in reach
+/// of the arm with the joint shifted: alone, with the tool (if any), and on the way through the
+/// drift and at its end (if any). A yaw-pitch arm's reach ignores its angles, so only a
+/// chain's limits can fail it.
+fn check_joint_offset(setup: &Setup, offset: &JointOffset) -> Result<(), Invalid> {
+    check_joint_offset_values(offset, setup.config.trials, setup.arm.joint_count())?;
+    let field = "joint_offset.radians";
+    let corners = setup.work_space_corners();
+    let mut arms = vec![(setup.arm.clone(), "")];
+    if let Some(drift) = &setup.config.drift {
+        for fraction in DRIFT_CHECKS {
+            let drifted = setup
+                .drifted_arm(drift, fraction)
+                .map_err(|e| invalid("drift.base_height_fraction", e.to_string()))?;
+            arms.push((drifted, " during the drift"));
+        }
+    }
+    for (arm, when) in arms {
+        let shifted = offset_arm(&arm, offset).map_err(|e| invalid(field, e.to_string()))?;
+        check_in_reach(
+            &shifted,
+            corners,
+            field,
+            &format!(" with the joint offset{when}"),
+        )?;
+        if let Some(tool) = &setup.config.tool {
+            let tooled = shifted
+                .with_tool(tool.extra_fraction * setup.arm.total_length())
+                .map_err(|e| invalid(field, e.to_string()))?;
+            check_in_reach(
+                &tooled,
+                corners,
+                field,
+                &format!(" with the joint offset and the tool{when}"),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The joint offset's own numbers: its trial inside the run, a joint of the arm, a finite shift
+/// of at most [`MAX_JOINT_OFFSET`] either way.
+fn check_joint_offset_values(
+    offset: &JointOffset,
+    trials: u64,
+    joints: usize,
+) -> Result<(), Invalid> {
+    if offset.at_trial >= trials {
+        return Err(invalid(
+            "joint_offset.at_trial",
+            format!(
+                "must be inside the run (0 ..= trials - 1 = {}), got {}",
+                trials - 1,
+                offset.at_trial
+            ),
+        ));
+    }
+    if offset.joint >= joints {
+        return Err(invalid(
+            "joint_offset.joint",
+            format!(
+                "must be a joint of the arm, 0 ..= {} (0-based, in the config's joint order), \
+                 got {}",
+                joints - 1,
+                offset.joint
+            ),
+        ));
+    }
+    let radians = offset.radians;
+    if !radians.is_finite() || radians.abs() > MAX_JOINT_OFFSET {
+        return Err(invalid(
+            "joint_offset.radians",
+            format!(
+                "must be a number in [-{MAX_JOINT_OFFSET}, {MAX_JOINT_OFFSET}] radians, got \
+                 {radians:?}"
+            ),
         ));
     }
     Ok(())

@@ -612,6 +612,219 @@ fn drift() {
     .unwrap();
 }
 
+/// The three-link arm written out as a chain with tight limits: the yaw turns +-1 rad, enough
+/// for the work space (its near corners lie 0.71 rad to either side), and the elbow folds down
+/// by up to 3 rad (2.31 rad reach the box's nearest point, 2.54 with a tool of a fifth of the
+/// arm). A yaw offset of 0.5 rad takes the near right corner out of reach; an elbow offset of
+/// 0.5 rad, which leaves a fold of 2.5 rad, the nearest point once the tool is on. Its postures
+/// start around a home posture, as a chain's must.
+fn limited_chain() -> Vec<(&'static str, Option<Value>)> {
+    let arm: toml::Table = toml::from_str(
+        r#"
+        tip = { xyz = [0.45, 0.0, 0.0] }
+        [[joints]]
+        name = "yaw"
+        axis = [0.0, 0.0, 1.0]
+        limits = [-1.0, 1.0]
+        [[joints]]
+        name = "shoulder"
+        origin = { xyz = [0.0, 0.0, 0.3] }
+        axis = [0.0, -1.0, 0.0]
+        limits = [-1.5, 1.8]
+        [[joints]]
+        name = "elbow"
+        origin = { xyz = [0.45, 0.0, 0.0] }
+        axis = [0.0, -1.0, 0.0]
+        limits = [-3.0, 0.0]
+        "#,
+    )
+    .unwrap();
+    vec![
+        ("arm", Some(Value::Table(arm))),
+        ("postures", Some(Value::Table(toml::Table::new()))),
+        ("postures.spread", f(0.3)),
+    ]
+}
+
+/// `edits` and then a `[joint_offset]` table of `at_trial`, `joint` and `radians`.
+fn offset(
+    mut edits: Vec<(&'static str, Option<Value>)>,
+    at_trial: i64,
+    joint: i64,
+    radians: f64,
+) -> Vec<(&'static str, Option<Value>)> {
+    edits.extend([
+        ("joint_offset.at_trial", i(at_trial)),
+        ("joint_offset.joint", i(joint)),
+        ("joint_offset.radians", f(radians)),
+    ]);
+    edits
+}
+
+#[test]
+fn joint_offset() {
+    let b = "redundant-5dof.toml";
+    let trials = common::config_table(b)["trials"].as_integer().unwrap();
+    check(b, &offset(vec![], 100, 2, 0.2)).unwrap();
+    // The bounds themselves are accepted: the last trial, the last joint, +-0.5 rad.
+    check(b, &offset(vec![], trials - 1, 4, 0.5)).unwrap();
+    check(b, &offset(vec![], 0, 0, -0.5)).unwrap();
+    rejected(
+        b,
+        &offset(vec![], trials, 2, 0.2),
+        &[
+            "joint_offset.at_trial",
+            &format!("inside the run (0 ..= trials - 1 = {})", trials - 1),
+        ],
+    );
+    rejected(b, &offset(vec![], -1, 2, 0.2), &["joint_offset.at_trial"]);
+    rejected(
+        b,
+        &offset(vec![], 100, 5, 0.2),
+        &[
+            "joint_offset.joint",
+            "must be a joint of the arm, 0 ..= 4 (0-based",
+            "got 5",
+        ],
+    );
+    rejected(b, &offset(vec![], 100, -1, 0.2), &["joint_offset.joint"]);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.51, -0.6, 3.0] {
+        rejected(
+            b,
+            &offset(vec![], 100, 2, bad),
+            &["joint_offset.radians", "a number in [-0.5, 0.5] radians"],
+        );
+    }
+    rejected(
+        b,
+        &[
+            ("joint_offset.at_trial", i(100)),
+            ("joint_offset.joint", i(2)),
+            ("joint_offset.radian", f(0.2)),
+        ],
+        &["joint_offset.radian", "did you mean `radians`?"],
+    );
+    rejected(
+        b,
+        &[
+            ("joint_offset.at_trial", i(100)),
+            ("joint_offset.joint", i(2)),
+        ],
+        &["joint_offset", "missing field `radians`"],
+    );
+    rejected(
+        b,
+        &[("joint_ofset.at_trial", i(100))],
+        &["joint_ofset", "did you mean `joint_offset`?"],
+    );
+    // A chain whose limits leave little room: its yaw shifted by 0.5 rad no longer turns the
+    // arm to the box's near right corner; shifted by 0.2 rad it still does.
+    let b = "three-link.toml";
+    let chain = limited_chain();
+    check(b, &chain).unwrap();
+    check(b, &offset(chain.clone(), 100, 0, 0.2)).unwrap();
+    rejected(
+        b,
+        &offset(chain.clone(), 100, 0, 0.5),
+        &[
+            "joint_offset.radians",
+            "out of the reach of the arm with the joint offset within its joint limits",
+        ],
+    );
+    // The elbow shifted up by 0.5 rad still folds enough, but not with the tool as well.
+    check(b, &offset(chain.clone(), 100, 2, 0.5)).unwrap();
+    let mut tooled = chain;
+    tooled.extend([("tool.at_trial", i(200)), ("tool.extra_fraction", f(0.2))]);
+    check(b, &tooled).unwrap();
+    rejected(
+        b,
+        &offset(tooled, 100, 2, 0.5),
+        &[
+            "joint_offset.radians",
+            "out of the reach of the arm with the joint offset and the tool within",
+        ],
+    );
+}
+
+/// A valid offset moves the arm from its trial on, and only the joint it names: the end effector
+/// at a fixed posture is the plain arm's before, and the plain arm's at the shifted posture
+/// after; composed with the tool as the tool composes with the arm.
+#[test]
+fn a_joint_offset_moves_the_arm_from_its_trial_on() {
+    let parse = |name: &str, edits: &[(&str, Option<Value>)]| {
+        let mut t = common::config_table(name);
+        for (path, v) in edits {
+            edit(&mut t, path, v.clone());
+        }
+        Config::parse(&toml::to_string(&t).unwrap(), Path::new(FILE)).unwrap()
+    };
+    let theta = [0.2, 0.6, -0.5, -0.4, -0.3];
+    let mut shifted = theta;
+    shifted[2] += 0.2;
+    let setup = parse("redundant-5dof.toml", &offset(vec![], 100, 2, 0.2));
+    let plain = &setup.arm;
+    for t in [0, 99] {
+        assert_eq!(setup.arm_at(t), *plain, "trial {t}");
+        assert!(!setup.world_changes_at(t), "trial {t}");
+    }
+    assert!(setup.world_changes_at(100));
+    assert!(!setup.world_changes_at(101));
+    for t in [100, 101, setup.config.trials - 1] {
+        let tip = setup.arm_at(t).end_effector(&theta);
+        assert!(
+            tip.distance(plain.end_effector(&shifted)) < 1e-12,
+            "trial {t}: {tip} vs {}",
+            plain.end_effector(&shifted)
+        );
+        assert!(tip.distance(plain.end_effector(&theta)) > 0.01, "trial {t}");
+        assert_eq!(setup.arm_at(t).joint_limits(), plain.joint_limits());
+    }
+    // With the tool (picked up at 7000 in tool-pickup.toml): the offset from 100, both from
+    // 7000 on.
+    let setup = parse("tool-pickup.toml", &offset(vec![], 100, 2, 0.2));
+    let tool = setup.config.tool.unwrap();
+    let tooled = plain
+        .with_tool(tool.extra_fraction * plain.total_length())
+        .unwrap();
+    let at = |t: u64| setup.arm_at(t).end_effector(&theta);
+    assert!(at(99).distance(plain.end_effector(&theta)) < 1e-12);
+    assert!(at(100).distance(plain.end_effector(&shifted)) < 1e-12);
+    assert!(at(tool.at_trial - 1).distance(plain.end_effector(&shifted)) < 1e-12);
+    assert!(at(tool.at_trial).distance(tooled.end_effector(&shifted)) < 1e-12);
+    assert!(setup.world_changes_at(100) && setup.world_changes_at(tool.at_trial));
+}
+
+/// A config is copied into every map file (`origin.setup`, as TOML): one without the table
+/// writes as before, with no `joint_offset` key; one with it writes it and reads back the same.
+#[test]
+fn a_joint_offset_serializes_only_when_there_is_one() {
+    for name in common::REPRODUCE_CONFIGS {
+        if name == "goal-babbling-5dof.toml" {
+            continue; // not a setup
+        }
+        let setup = Config::parse(
+            &common::config_text(name),
+            &common::root().join("configs").join(name),
+        )
+        .unwrap();
+        assert_eq!(setup.config.joint_offset, None);
+        let text = toml::to_string(&setup.config).unwrap();
+        assert!(!text.contains("joint_offset"), "{name}");
+    }
+    let mut t = common::config_table("redundant-5dof.toml");
+    for (path, v) in offset(vec![], 100, 2, 0.2) {
+        edit(&mut t, path, v);
+    }
+    let setup = Config::parse(&toml::to_string(&t).unwrap(), Path::new(FILE)).unwrap();
+    let text = toml::to_string(&setup.config).unwrap();
+    assert!(
+        text.contains("[joint_offset]\nat_trial = 100\njoint = 2\nradians = 0.2\n"),
+        "{text}"
+    );
+    let back = Config::parse(&text, Path::new(FILE)).unwrap();
+    assert_eq!(back.config, setup.config);
+}
+
 #[test]
 fn unknown_top_level_names() {
     let b = "redundant-5dof.toml";
