@@ -36,6 +36,12 @@ pub(crate) const OLD_3DOF: VariantId = VariantId::fixed("old-3dof");
 /// The robust recipe's config: `redundant-5dof.toml` with `[learning.remedies]`.
 pub(crate) const ROBUST_CONFIG: &str = "robust-5dof.toml";
 
+/// The adaptive recipe's config: `robust-5dof.toml` with `[learning.remedies.adapt]`.
+pub(crate) const ADAPTIVE_CONFIG: &str = "adaptive-5dof.toml";
+
+/// The camera pan's config (C10a).
+pub(crate) const CAMERA_DRIFT_CONFIG: &str = "camera-drift.toml";
+
 /// The length of the long runs, in multiples of the config's `trials` (10 000: 200 000).
 pub const LONG_FACTOR: u64 = 20;
 /// The long runs use the first seeds only (`0 .. 10`).
@@ -108,8 +114,8 @@ pub(crate) const BASE_DRIFT_FROZEN: VariantId = VariantId::fixed("new-5dof-base-
 
 /// The drift variants (C10): `(name, config file, frozen)`, learning on then frozen per drift.
 pub(crate) const DRIFTS: [(VariantId, &str, bool); 4] = [
-    (CAMERA_DRIFT, "camera-drift.toml", false),
-    (CAMERA_DRIFT_FROZEN, "camera-drift.toml", true),
+    (CAMERA_DRIFT, CAMERA_DRIFT_CONFIG, false),
+    (CAMERA_DRIFT_FROZEN, CAMERA_DRIFT_CONFIG, true),
     (BASE_DRIFT, "base-drift.toml", false),
     (BASE_DRIFT_FROZEN, "base-drift.toml", true),
 ];

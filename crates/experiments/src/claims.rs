@@ -170,6 +170,45 @@ pub fn claim_once(
     Ok(Row::of(rows, id)?.claim_once(statement, metric, measured, seeds))
 }
 
+/// The order of claim ids in the claims table: letters, then the number, then the rest (`C2`
+/// before `C10a`).
+pub fn table_order(id: &str) -> (String, u32, String) {
+    let letters: String = id.chars().take_while(|c| !c.is_ascii_digit()).collect();
+    let digits: String = id
+        .chars()
+        .skip(letters.len())
+        .take_while(char::is_ascii_digit)
+        .collect();
+    (letters, digits.parse().unwrap_or(u32::MAX), id.to_owned())
+}
+
+/// Whether a suite that brings its own recipes made, for each recipe, claims of its rows in
+/// their order, and every row for one recipe at least.
+pub fn check_rows_covered(
+    suite: &'static str,
+    rows: &[Row],
+    made: &[&[Claim]],
+) -> Result<(), crate::Error> {
+    let in_order = |claims: &[Claim]| {
+        let mut ids = rows.iter().map(|r| r.id);
+        claims.iter().all(|c| ids.any(|id| id == c.id))
+    };
+    let covered = rows
+        .iter()
+        .all(|r| made.iter().any(|m| m.iter().any(|c| c.id == r.id)));
+    if made.iter().all(|m| in_order(m)) && covered {
+        return Ok(());
+    }
+    Err(crate::Error::ClaimRows {
+        suite,
+        made: made
+            .iter()
+            .flat_map(|m| m.iter().map(|c| c.id.clone()))
+            .collect(),
+        rows: rows.iter().map(|r| r.id).collect(),
+    })
+}
+
 /// Whether a suite made exactly the claims of its rows, in their order.
 pub fn check_rows(suite: &'static str, rows: &[Row], made: &[Claim]) -> Result<(), crate::Error> {
     if made

@@ -55,6 +55,9 @@ pub struct Summary {
     pub claims: Vec<Claim>,
     /// The same claims for the robust recipe (`learning_curve_robust.parquet`).
     pub claims_robust: Vec<Claim>,
+    /// Claims for the adaptive recipe (`configs/adaptive-5dof.toml`), where a suite runs it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub claims_adaptive: Vec<Claim>,
     /// The robust recipe's remedies (`configs/robust-5dof.toml`), added to every variant of
     /// the suites judged twice.
     pub robust_remedies: Option<visuomotor::Remedies>,
@@ -167,31 +170,71 @@ fn claims_section(s: &mut String, summary: &Summary) {
          and every seed's value are in `summary.json`). R1, R3 and R4 (each also as `-t`, on \
          the test protocol) and the T-rows are the project's own targets; a share is the share of seeds, a worst value the worst seed's.\n"
     );
-    let _ = writeln!(
-        s,
-        "| id | the paper | measured as | threshold | paper's rule: median | 10-90% | seeds passing | verdict | robust recipe: median | 10-90% | seeds passing | verdict |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for c in &summary.claims {
-        let twin = summary.claims_robust.iter().find(|r| r.id == c.id);
+    let adaptive = !summary.claims_adaptive.is_empty();
+    if adaptive {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} {} | {} | {} |",
+            "The A-rows are judged a third time, for the adaptive recipe (`configs/adaptive-5dof.toml`: the robust recipe with `[learning.remedies.adapt]`), where the adaptation suite runs it.\n"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| id | the paper | measured as | threshold | paper's rule: median | 10-90% | seeds passing | verdict | robust recipe: median | 10-90% | seeds passing | verdict |{}",
+        if adaptive {
+            " adaptive recipe: median | 10-90% | seeds passing | verdict |"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|{}",
+        if adaptive { "---|---|---|---|" } else { "" }
+    );
+    let recipes = [
+        &summary.claims,
+        &summary.claims_robust,
+        &summary.claims_adaptive,
+    ];
+    let mut ids: Vec<&str> = recipes
+        .iter()
+        .flat_map(|claims| claims.iter().map(|c| c.id.as_str()))
+        .collect();
+    ids.sort_by_key(|id| crate::claims::table_order(id));
+    ids.dedup();
+    for id in ids {
+        let of = |claims: &[Claim]| claims.iter().find(|c| c.id == id).cloned();
+        let [paper, robust, adapted] = recipes.map(|claims| of(claims));
+        let Some(c) = paper.as_ref().or(robust.as_ref()).or(adapted.as_ref()) else {
+            continue;
+        };
+        let cells = |twin: &Option<Claim>| {
+            twin.as_ref().map_or_else(
+                || "not run | | |".to_owned(),
+                |t| claim_cells(t, summary.judged),
+            )
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} {} | {} | {} |{}",
             c.id,
             c.statement,
             c.metric,
             c.direction.symbol(),
             num(c.threshold),
-            claim_cells(c, summary.judged),
-            twin.map_or_else(
-                || "not run | | |".into(),
-                |t| claim_cells(t, summary.judged)
-            )
+            cells(&paper),
+            cells(&robust),
+            if adaptive {
+                format!(" {} |", cells(&adapted))
+            } else {
+                String::new()
+            }
         );
     }
     for (recipe, claims) in [
         ("the paper's rule", &summary.claims),
         ("the robust recipe", &summary.claims_robust),
+        ("the adaptive recipe", &summary.claims_adaptive),
     ] {
         let failing: Vec<&str> = claims
             .iter()

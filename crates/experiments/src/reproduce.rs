@@ -11,7 +11,7 @@ use visuomotor::Remedies;
 
 use crate::Error;
 use crate::catalogue::{FIVE_JOINT_CONFIG, ROBUST_CONFIG};
-use crate::claims::check_rows;
+use crate::claims::{check_rows, check_rows_covered, table_order};
 use crate::curves::{self, CurveFormat, write_learning_curves};
 use crate::report::{self, Summary, VariantInfo};
 use crate::study::{self, Results, Variant};
@@ -240,6 +240,7 @@ fn summary_of(
     Summary {
         claims: measured.claims,
         claims_robust: measured.claims_robust,
+        claims_adaptive: measured.claims_adaptive,
         robust_remedies: plan.robust,
         variants: variants
             .iter()
@@ -271,20 +272,28 @@ fn summary_of(
 struct Measured {
     claims: Vec<crate::claims::Claim>,
     claims_robust: Vec<crate::claims::Claim>,
+    claims_adaptive: Vec<crate::claims::Claim>,
     figures: Vec<Figure>,
     sections: Vec<String>,
 }
 
 /// Each suite's claims, figures, report section and files; the figures written.
 fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Measured, Error> {
-    let (mut claims, mut claims_robust) = (Vec::new(), Vec::new());
+    let (mut claims, mut claims_robust, mut claims_adaptive) = (Vec::new(), Vec::new(), Vec::new());
     let (mut figures, mut sections, mut fig2) = (Vec::<Figure>::new(), Vec::new(), Vec::new());
     for suite in suites {
         let started = std::time::Instant::now();
         let parts: Parts = suite.parts(ctx)?;
-        check_rows(suite.name(), suite.claim_rows(), &parts.claims)?;
         if suite.judged_twice() {
+            check_rows(suite.name(), suite.claim_rows(), &parts.claims)?;
             check_rows(suite.name(), suite.claim_rows(), &parts.claims_robust)?;
+        } else {
+            let made = [
+                &parts.claims[..],
+                &parts.claims_robust,
+                &parts.claims_adaptive,
+            ];
+            check_rows_covered(suite.name(), suite.claim_rows(), &made)?;
         }
         tracing::info!(
             suite = suite.cli_name(),
@@ -292,9 +301,8 @@ fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Me
             "measured: claims, figures, report section and files"
         );
         claims.extend(parts.claims);
-        if suite.judged_twice() {
-            claims_robust.extend(parts.claims_robust);
-        }
+        claims_robust.extend(parts.claims_robust);
+        claims_adaptive.extend(parts.claims_adaptive);
         figures.extend(parts.figures);
         sections.extend(parts.section);
         fig2.extend(parts.fig2_panel);
@@ -319,11 +327,13 @@ fn measure_suites(ctx: &Context<'_>, suites: &[&'static dyn Suite]) -> Result<Me
         seconds = format_args!("{:.2}", drawn.elapsed().as_secs_f64()),
         "wrote the figures"
     );
-    claims.sort_by_key(|c| claim_order(&c.id));
-    claims_robust.sort_by_key(|c| claim_order(&c.id));
+    claims.sort_by_key(|c| table_order(&c.id));
+    claims_robust.sort_by_key(|c| table_order(&c.id));
+    claims_adaptive.sort_by_key(|c| table_order(&c.id));
     Ok(Measured {
         claims,
         claims_robust,
+        claims_adaptive,
         figures,
         sections,
     })
@@ -363,15 +373,4 @@ fn write_curve_files(
 /// The config file a variant was loaded from.
 fn config_file(v: &Variant) -> String {
     format!("{}.toml", v.setup.config.name)
-}
-
-/// `C2` < `C4a` < `C10a` < `R1a`: by letter, then by number, then by the whole id.
-fn claim_order(id: &str) -> (String, u32, String) {
-    let letters: String = id.chars().take_while(|c| !c.is_ascii_digit()).collect();
-    let digits: String = id
-        .chars()
-        .skip(letters.len())
-        .take_while(char::is_ascii_digit)
-        .collect();
-    (letters, digits.parse().unwrap_or(u32::MAX), id.to_owned())
 }

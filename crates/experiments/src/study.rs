@@ -160,6 +160,9 @@ pub struct SeedResult {
     pub diagnosis: Option<Diagnosis>,
     /// The map's test curve, where the variant asks for it.
     pub test: Option<TestCurve>,
+    /// The adaptation detector's state at the end ([`visuomotor::Remedies::adapt`]), where the
+    /// variant learns with it.
+    pub adaptation: Option<visuomotor::Adaptation>,
 }
 
 /// All seeds of one variant.
@@ -309,6 +312,7 @@ pub fn run_seed(
         smoothness_start: run.initial.lattice_smoothness(),
         smoothness_end: run.trained.lattice_smoothness(),
         stats: *run.trained.stats(),
+        adaptation: run.trained.adaptation().copied(),
         trials_to_level: measure::trials_to(&run.errors, LEVEL),
         errors: run.errors,
         errors_gross: run.errors_gross,

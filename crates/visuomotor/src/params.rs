@@ -164,7 +164,9 @@ pub struct Remedies {
 /// average of `ln e` (time constant `fast` trials) is compared with a baseline that follows it,
 /// falling fast (`baseline_fall` trials) and rising slowly (`baseline_rise`): an episode begins
 /// when `exp(fast - baseline)` exceeds `fire` (from trial `from` on, and only once the ratio has
-/// been below `calm` since the last episode). It is an eyes episode as well when the fast
+/// been below `calm` since the last episode); a trial's miss counts at most a factor of 10 from
+/// the baseline either way, so that one wild reach, or a miss of 0 on a retina of pixels, cannot
+/// fire it. It is an eyes episode as well when the fast
 /// average of `ln |u - w_s|` rises above its own slow baseline by `eyes`: the targets appear
 /// elsewhere, so the input map must move too.
 ///

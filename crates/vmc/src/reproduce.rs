@@ -58,19 +58,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let pb = crate::progress::bar(0, "trials and movements");
     let summary = reproduce::reproduce(&opts, &|n| pb.inc_length(n), &|k| pb.inc(k))?;
     pb.finish_and_clear();
+    let adaptive = !summary.claims_adaptive.is_empty();
     println!(
-        "{:<5} {:>10}  {:<18} {:<27} robust recipe",
-        "claim", "threshold", "", "paper's rule"
+        "{:<5} {:>10}  {:<18} {:<27} {:<27}{}",
+        "claim",
+        "threshold",
+        "",
+        "paper's rule",
+        "robust recipe",
+        if adaptive { " adaptive recipe" } else { "" }
     );
-    for c in &summary.claims {
-        let twin = summary.claims_robust.iter().find(|r| r.id == c.id);
+    let recipes = [
+        &summary.claims,
+        &summary.claims_robust,
+        &summary.claims_adaptive,
+    ];
+    let mut ids: Vec<&str> = recipes
+        .iter()
+        .flat_map(|claims| claims.iter().map(|c| c.id.as_str()))
+        .collect();
+    ids.sort_by_key(|id| experiments::claims::table_order(id));
+    ids.dedup();
+    for id in ids {
+        let [paper, robust, adapted] = recipes.map(|claims| claims.iter().find(|c| c.id == id));
+        let Some(c) = paper.or(robust).or(adapted) else {
+            continue;
+        };
+        let words = |c: Option<&experiments::claims::Claim>| {
+            c.map_or_else(|| "not run".into(), |c| verdict_words(c, summary.judged))
+        };
         println!(
-            "{:<5} {:>2} {:<8} {}   {}",
+            "{:<5} {:>2} {:<8} {:<27}  {:<27}{}",
             c.id,
             c.direction.symbol(),
             c.threshold,
-            verdict_words(c, summary.judged),
-            twin.map_or_else(|| "not run".into(), |t| verdict_words(t, summary.judged)),
+            words(paper),
+            words(robust),
+            if adaptive {
+                format!(" {}", words(adapted))
+            } else {
+                String::new()
+            }
         );
     }
     if !summary.judged {

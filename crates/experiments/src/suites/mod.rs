@@ -29,6 +29,7 @@ suites! {
     robustness::Robustness,
     held_out::HeldOut,
     retinas::Retinas,
+    adaptation::Adaptation,
     remedies::RemedyCandidates,
     baselines::Baselines,
 }
@@ -103,6 +104,8 @@ pub struct Parts {
     pub claims: Vec<Claim>,
     /// The same claims for the robust recipe.
     pub claims_robust: Vec<Claim>,
+    /// Claims for the adaptive recipe (a suite that brings its own recipes).
+    pub claims_adaptive: Vec<Claim>,
     /// Its panel of Fig. 2 (the learning curves of the paper's experiments), drawn with the
     /// other suites' panels.
     pub fig2_panel: Option<CurvePanel>,

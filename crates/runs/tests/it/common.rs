@@ -27,18 +27,17 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The configs of `vmc reproduce`.
-pub const REPRODUCE_CONFIGS: [&str; 9] = [
-    "robust-5dof.toml",
-    "goal-babbling-5dof.toml",
-    "redundant-5dof.toml",
-    "three-link.toml",
-    "ur5.toml",
-    "panda.toml",
-    "tool-pickup.toml",
-    "camera-drift.toml",
-    "base-drift.toml",
-];
+/// The configs of `vmc reproduce`: every shipped config.
+pub fn reproduce_configs() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(root().join("configs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10, "{names:?}");
+    names
+}
 
 /// The configs of `vmc reproduce`, shortened to `trials` trials (the tool pickup and the drift
 /// at half), written into `dir`: a reproduce run of a second or so. Goal Babbling's parameters
@@ -54,8 +53,8 @@ pub fn short_configs(dir: &Path, trials: u64) {
         }
     }
     let half = toml::Value::Integer(trials as i64 / 2);
-    for name in REPRODUCE_CONFIGS {
-        let mut t = config_table(name);
+    for name in reproduce_configs() {
+        let mut t = config_table(&name);
         if t.contains_key("trials") {
             t.insert("trials".into(), toml::Value::Integer(trials as i64));
         }
@@ -66,6 +65,6 @@ pub fn short_configs(dir: &Path, trials: u64) {
             drift.insert("from_trial".into(), half.clone());
             drift.insert("over_trials".into(), half.clone());
         }
-        std::fs::write(dir.join(name), toml::to_string(&t).unwrap()).unwrap();
+        std::fs::write(dir.join(&name), toml::to_string(&t).unwrap()).unwrap();
     }
 }

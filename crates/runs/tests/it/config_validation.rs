@@ -78,12 +78,12 @@ fn s(x: &str) -> Option<Value> {
 
 #[test]
 fn the_repository_configs_are_valid() {
-    for name in common::REPRODUCE_CONFIGS {
-        let text = common::config_text(name);
+    for name in common::reproduce_configs() {
+        let text = common::config_text(&name);
         if name == "goal-babbling-5dof.toml" {
             continue; // not a setup: the baselines suite's own file, tested there
         }
-        Config::parse(&text, &common::root().join("configs").join(name))
+        Config::parse(&text, &common::root().join("configs").join(&name))
             .unwrap_or_else(|e| panic!("{e}"));
     }
 }
@@ -798,13 +798,13 @@ fn a_joint_offset_moves_the_arm_from_its_trial_on() {
 /// writes as before, with no `joint_offset` key; one with it writes it and reads back the same.
 #[test]
 fn a_joint_offset_serializes_only_when_there_is_one() {
-    for name in common::REPRODUCE_CONFIGS {
+    for name in common::reproduce_configs() {
         if name == "goal-babbling-5dof.toml" {
             continue; // not a setup
         }
         let setup = Config::parse(
-            &common::config_text(name),
-            &common::root().join("configs").join(name),
+            &common::config_text(&name),
+            &common::root().join("configs").join(&name),
         )
         .unwrap();
         assert_eq!(setup.config.joint_offset, None);

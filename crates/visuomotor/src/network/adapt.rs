@@ -45,6 +45,11 @@ pub struct Episode {
     pub eyes: bool,
 }
 
+/// How far one trial's `ln` miss may stand from the baseline before it is clipped (a factor of
+/// 10 either way): a single wild reach, or a miss of exactly 0 when the end effector's image
+/// rounds to the target's pixel, must not move the averages by more than a real change would.
+const CLIP: f64 = std::f64::consts::LN_10;
+
 /// The rates of a trial in an episode: `(eps, sigma, eps', sigma')`.
 pub(crate) type Rates = (f64, f64, f64, f64);
 
@@ -72,6 +77,8 @@ impl Adaptation {
     /// the averages move, an episode begins, is held or anneals, or ends. The effective trials
     /// of the outputs' and the inputs' rates when an episode is under way.
     fn step(&mut self, p: &Adapt, t: u64, t_max: f64, ln_e: f64, ln_in: f64) -> Option<(u64, u64)> {
+        let ln_e = ln_e.clamp(self.baseline - CLIP, self.baseline + CLIP);
+        let ln_in = ln_in.clamp(self.inputs_baseline - CLIP, self.inputs_baseline + CLIP);
         self.fast += (ln_e - self.fast) / p.fast;
         let tau = if self.fast < self.baseline {
             p.baseline_fall

@@ -468,6 +468,11 @@ impl<T: Topology> Network<T> {
     pub fn topology(&self) -> &T {
         &self.topology
     }
+    /// The change detector's state ([`crate::Remedies::adapt`]), once it has observed a trial.
+    pub fn adaptation(&self) -> Option<&Adaptation> {
+        self.adaptation.as_ref()
+    }
+
     /// The learning parameters.
     pub fn params(&self) -> &LearningParams {
         &self.params

@@ -23,6 +23,8 @@ fn curve_variants() -> u64 {
     let all = experiments::reproduce::variants_of(experiments::suites::ALL, &configs).unwrap();
     all.iter().filter(|v| v.curves).count() as u64
 }
+/// The files a whole `vmc reproduce` writes: the figures, tables, curves, report and summary.
+const OUTPUT_FILES: usize = 20;
 /// Seeds of `--quick`.
 const SEEDS: u64 = 2;
 
@@ -193,7 +195,7 @@ fn killed_runs_leave_no_torn_files_and_reruns_overwrite_cleanly() {
     assert!(reproduce(&configs, &base).status().unwrap().success());
     let whole_time = started.elapsed();
     let whole = files(&base);
-    assert_eq!(whole.len(), 19, "{:?}", whole.keys());
+    assert_eq!(whole.len(), OUTPUT_FILES, "{:?}", whole.keys());
     for (name, bytes) in &whole {
         assert_whole(name, bytes);
     }
@@ -266,7 +268,7 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
     let one = run("one-thread", "1");
     let two = run("two-threads", "2");
     let again = run("two-threads-again", "2");
-    assert_eq!(one.len(), 19);
+    assert_eq!(one.len(), OUTPUT_FILES);
     for curves in ["learning_curve.parquet", "learning_curve_robust.parquet"] {
         assert!(one.contains_key(curves), "{curves} is compared too");
     }
