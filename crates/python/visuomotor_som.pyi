@@ -282,7 +282,8 @@ class Learner:
     ) -> None:
         """A fresh map for a loop you own: `images` (neurons, 4) the images of targets the world
         showed (336 for the paper's lattice), the initial postures within `spread` rad of `home`.
-        `recipe` "robust", "paper" or a config file's path ([lattice], [learning]); `trials` the
+        `recipe` "robust", "adaptive" (the robust recipe that follows later changes of
+        the body or the cameras), "paper" or a config file's path ([lattice], [learning]); `trials` the
         run the schedules are planned for (annealing, exploration)."""
     @staticmethod
     def for_world(

@@ -295,16 +295,19 @@ fn world_error(py: Python<'_>, e: WorldError) -> PyErr {
     err
 }
 
-/// The learning recipe of a map made here: "robust" (`configs/robust-5dof.toml`), "paper"
-/// (`configs/redundant-5dof.toml`), or a config file whose `[lattice]` and `[learning]` are
-/// taken.
+/// The learning recipe of a map made here: "robust" (`configs/robust-5dof.toml`), "adaptive"
+/// (`configs/adaptive-5dof.toml`: the robust recipe that follows later changes of the body or
+/// the cameras), "paper" (`configs/redundant-5dof.toml`), or a config file whose `[lattice]`
+/// and `[learning]` are taken.
 fn spec_for(recipe: &str, home: Vec<f64>, spread: f64, trials: u64) -> PyResult<MapSpec> {
     const PAPER: &str = include_str!("../../../configs/redundant-5dof.toml");
+    const ADAPTIVE: &str = include_str!("../../../configs/adaptive-5dof.toml");
     let mut spec = MapSpec::robust(home);
     spec.spread = spread;
     let config = match recipe {
         "robust" => return Ok(spec.planned_for(trials)),
         "paper" => runs::config::Config::parse(PAPER, "redundant-5dof.toml".as_ref()),
+        "adaptive" => runs::config::Config::parse(ADAPTIVE, "adaptive-5dof.toml".as_ref()),
         path => runs::config::Config::load(path.as_ref()),
     }
     .map_err(crate::config_error)?;
@@ -367,7 +370,8 @@ impl PyLearner {
     /// cameras' focal length in image units) and `home` (n radians: the initial postures spread
     /// `spread` rad around it, within the limits), its w the images of targets the world showed
     /// (`images`: (neurons, 4), one per neuron: 336 for the paper's lattice). `recipe`: "robust"
-    /// (the default), "paper", or the path of a config whose [lattice] and [learning] are used.
+    /// (the default), "adaptive", "paper", or the path of a config whose [lattice] and
+    /// [learning] are used.
     /// For a loop you own (`ask`, `tell`); `Learner.for_world(world)` takes the images from a
     /// world object.
     #[new]

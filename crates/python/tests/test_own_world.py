@@ -80,6 +80,20 @@ def test_save_and_load_resume_to_the_bit(tmp_path):
     assert back.to_json() == learner.to_json()
 
 
+def test_the_adaptive_recipe_keeps_its_detector_with_the_map(tmp_path):
+    world = ToyWorld(seed=7)
+    learner = vs.Learner.for_world(world, seed=7, recipe="adaptive", trials=1000)
+    learner.train(world, 600)
+    assert '"adapt":{' in learner.to_json() and '"adaptation":{' in learner.to_json()
+    path = tmp_path / "map.json"
+    learner.save(path)
+    back = vs.Learner.load(path)
+    w1, w2 = ToyWorld(seed=8), ToyWorld(seed=8)
+    learner.train(w1, 200)
+    back.train(w2, 200)
+    assert back.to_json() == learner.to_json()
+
+
 class Faulty(ToyWorld):
     """Fails on its `at`-th move: raises, or answers `answer`."""
 

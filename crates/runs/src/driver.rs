@@ -73,6 +73,10 @@ impl MapSpec {
                 p.from = scale(p.from);
                 p.until = p.until.map(scale);
             }
+            if let Some(a) = &mut r.adapt {
+                (a.from, a.reopen_at) = (scale(a.from), scale(a.reopen_at));
+                (a.reopen_inputs_at, a.hold) = (scale(a.reopen_inputs_at), scale(a.hold).max(1));
+            }
         }
         self.trials = trials;
         self
