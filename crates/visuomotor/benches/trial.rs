@@ -155,6 +155,38 @@ fn trial(c: &mut Criterion) {
             b.iter_custom(|iters| time_trials(snap, &w, &targets, iters))
         });
     }
+    // The late state trained with the adaptation detector of configs/adaptive-5dof.toml
+    // watching from trial 0 (an unchanging world: no episode, so the same map as `late`), its
+    // averages warm as in a run.
+    let watched = {
+        let params = LearningParams {
+            remedies: Some(visuomotor::Remedies {
+                adapt: Some(visuomotor::Adapt {
+                    from: 2000,
+                    fast: 50.0,
+                    baseline_fall: 200.0,
+                    baseline_rise: 2000.0,
+                    fire: 2.0,
+                    calm: 1.3,
+                    eyes: 1.2,
+                    reopen_at: 1000,
+                    reopen_inputs_at: 2000,
+                    hold: 1000,
+                    anneal: 1,
+                }),
+                ..visuomotor::Remedies::default()
+            }),
+            ..LearningParams::paper_default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut net = network_with(&w, &[7, 12, 4], 5, params, &mut rng);
+        train(&mut net, &w, 9000, &mut rng);
+        assert_eq!(net.adaptation().map(|a| a.episodes), Some(0), "no episode");
+        net
+    };
+    g.bench_function("late_9000_adapt_watching", |b| {
+        b.iter_custom(|iters| time_trials(&watched, &w, &targets, iters))
+    });
     // The same states in the truncated mode (the parameters are switched, the neurons kept).
     for cutoff in [1e-3, 1e-6] {
         for (name, snap) in [("early", &early), ("mid_5000", &mid), ("late_9000", &late)] {

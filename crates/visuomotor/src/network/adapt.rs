@@ -22,8 +22,12 @@ pub struct Adaptation {
     pub inputs_fast: f64,
     /// Its slow baseline (not moved during an episode).
     pub inputs_baseline: f64,
-    /// Whether an episode may begin (the ratio has been below `calm` since the last one).
+    /// Whether an episode may begin (the ratio has been below `calm` since the last one, or
+    /// since the detector started).
     pub armed: bool,
+    /// Trials observed: until an average's time constant is reached it is the plain mean of
+    /// the trials seen, and no episode begins before `baseline_fall` of them.
+    pub seen: u64,
     /// The episode under way, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub episode: Option<Episode>,
@@ -60,13 +64,17 @@ fn ln_miss(d: &[f64; 4], e: &[f64; 4]) -> f64 {
 }
 
 impl Adaptation {
+    /// Seeded by one trial's misses, which may lie far from the map's usual ones: the averages
+    /// start as plain means and the detector is not armed before it has seen a calm ratio
+    /// (one switched on for a map trained without it must not fire on its own cold start).
     fn new(ln_e: f64, ln_in: f64) -> Self {
         Self {
             fast: ln_e,
             baseline: ln_e,
             inputs_fast: ln_in,
             inputs_baseline: ln_in,
-            armed: true,
+            armed: false,
+            seen: 0,
             episode: None,
             episodes: 0,
             episode_trials: 0,
@@ -79,22 +87,28 @@ impl Adaptation {
     fn step(&mut self, p: &Adapt, t: u64, t_max: f64, ln_e: f64, ln_in: f64) -> Option<(u64, u64)> {
         let ln_e = ln_e.clamp(self.baseline - CLIP, self.baseline + CLIP);
         let ln_in = ln_in.clamp(self.inputs_baseline - CLIP, self.inputs_baseline + CLIP);
-        self.fast += (ln_e - self.fast) / p.fast;
+        self.seen += 1;
+        // An exponential average of time constant `tau`, a plain mean while fewer trials are seen.
+        let n = self.seen as f64;
+        let rate = |tau: f64| 1.0 / tau.min(n);
+        self.fast += (ln_e - self.fast) * rate(p.fast);
         let tau = if self.fast < self.baseline {
             p.baseline_fall
         } else {
             p.baseline_rise
         };
-        self.baseline += (self.fast - self.baseline) / tau;
-        self.inputs_fast += (ln_in - self.inputs_fast) / p.fast;
+        self.baseline += (self.fast - self.baseline) * rate(tau);
+        self.inputs_fast += (ln_in - self.inputs_fast) * rate(p.fast);
         let ratio = (self.fast - self.baseline).exp();
         let eyes = (self.inputs_fast - self.inputs_baseline).exp() > p.eyes;
         if self.episode.is_none() {
-            self.inputs_baseline += (self.inputs_fast - self.inputs_baseline) / p.baseline_rise;
+            self.inputs_baseline +=
+                (self.inputs_fast - self.inputs_baseline) * rate(p.baseline_rise);
             if ratio < p.calm {
                 self.armed = true;
             }
-            if self.armed && t >= p.from && ratio > p.fire {
+            let warm = self.seen as f64 >= p.baseline_fall;
+            if self.armed && warm && t >= p.from && ratio > p.fire {
                 self.armed = false;
                 self.episodes += 1;
                 self.episode = Some(Episode {

@@ -812,3 +812,55 @@ fn an_adapting_map_saves_and_resumes_to_the_bit() {
     assert_eq!(bits(&net), bits(&back));
     assert_eq!(back.adaptation, net.adaptation);
 }
+
+/// A detector switched on for a map trained without it starts cold, seeded by one trial's
+/// misses: it must first see a calm ratio, so an unchanging world starts no episode, on every
+/// one of many cold starts.
+#[test]
+fn a_detector_switched_on_late_does_not_fire_on_its_cold_start() {
+    let setup = PaperSetup::new();
+    let mut sim = setup.world();
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let plain = LearningParams {
+        t_max: 1500.0,
+        ..LearningParams::paper_default()
+    };
+    let mut trained = setup.network(plain.clone(), &mut rng);
+    let mut rec = TrialRecord::default();
+    for _ in 0..2000 {
+        let x = setup.work_space.sample(&mut rng);
+        let _ = learn(&mut trained, &mut sim, x, &mut rec);
+    }
+    // The detector of configs/adaptive-5dof.toml, free to fire at once.
+    let detector = Adapt {
+        from: 0,
+        fast: 50.0,
+        baseline_fall: 200.0,
+        baseline_rise: 2000.0,
+        fire: 2.0,
+        calm: 1.3,
+        eyes: 1.2,
+        reopen_at: 1000,
+        reopen_inputs_at: 2000,
+        hold: 1000,
+        anneal: 1,
+    };
+    trained
+        .set_params(LearningParams {
+            remedies: Some(Remedies {
+                adapt: Some(detector),
+                ..Remedies::default()
+            }),
+            ..plain
+        })
+        .unwrap();
+    for start in 0..20 {
+        let mut net = trained.clone();
+        for _ in 0..100 {
+            let x = setup.work_space.sample(&mut rng);
+            let _ = learn(&mut net, &mut sim, x, &mut rec);
+        }
+        let state = net.adaptation.expect("the detector observed");
+        assert_eq!(state.episodes, 0, "cold start {start}: {state:?}");
+    }
+}
