@@ -72,29 +72,40 @@ use plotters::prelude::*;
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 type DrawError = DrawingAreaErrorKind<std::io::Error>;
 
-/// Panels of 600 x 500 pixels side by side, each with its legend strip below it (one strip height
+/// Panels of 600 x 500 pixels side by side, at most [`ROW`] to a row (rows as even as they can
+/// be: four panels are two rows of two), each with its legend strip below it (one strip height
 /// for all, so the plots line up); `draw(i, area)` draws panel `i` into its plot area.
 pub(crate) fn side_by_side(
     figure: &'static str,
     legends: &[Vec<(legend::Glyph, &str)>],
     draw: impl Fn(usize, &Area<'_>) -> Result<(), DrawError>,
 ) -> Result<String, FigureError> {
-    let n = legends.len() as u32;
-    let size = (600 * n, 500);
+    let (cols, rows) = grid(legends.len());
+    let cell = (600, 500);
+    let size = (cell.0 * cols as u32, cell.1 * rows as u32);
     let strip = legends
         .iter()
-        .map(|l| legend::legend_height(l, size.0 / n))
+        .map(|l| legend::legend_height(l, cell.0))
         .max()
         .unwrap_or(0);
     render(figure, size, |root| {
-        let cells = root.split_evenly((1, legends.len()));
-        for (i, (legend, cell)) in legends.iter().zip(&cells).enumerate() {
-            let (plot, legend_area) = cell.split_vertically(size.1 - strip);
+        let cells = root.split_evenly((rows, cols));
+        for (i, (legend, cell_area)) in legends.iter().zip(&cells).enumerate() {
+            let (plot, legend_area) = cell_area.split_vertically(cell.1 - strip);
             draw(i, &plot)?;
             legend::draw_legend(&legend_area, legend)?;
         }
         Ok(())
     })
+}
+
+/// The most panels in a row of [`side_by_side`]: a wider figure shrinks past reading on a page.
+const ROW: usize = 3;
+
+/// `(columns, rows)` for `n` panels: the fewest rows of at most [`ROW`], filled evenly.
+fn grid(n: usize) -> (usize, usize) {
+    let rows = n.div_ceil(ROW).max(1);
+    (n.div_ceil(rows).max(1), rows)
 }
 
 /// Draws a `size` figure on white and returns the SVG text; `figure` names it in errors.
@@ -112,4 +123,18 @@ fn render(
             .map_err(|source| FigureError::Draw { figure, source })?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grid;
+
+    #[test]
+    fn panels_wrap_into_even_rows_of_at_most_three() {
+        let got: Vec<_> = (1..=7).map(grid).collect();
+        assert_eq!(
+            got,
+            [(1, 1), (2, 1), (3, 1), (2, 2), (3, 2), (3, 2), (3, 3)]
+        );
+    }
 }

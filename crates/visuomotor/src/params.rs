@@ -166,7 +166,10 @@ pub struct Remedies {
 /// when `exp(fast - baseline)` exceeds `fire` (from trial `from` on, and only once the ratio has
 /// been below `calm` since the last episode); a trial's miss counts at most a factor of 10 from
 /// the baseline either way, so that one wild reach, or a miss of 0 on a retina of pixels, cannot
-/// fire it. It is an eyes episode as well when the fast
+/// fire it. The averages start as plain means of the trials seen (up to their time constants),
+/// and no episode begins before `baseline_fall` trials and a calm ratio, so a detector switched
+/// on for a map trained without it does not fire on its own cold start. It is an eyes episode
+/// as well when the fast
 /// average of `ln |u - w_s|` rises above its own slow baseline by `eyes`: the targets appear
 /// elsewhere, so the input map must move too.
 ///
