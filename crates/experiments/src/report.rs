@@ -159,8 +159,29 @@ fn preamble(s: &mut String, summary: &Summary) {
     }
 }
 
-/// The claims table for both recipes, the failing ids and where the learning curves are.
+/// The claims table for each recipe, the failing ids and where the learning curves are.
 fn claims_section(s: &mut String, summary: &Summary) {
+    let adaptive = !summary.claims_adaptive.is_empty();
+    claims_intro(s, adaptive);
+    claims_rows(s, summary, adaptive);
+    failing_notes(s, summary);
+    if let Some(c) = &summary.curves {
+        let files: Vec<String> = c.files.iter().map(|f| format!("`{f}`")).collect();
+        let _ = writeln!(
+            s,
+            "\nThe per-trial learning curves: {} (the paper's rule, then the robust recipe), \
+             one row per variant, seed and trial, columns `{}` (errors as fractions of `D`, \
+             NaN where the target was not seen; stored as {}).",
+            files.join(" and "),
+            c.columns.join("`, `"),
+            c.errors
+        );
+    }
+}
+
+/// The claims section's heading, what it judges, and the table's header (with a third group of
+/// columns when the adaptive recipe ran).
+fn claims_intro(s: &mut String, adaptive: bool) {
     let _ = writeln!(s, "## Claims\n");
     let _ = writeln!(
         s,
@@ -170,7 +191,6 @@ fn claims_section(s: &mut String, summary: &Summary) {
          and every seed's value are in `summary.json`). R1, R3 and R4 (each also as `-t`, on \
          the test protocol) and the T-rows are the project's own targets; a share is the share of seeds, a worst value the worst seed's.\n"
     );
-    let adaptive = !summary.claims_adaptive.is_empty();
     if adaptive {
         let _ = writeln!(
             s,
@@ -191,6 +211,10 @@ fn claims_section(s: &mut String, summary: &Summary) {
         "|---|---|---|---|---|---|---|---|---|---|---|---|{}",
         if adaptive { "---|---|---|---|" } else { "" }
     );
+}
+
+/// One row per claim id, in table order, with each recipe's cells ("not run" where it was not).
+fn claims_rows(s: &mut String, summary: &Summary, adaptive: bool) {
     let recipes = [
         &summary.claims,
         &summary.claims_robust,
@@ -231,6 +255,10 @@ fn claims_section(s: &mut String, summary: &Summary) {
             }
         );
     }
+}
+
+/// Which claims fail for each recipe, and where the analysis is.
+fn failing_notes(s: &mut String, summary: &Summary) {
     for (recipe, claims) in [
         ("the paper's rule", &summary.claims),
         ("the robust recipe", &summary.claims_robust),
@@ -255,18 +283,6 @@ fn claims_section(s: &mut String, summary: &Summary) {
             s,
             "\nThe analysis of the committed run's failures is in `docs/reproduction/README.md`; \
              the seed-by-seed values are in `summary.json` (`per_seed`)."
-        );
-    }
-    if let Some(c) = &summary.curves {
-        let files: Vec<String> = c.files.iter().map(|f| format!("`{f}`")).collect();
-        let _ = writeln!(
-            s,
-            "\nThe per-trial learning curves: {} (the paper's rule, then the robust recipe), \
-             one row per variant, seed and trial, columns `{}` (errors as fractions of `D`, \
-             NaN where the target was not seen; stored as {}).",
-            files.join(" and "),
-            c.columns.join("`, `"),
-            c.errors
         );
     }
 }

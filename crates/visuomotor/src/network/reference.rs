@@ -43,17 +43,7 @@ impl<T: Topology> Network<T> {
             &mut dtheta,
             &mut dtheta_probe,
         );
-        self.stats.trials += 1;
-        if rec.probed {
-            self.stats.probe_moves += 1;
-            if rec.v_probe.is_none() {
-                self.stats.unseen_probe += 1;
-            }
-        }
-        if let Err(skip) = moved {
-            self.stats.count(skip);
-            return Err(skip);
-        }
+        self.count_reference(rec, moved)?;
         let p = self.params.clone();
         let episode = self.adapt_step(rec);
         let (eps, sigma, eps_out, sigma_out) = episode.unwrap_or_else(|| p.rates(rec.trial));
@@ -92,24 +82,17 @@ impl<T: Topology> Network<T> {
         }
 
         if episode.is_some() {
-            let a_s = self.a(s).to_vec();
-            let theta_s = self.theta(s).to_vec();
-            for r in 0..nodes {
-                let g = eps_out * h_out[r];
-                if has_a_star && p.share_a {
-                    for (k, x) in self.a[r * m..(r + 1) * m].iter_mut().enumerate() {
-                        *x += g * (a_star[k] - a_s[k]);
-                    }
-                }
-                if has_theta_star {
-                    let theta_r = &mut self.theta[r * n..(r + 1) * n];
-                    for (k, x) in theta_r.iter_mut().enumerate() {
-                        *x += g * (theta_star[k] - theta_s[k]);
-                    }
-                    clamp_into(theta_r, world.joint_limits());
-                }
-                equations::kohonen_move(&mut self.w[r], &rec.u, eps * h[r]);
-            }
+            let a_star = (has_a_star && p.share_a).then_some(&a_star[..]);
+            let theta_star = has_theta_star.then_some(&theta_star[..]);
+            let limits = world.joint_limits();
+            self.spread_reference(
+                rec,
+                (&h, &h_out),
+                (eps, eps_out),
+                a_star,
+                theta_star,
+                limits,
+            );
         } else {
             self.share_reference(
                 rec,
@@ -125,6 +108,50 @@ impl<T: Topology> Network<T> {
 }
 
 impl<T: Topology> Network<T> {
+    /// The trial's counters: the trial, its probe, and its skip (returned).
+    fn count_reference(&mut self, rec: &TrialRecord, moved: Result<(), Skip>) -> Result<(), Skip> {
+        self.stats.trials += 1;
+        if rec.probed {
+            self.stats.probe_moves += 1;
+            if rec.v_probe.is_none() {
+                self.stats.unseen_probe += 1;
+            }
+        }
+        moved.inspect_err(|&skip| self.stats.count(skip))
+    }
+
+    /// An adaptation episode's step, neuron by neuron: the winner's corrections toward `A*` and
+    /// `theta*` (`None`: none this trial) spread with `eps' h'`, then the Kohonen step.
+    fn spread_reference(
+        &mut self,
+        rec: &TrialRecord,
+        (h, h_out): (&[f64], &[f64]),
+        (eps, eps_out): (f64, f64),
+        a_star: Option<&[f64]>,
+        theta_star: Option<&[f64]>,
+        limits: Option<&[[f64; 2]]>,
+    ) {
+        let (s, n, m) = (rec.winner, self.joints, 4 * self.joints);
+        let a_s = self.a(s).to_vec();
+        let theta_s = self.theta(s).to_vec();
+        for r in 0..self.node_count() {
+            let g = eps_out * h_out[r];
+            if let Some(a_star) = a_star {
+                for (k, x) in self.a[r * m..(r + 1) * m].iter_mut().enumerate() {
+                    *x += g * (a_star[k] - a_s[k]);
+                }
+            }
+            if let Some(theta_star) = theta_star {
+                let theta_r = &mut self.theta[r * n..(r + 1) * n];
+                for (k, x) in theta_r.iter_mut().enumerate() {
+                    *x += g * (theta_star[k] - theta_s[k]);
+                }
+                clamp_into(theta_r, limits);
+            }
+            equations::kohonen_move(&mut self.w[r], &rec.u, eps * h[r]);
+        }
+    }
+
     /// Eq. (3)'s `A*` for the winner, and whether there is one: with remedies, for the executed
     /// move (the probe's when it probed); for a clamped move, for the move executed.
     fn jacobian_target_reference(
