@@ -172,7 +172,7 @@ pub fn claim_once(
 
 /// The order of claim ids in the claims table: letters, then the number, then the rest (`C2`
 /// before `C10a`).
-pub fn table_order(id: &str) -> (String, u32, String) {
+pub(crate) fn table_order(id: &str) -> (String, u32, String) {
     let letters: String = id.chars().take_while(|c| !c.is_ascii_digit()).collect();
     let digits: String = id
         .chars()

@@ -76,6 +76,23 @@ pub struct Summary {
     pub commit: String,
 }
 
+impl Summary {
+    /// The claims table's rows: every claim id once, in table order, with its claim for the
+    /// paper's rule, the robust recipe and the adaptive recipe (`None`: not run for it).
+    pub fn claim_rows(&self) -> Vec<[Option<&Claim>; 3]> {
+        let recipes = [&self.claims, &self.claims_robust, &self.claims_adaptive];
+        let mut ids: Vec<&str> = recipes
+            .iter()
+            .flat_map(|claims| claims.iter().map(|c| c.id.as_str()))
+            .collect();
+        ids.sort_by_key(|id| crate::claims::table_order(id));
+        ids.dedup();
+        ids.into_iter()
+            .map(|id| recipes.map(|claims| claims.iter().find(|c| c.id == id)))
+            .collect()
+    }
+}
+
 /// The fewest seeds whose verdicts are judged (a run of 2 seeds is a smoke test).
 pub const JUDGED_FROM: u64 = 10;
 
@@ -215,25 +232,12 @@ fn claims_intro(s: &mut String, adaptive: bool) {
 
 /// One row per claim id, in table order, with each recipe's cells ("not run" where it was not).
 fn claims_rows(s: &mut String, summary: &Summary, adaptive: bool) {
-    let recipes = [
-        &summary.claims,
-        &summary.claims_robust,
-        &summary.claims_adaptive,
-    ];
-    let mut ids: Vec<&str> = recipes
-        .iter()
-        .flat_map(|claims| claims.iter().map(|c| c.id.as_str()))
-        .collect();
-    ids.sort_by_key(|id| crate::claims::table_order(id));
-    ids.dedup();
-    for id in ids {
-        let of = |claims: &[Claim]| claims.iter().find(|c| c.id == id).cloned();
-        let [paper, robust, adapted] = recipes.map(|claims| of(claims));
-        let Some(c) = paper.as_ref().or(robust.as_ref()).or(adapted.as_ref()) else {
+    for [paper, robust, adapted] in summary.claim_rows() {
+        let Some(c) = paper.or(robust).or(adapted) else {
             continue;
         };
-        let cells = |twin: &Option<Claim>| {
-            twin.as_ref().map_or_else(
+        let cells = |twin: Option<&Claim>| {
+            twin.map_or_else(
                 || "not run | | |".to_owned(),
                 |t| claim_cells(t, summary.judged),
             )
@@ -246,10 +250,10 @@ fn claims_rows(s: &mut String, summary: &Summary, adaptive: bool) {
             c.metric,
             c.direction.symbol(),
             num(c.threshold),
-            cells(&paper),
-            cells(&robust),
+            cells(paper),
+            cells(robust),
             if adaptive {
-                format!(" {} |", cells(&adapted))
+                format!(" {} |", cells(adapted))
             } else {
                 String::new()
             }

@@ -68,19 +68,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "robust recipe",
         if adaptive { " adaptive recipe" } else { "" }
     );
-    let recipes = [
-        &summary.claims,
-        &summary.claims_robust,
-        &summary.claims_adaptive,
-    ];
-    let mut ids: Vec<&str> = recipes
-        .iter()
-        .flat_map(|claims| claims.iter().map(|c| c.id.as_str()))
-        .collect();
-    ids.sort_by_key(|id| experiments::claims::table_order(id));
-    ids.dedup();
-    for id in ids {
-        let [paper, robust, adapted] = recipes.map(|claims| claims.iter().find(|c| c.id == id));
+    for [paper, robust, adapted] in summary.claim_rows() {
         let Some(c) = paper.or(robust).or(adapted) else {
             continue;
         };
