@@ -3,7 +3,8 @@
 //! camera pan (`configs/camera-drift.toml`) and an unchanging world. Prints one CSV row per
 //! variant, world and seed: the recovery after the pickup (trials until the 100-trial mean is
 //! within 1.2x the 500 trials before it), the pan's error ratio (its last 1000 trials over the
-//! 1000 before it), the final error, the episodes begun and the trials spent in them.
+//! 1000 before it), the final error, the episodes begun and the trials spent in them. The
+//! detector is that of `configs/adaptive-5dof.toml`, with `--adapt` overriding its fields.
 //!
 //! ```sh
 //! cargo run --release -p experiments --example adaptation -- [--seeds 100..116]
@@ -17,23 +18,6 @@ use rayon::prelude::*;
 use runs::config::{Config, Setup};
 use runs::training;
 use visuomotor::{Adapt, LearningParams, Remedies};
-
-/// The detector of the robust recipe's adaptive column, before any override.
-fn default_adapt() -> Adapt {
-    Adapt {
-        from: 2000,
-        fast: 20.0,
-        baseline_fall: 200.0,
-        baseline_rise: 2000.0,
-        fire: 1.8,
-        calm: 1.3,
-        eyes: 1.2,
-        reopen_at: 1000,
-        reopen_inputs_at: 2000,
-        hold: 200,
-        anneal: 2,
-    }
-}
 
 fn set(a: &mut Adapt, kv: &str) {
     let (k, v) = kv
@@ -79,7 +63,14 @@ fn recovery(errors: &[f64], at: usize) -> f64 {
 fn main() {
     let mut seeds = (100, 116);
     let mut quiet = 50_000;
-    let mut adapt = default_adapt();
+    let load = |f: &str| Config::load(&Path::new("configs").join(f)).unwrap();
+    // The shipped detector, before any override.
+    let mut adapt = load("adaptive-5dof.toml")
+        .config
+        .learning
+        .remedies
+        .and_then(|r| r.adapt)
+        .expect("configs/adaptive-5dof.toml has [learning.remedies.adapt]");
     let mut args = std::env::args().skip(1);
     while let Some(flag) = args.next() {
         let value = args
@@ -98,7 +89,6 @@ fn main() {
         }
     }
     adapt.validate().unwrap_or_else(|e| usage(&e.to_string()));
-    let load = |f: &str| Config::load(&Path::new("configs").join(f)).unwrap();
     let robust = load("robust-5dof.toml").config.learning.remedies.unwrap();
     let mut noisy = load("robust-5dof.toml").config;
     noisy.cameras.retina = Some(stereo_vision::Retina {
