@@ -1,14 +1,16 @@
 //! A study of lifelong adaptation (the development seeds): the robust recipe with and without
 //! `[learning.remedies.adapt]`, through the tool pickup (`configs/tool-pickup.toml`), the slow
-//! camera pan (`configs/camera-drift.toml`) and an unchanging world. Prints one CSV row per
-//! variant, world and seed: the recovery after the pickup (trials until the 100-trial mean is
-//! within 1.2x the 500 trials before it), the pan's error ratio (its last 1000 trials over the
-//! 1000 before it), the final error, the episodes begun and the trials spent in them. The
+//! camera pan (`configs/camera-drift.toml`), a 3-degree camera bump and an unchanging world.
+//! Prints one CSV row per variant, world and seed: the recovery after the pickup (trials until
+//! the 100-trial mean is within 1.2x the 500 trials before it), the pan's error ratio (its last
+//! 1000 trials over the 1000 before it), the test recovery (trials after a change to the first
+//! checkpoint whose median held-out error after 3 corrections is within 1.2x its level just
+//! before), the final error, the episodes begun and the trials spent in them. The
 //! detector is that of `configs/adaptive-5dof.toml`, with `--adapt` overriding its fields.
 //!
 //! ```sh
 //! cargo run --release -p experiments --example adaptation -- [--seeds 100..116]
-//!     [--quiet 50000] [--adapt fire=1.8,calm=1.3,...]
+//!     [--quiet 50000] [--worlds pickup,pan,bump,quiet,noisy] [--adapt fire=1.8,calm=1.3,...]
 //! ```
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
@@ -16,6 +18,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use runs::config::{Config, Setup};
+use runs::test_protocol::{Plan, Tester};
 use runs::training;
 use visuomotor::{Adapt, LearningParams, Remedies};
 
@@ -43,7 +46,9 @@ fn set(a: &mut Adapt, kv: &str) {
 }
 
 fn usage(why: &str) -> ! {
-    eprintln!("{why}\nusage: adaptation [--seeds A..B] [--quiet TRIALS] [--adapt k=v,...]");
+    eprintln!(
+        "{why}\nusage: adaptation [--seeds A..B] [--quiet TRIALS] [--worlds W,...] [--adapt k=v,...]"
+    );
     std::process::exit(2)
 }
 
@@ -63,6 +68,7 @@ fn recovery(errors: &[f64], at: usize) -> f64 {
 fn main() {
     let mut seeds = (100, 116);
     let mut quiet = 50_000;
+    let mut only: Option<String> = None;
     let load = |f: &str| Config::load(&Path::new("configs").join(f)).unwrap();
     // The shipped detector, before any override.
     let mut adapt = load("adaptive-5dof.toml")
@@ -84,6 +90,7 @@ fn main() {
                 seeds = (lo.parse().unwrap(), hi.parse().unwrap());
             }
             "--quiet" => quiet = value.parse().unwrap(),
+            "--worlds" => only = Some(value),
             "--adapt" => value.split(',').for_each(|kv| set(&mut adapt, kv)),
             _ => usage(&format!("unknown flag {flag}")),
         }
@@ -97,12 +104,22 @@ fn main() {
         marker_radius: None,
     });
     let noisy = noisy.validate(Path::new("noisy")).unwrap();
-    let worlds: [(&str, Setup, u64); 4] = [
+    let mut bump = load("camera-drift.toml").config;
+    if let Some(d) = bump.drift.as_mut() {
+        d.over_trials = 1;
+        d.camera_turn_deg = 3.0;
+    }
+    let bump = bump.validate(Path::new("bump")).unwrap();
+    let worlds: Vec<(&str, Setup, u64)> = [
         ("pickup", load("tool-pickup.toml"), 10_000),
         ("pan", load("camera-drift.toml"), 15_000),
+        ("bump", bump, 15_000),
         ("quiet", load("robust-5dof.toml"), quiet),
         ("noisy", noisy, quiet),
-    ];
+    ]
+    .into_iter()
+    .filter(|(w, _, _)| only.as_ref().is_none_or(|o| o.split(',').any(|x| x == *w)))
+    .collect();
     let variants = [
         ("robust", robust.clone()),
         (
@@ -119,7 +136,9 @@ fn main() {
         .flat_map(|job| (seeds.0..seeds.1).map(move |seed| (job, seed)))
         .collect();
     eprintln!("{adapt:?}");
-    println!("variant,world,seed,recovery,pan_ratio,final_error,episodes,episode_trials,began");
+    println!(
+        "variant,world,seed,recovery,pan_ratio,test_recovery,final_error,episodes,episode_trials,began"
+    );
     let rows: Vec<String> = jobs
         .par_iter()
         .map(|(((variant, remedies), (world, setup, trials)), seed)| {
@@ -128,7 +147,24 @@ fn main() {
                 ..setup.config.learning.clone()
             };
             let mut began = Vec::new();
+            let change = match *world {
+                "pickup" => Some(7000),
+                "pan" | "bump" => Some(10_000),
+                _ => None,
+            };
+            let plan = Plan {
+                at: change.map_or_else(Vec::new, |c| {
+                    [0, 100, 200, 500, 1000, 1500, 2000, 3000, 5000]
+                        .iter()
+                        .map(|d| c + d)
+                        .filter(|t| t <= trials)
+                        .collect()
+                }),
+                ..Plan::default_for(*trials)
+            };
+            let mut tester = Tester::new(setup, plan, *seed);
             let flow = training::train_with(setup, params, *seed, *trials, |step, _, _| {
+                tester.observe(step);
                 if let Some(e) = step.net.adaptation().and_then(|a| a.episode)
                     && e.began == step.t
                 {
@@ -137,6 +173,15 @@ fn main() {
                 std::ops::ControlFlow::<std::convert::Infallible>::Continue(())
             });
             let std::ops::ControlFlow::Continue(run) = flow.unwrap();
+            let curve = tester.finish(&run);
+            let k3 = |c: &runs::test_protocol::Checkpoint| c.at(3).median_m;
+            let test_recovery = curve.checkpoints.first().map_or(f64::NAN, |before| {
+                let c = before.trial;
+                curve.checkpoints[1..]
+                    .iter()
+                    .find(|x| k3(x) <= 1.2 * k3(before))
+                    .map_or(f64::INFINITY, |x| (x.trial - c) as f64)
+            });
             let e = &run.errors;
             let (rec, pan) = match *world {
                 "pickup" => (recovery(e, 7000), f64::NAN),
@@ -145,7 +190,7 @@ fn main() {
             };
             let a = run.trained.adaptation();
             format!(
-                "{variant},{world},{seed},{rec},{pan:.3},{:.6},{},{},{}",
+                "{variant},{world},{seed},{rec},{pan:.3},{test_recovery},{:.6},{},{},{}",
                 mean(&e[e.len() - 1000..]),
                 a.map_or(0, |a| a.episodes),
                 a.map_or(0, |a| a.episode_trials),
