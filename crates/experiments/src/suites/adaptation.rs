@@ -555,7 +555,8 @@ fn section(results: &Results) -> Result<String, Error> {
          {RECOVERED}x the 500 trials before the change); the test ratio: the median test error \
          after {K} corrections one trial after a sudden change, or at the end of the pan, over \
          just before; test recovery: trials to the first checkpoint within {BACK_WITHIN}x of \
-         before. Median [10%, 90%] over seeds.\n"
+         before (for the sudden changes; the pan has its ratio instead). Median [10%, 90%] over \
+         seeds.\n"
     );
     let _ = writeln!(
         s,
@@ -565,18 +566,21 @@ fn section(results: &Results) -> Result<String, Error> {
     for (change, what) in CHANGES {
         for recipe in RECIPES {
             let r = results.get(&change_id(change, recipe))?;
-            let pan = if change == "pan" {
-                band(&pan_ratio(r), ratio_words)
+            // A slow change has no moment to recover from: its ratio over the pan instead.
+            let (recovered, back, pan) = if change == "pan" {
+                (String::new(), String::new(), band(&pan_ratio(r), ratio_words))
             } else {
-                String::new()
+                (
+                    band(&recovery(r), trials),
+                    band(&test_recovery(r), trials),
+                    String::new(),
+                )
             };
             let _ = writeln!(
                 s,
-                "| {what} | {recipe} | {} | {} | {} | {} | {pan} | {} |",
-                band(&recovery(r), trials),
+                "| {what} | {recipe} | {recovered} | {} | {} | {back} | {pan} | {} |",
                 band(&test_ratio(r, ratio_at(r), 1), ratio_words),
                 band(&test_ratio(r, ratio_at(r), K), ratio_words),
-                band(&test_recovery(r), trials),
                 band(&episodes(r), |x| format!("{x:.0}")),
             );
         }
