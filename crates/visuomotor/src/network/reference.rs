@@ -47,7 +47,7 @@ impl<T: Topology> Network<T> {
         let p = self.params.clone();
         let episode = self.adapt_step(rec);
         let (eps, sigma, eps_out, sigma_out) = episode.unwrap_or_else(|| p.rates(rec.trial));
-        let (s, n, m, nodes) = (rec.winner, self.joints, 4 * self.joints, self.node_count());
+        let (s, n, nodes) = (rec.winner, self.joints, self.node_count());
         let (mut h, mut h_out) = (vec![0.0; nodes], vec![0.0; nodes]);
         self.topology.neighbourhood(s, sigma_out, &mut h_out);
         self.topology.neighbourhood(s, sigma, &mut h);
@@ -56,22 +56,12 @@ impl<T: Topology> Network<T> {
 
         let (a_star, has_a_star) =
             self.jacobian_target_reference(rec, active.as_ref(), (&dtheta, &dtheta_probe), &dv);
-        // Eq. (4): the winner alone, or (with sharing) every neuron below; `a_new` for eq. (5).
-        let mut a_new = self.a(s).to_vec();
-        if has_a_star {
-            let g = if p.share_a {
-                eps_out * h_out[s]
-            } else {
-                eps_out
-            };
-            equations::step_toward(&mut a_new, &a_star, g);
-            if !p.share_a {
-                self.a[s * m..(s + 1) * m].copy_from_slice(&a_new);
-            }
+        let g = if p.share_a {
+            eps_out * h_out[s]
         } else {
-            rec.a_update_skipped = true;
-            self.stats.a_updates_skipped += 1;
-        }
+            eps_out
+        };
+        let a_new = self.winner_jacobian_reference(rec, has_a_star.then_some(&a_star[..]), g);
         // Eq. (5).
         let e = equations::posture_error(p.rule, p.eq5, &rec.u, &rec.v_i, &rec.v_f, &w_s);
         let mut theta_star = vec![0.0; n];
@@ -108,6 +98,29 @@ impl<T: Topology> Network<T> {
 }
 
 impl<T: Topology> Network<T> {
+    /// Eq. (4) for the winner with gain `g` toward `a_star` (`None`: skipped, and counted):
+    /// written into the map when `A` is not shared (with sharing every neuron moves later).
+    /// The winner's new `A` for eq. (5).
+    fn winner_jacobian_reference(
+        &mut self,
+        rec: &mut TrialRecord,
+        a_star: Option<&[f64]>,
+        g: f64,
+    ) -> Vec<f64> {
+        let (s, m) = (rec.winner, 4 * self.joints);
+        let mut a_new = self.a(s).to_vec();
+        let Some(a_star) = a_star else {
+            rec.a_update_skipped = true;
+            self.stats.a_updates_skipped += 1;
+            return a_new;
+        };
+        equations::step_toward(&mut a_new, a_star, g);
+        if !self.params.share_a {
+            self.a[s * m..(s + 1) * m].copy_from_slice(&a_new);
+        }
+        a_new
+    }
+
     /// The trial's counters: the trial, its probe, and its skip (returned).
     fn count_reference(&mut self, rec: &TrialRecord, moved: Result<(), Skip>) -> Result<(), Skip> {
         self.stats.trials += 1;
