@@ -169,7 +169,11 @@ impl<T: Topology> Network<T> {
     ) {
         let (s, n, m) = (rec.winner, self.joints, 4 * self.joints);
         let nodes = self.node_count();
-        let (mut h, mut h_out) = (vec![0.0; nodes], vec![0.0; nodes]);
+        // The scratch's buffers, every entry written (the box pass leaves them untouched).
+        let (mut h, mut h_out) = (
+            std::mem::take(&mut self.scratch.h),
+            std::mem::take(&mut self.scratch.h_out),
+        );
         self.topology.neighbourhood(s, sigma_out, &mut h_out);
         self.topology.neighbourhood(s, sigma, &mut h);
         let correction = |star: &[f64], now: &[f64]| -> Vec<f64> {
@@ -190,6 +194,7 @@ impl<T: Topology> Network<T> {
             }
             equations::kohonen_move(&mut self.w[r], &rec.u, eps * h[r]);
         }
+        (self.scratch.h, self.scratch.h_out) = (h, h_out);
         self.scratch.boxes.forget_floors();
         self.scratch.winners.refill(&self.w);
     }
