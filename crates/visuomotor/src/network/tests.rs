@@ -98,6 +98,32 @@ fn learn(
     net.learn(sim, u, rec).unwrap()
 }
 
+/// `a` and `b` learn the same `trials` targets drawn from `rng` in `sim`: every trial's outcome
+/// and record the same, and then every number of the two maps the same to the bit (`case`
+/// names the comparison).
+fn assert_in_lockstep(
+    (a, b): (&mut super::Network, &mut super::Network),
+    sim: &mut Sim,
+    work_space: &WorkSpace,
+    rng: &mut ChaCha8Rng,
+    trials: u64,
+    case: &str,
+) {
+    let (mut rec_a, mut rec_b) = (TrialRecord::default(), TrialRecord::default());
+    for t in 0..trials {
+        let x = work_space.sample(rng);
+        let outcome_a = learn(a, sim, x, &mut rec_a);
+        let outcome_b = learn(b, sim, x, &mut rec_b);
+        assert_eq!(
+            (outcome_a, &rec_a),
+            (outcome_b, &rec_b),
+            "{case}, trial {t}"
+        );
+    }
+    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(bits(a), bits(b), "{case}");
+}
+
 /// The paper's reach (one fine move, learning off) for the target at `x`: the winner, unless
 /// the target is unseen.
 fn reach(net: &super::Network, sim: &mut Sim, x: DVec3, out: &mut ReachTrace) -> Option<usize> {
@@ -568,15 +594,15 @@ fn a_saved_map_with_remedies_resumes_to_the_bit() {
     assert!(rec.probed && rec.theta_probe.len() == 5);
     let mut back = super::Network::from_json(&net.to_json()).unwrap();
     assert_eq!(back.stats, net.stats);
-    let mut rec_b = TrialRecord::default();
-    for _ in 0..200 {
-        let x = setup.work_space.sample(&mut rng);
-        let a = learn(&mut net, &mut sim, x, &mut rec);
-        let b = learn(&mut back, &mut sim, x, &mut rec_b);
-        assert_eq!((a, &rec), (b, &rec_b));
-    }
-    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
-    assert_eq!(bits(&net), bits(&back));
+    let ws = setup.work_space;
+    assert_in_lockstep(
+        (&mut net, &mut back),
+        &mut sim,
+        &ws,
+        &mut rng,
+        200,
+        "resumed",
+    );
 }
 
 /// A remedy table with every switch off, or not yet on by its schedule, is the paper's trial to
@@ -610,15 +636,9 @@ fn remedies_off_are_the_paper_trial_to_the_bit() {
         let mut paper = setup.network(LearningParams::paper_default(), &mut rng);
         let mut other = paper.clone();
         other.params.remedies = Some(remedies.clone());
-        let (mut rec_p, mut rec_o) = (TrialRecord::default(), TrialRecord::default());
-        for t in 0..500 {
-            let x = setup.work_space.sample(&mut rng);
-            let a = learn(&mut paper, &mut sim, x, &mut rec_p);
-            let b = learn(&mut other, &mut sim, x, &mut rec_o);
-            assert_eq!((a, &rec_p), (b, &rec_o), "{remedies:?} {t}");
-        }
-        let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
-        assert_eq!(bits(&paper), bits(&other), "{remedies:?}");
+        let case = format!("{remedies:?}");
+        let (ws, both) = (setup.work_space, (&mut paper, &mut other));
+        assert_in_lockstep(both, &mut sim, &ws, &mut rng, 500, &case);
         assert_eq!(paper.stats, other.stats);
     }
 }
@@ -648,15 +668,15 @@ fn a_whitened_map_saves_and_resumes_to_the_bit() {
     assert!(json.contains(r#""whiten":true"#) && json.contains(r#""whitening":{"matrix":"#));
     let mut back = super::Network::from_json(&json).unwrap();
     assert_eq!(back.whitening(), net.whitening());
-    let mut rec_b = TrialRecord::default();
-    for _ in 0..200 {
-        let x = setup.work_space.sample(&mut rng);
-        let a = learn(&mut net, &mut sim, x, &mut rec);
-        let b = learn(&mut back, &mut sim, x, &mut rec_b);
-        assert_eq!((a, &rec), (b, &rec_b));
-    }
-    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
-    assert_eq!(bits(&net), bits(&back));
+    let ws = setup.work_space;
+    assert_in_lockstep(
+        (&mut net, &mut back),
+        &mut sim,
+        &ws,
+        &mut rng,
+        200,
+        "resumed",
+    );
 
     let mut file = net.to_map_file();
     file.whitening = None;
@@ -801,15 +821,15 @@ fn an_adapting_map_saves_and_resumes_to_the_bit() {
     assert!(json.contains(r#""adaptation":{"#) && json.contains(r#""episode":{"#));
     let mut back = super::Network::from_json(&json).unwrap();
     assert_eq!(back.adaptation, net.adaptation);
-    let mut rec_b = TrialRecord::default();
-    for _ in 0..300 {
-        let x = setup.work_space.sample(&mut rng);
-        let a = learn(&mut net, &mut sim, x, &mut rec);
-        let b = learn(&mut back, &mut sim, x, &mut rec_b);
-        assert_eq!((a, &rec), (b, &rec_b));
-    }
-    let bits = |n: &super::Network| n.numbers().map(f64::to_bits).collect::<Vec<_>>();
-    assert_eq!(bits(&net), bits(&back));
+    let ws = setup.work_space;
+    assert_in_lockstep(
+        (&mut net, &mut back),
+        &mut sim,
+        &ws,
+        &mut rng,
+        300,
+        "resumed",
+    );
     assert_eq!(back.adaptation, net.adaptation);
 }
 
